@@ -1,0 +1,122 @@
+//! The build-script API: one call from `build.rs`, in the style of `prost_build::Config`.
+//!
+//! ```no_run
+//! // build.rs
+//! fn main() -> Result<(), model_gen::Error> {
+//!     model_gen::Config::new().compile("models/driver_arm.toml")?;
+//!     Ok(())
+//! }
+//! ```
+//! and in the crate:
+//! ```ignore
+//! pub mod generated {
+//!     include!(concat!(env!("OUT_DIR"), "/driver_arm.rs"));
+//! }
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use crate::error::Error;
+use crate::{GeneratedFile, Options, generate};
+
+/// Settings of a generation run; see the module docs.
+#[derive(Clone, Debug)]
+pub struct Config {
+    out_dir: Option<PathBuf>,
+    options: Options,
+    rerun_if_changed: bool,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Config {
+    /// Defaults: write to `$OUT_DIR`, traits from `::solver`, print `cargo:rerun-if-changed`.
+    pub fn new() -> Self {
+        Config { out_dir: None, options: Options::default(), rerun_if_changed: true }
+    }
+
+    /// Writes to `dir` instead of `$OUT_DIR`.
+    pub fn out_dir(&mut self, dir: impl Into<PathBuf>) -> &mut Self {
+        self.out_dir = Some(dir.into());
+        self
+    }
+
+    /// The path of the crate that defines the model traits (default `::solver`).
+    pub fn runtime_crate(&mut self, path: impl Into<String>) -> &mut Self {
+        self.options.runtime = path.into();
+        self
+    }
+
+    /// Whether to print `cargo:rerun-if-changed=<file>` (default yes; turn off outside build scripts).
+    pub fn emit_rerun_if_changed(&mut self, on: bool) -> &mut Self {
+        self.rerun_if_changed = on;
+        self
+    }
+
+    /// Generates the code of the topology file at `path` (relative to the
+    /// crate, in a build script) and writes `<model name>.rs` to the output
+    /// directory, unless an identical file is there already. Returns the path written.
+    pub fn compile(&self, path: impl AsRef<Path>) -> Result<PathBuf, Error> {
+        let path = path.as_ref();
+        if self.rerun_if_changed {
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
+        let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            action: "cannot read the topology file",
+            path: path.to_owned(),
+            source,
+        })?;
+        let file = generate(&display_name(path), &source, &self.options)?;
+        self.write(&file)
+    }
+
+    /// Like [`compile`](Self::compile), from a topology held in memory (a
+    /// template filled in by the build script); `name` names it in messages and in the header.
+    pub fn compile_str(&self, name: &str, source: &str) -> Result<PathBuf, Error> {
+        let file = generate(name, source, &self.options)?;
+        self.write(&file)
+    }
+
+    fn write(&self, file: &GeneratedFile) -> Result<PathBuf, Error> {
+        let dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or_else(|| Error::Config("OUT_DIR is not set: call from a build script, or set Config::out_dir".into()))?,
+        };
+        let target = dir.join(&file.file_name);
+        write_file_if_changed(&target, file.content.as_bytes())?;
+        Ok(target)
+    }
+}
+
+/// Writes `content` to `path` unless the file already holds exactly that, so
+/// Cargo does not rebuild for nothing. The file is written whole (to a
+/// temporary beside it, then renamed), never left half-written.
+pub fn write_file_if_changed(path: &Path, content: &[u8]) -> Result<(), Error> {
+    if std::fs::read(path).is_ok_and(|old| old == content) {
+        return Ok(());
+    }
+    let io = |source| Error::Io { action: "cannot write", path: path.to_owned(), source };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let tmp = path.with_extension("rs.tmp");
+    std::fs::write(&tmp, content).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// The name of the file in messages and headers: relative to the crate when
+/// possible, with `/` separators, so the output does not depend on where the
+/// checkout is.
+fn display_name(path: &Path) -> String {
+    let rel = match std::env::var_os("CARGO_MANIFEST_DIR") {
+        Some(root) if path.is_absolute() => path.strip_prefix(root).unwrap_or(path),
+        _ => path,
+    };
+    rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
+}

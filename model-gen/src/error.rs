@@ -1,0 +1,175 @@
+//! Errors of the generator, and diagnostics that point into a topology file.
+
+use std::fmt;
+use std::ops::Range;
+use std::path::PathBuf;
+
+/// One problem in a topology file, with where it is and what to write instead.
+#[derive(Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The file, as named to the generator.
+    pub file: String,
+    /// 1-based line of the start of the offending text.
+    pub line: usize,
+    /// 1-based column (in characters) of the start of the offending text.
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+    /// What to write instead, if the generator knows.
+    pub help: Option<String>,
+    /// The source line, for the excerpt.
+    source_line: String,
+    /// Length of the underline, in characters (at least 1).
+    width: usize,
+}
+
+impl Diagnostic {
+    /// A diagnostic for the bytes `span` of `source`.
+    pub fn new(file: &str, source: &str, span: Range<usize>, message: impl Into<String>) -> Self {
+        let start = floor_char_boundary(source, span.start.min(source.len()));
+        let end = floor_char_boundary(source, span.end.clamp(start, source.len()));
+        let line_start = source[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = source[start..].find('\n').map_or(source.len(), |i| start + i);
+        let line = source[..start].matches('\n').count() + 1;
+        let column = source[line_start..start].chars().count() + 1;
+        let width = source[start..end.min(line_end)].chars().count().max(1);
+        Diagnostic {
+            file: file.to_owned(),
+            line,
+            column,
+            message: message.into(),
+            help: None,
+            source_line: source[line_start..line_end].trim_end_matches('\r').to_owned(),
+            width,
+        }
+    }
+
+    /// Adds the hint of what to write instead.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+}
+
+fn floor_char_boundary(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+impl fmt::Display for Diagnostic {
+    /// Rendered as the Rust compiler renders its errors:
+    ///
+    /// ```text
+    /// error: unknown parent `forarm` of body `hand`
+    ///   --> models/arm.toml:12:10
+    ///    |
+    /// 12 | parent = "forarm"
+    ///    |          ^^^^^^^^
+    ///    = help: did you mean `forearm`?
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let num = self.line.to_string();
+        let pad = " ".repeat(num.len());
+        writeln!(f, "error: {}", self.message)?;
+        writeln!(f, "{pad}--> {}:{}:{}", self.file, self.line, self.column)?;
+        writeln!(f, "{pad} |")?;
+        writeln!(f, "{num} | {}", self.source_line)?;
+        let lead: String = self.source_line.chars().take(self.column - 1).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+        write!(f, "{pad} | {lead}{}", "^".repeat(self.width))?;
+        if let Some(h) = &self.help {
+            write!(f, "\n{pad} = help: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Debug for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+/// Everything that can go wrong while generating.
+#[derive(thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The topology file has mistakes; every one found is listed.
+    #[error("{}", render_all(.0))]
+    Invalid(Vec<Diagnostic>),
+    /// A file could not be read or written.
+    #[error("{action} `{}`: {source}", path.display())]
+    Io {
+        /// What was being done (`cannot read`, `cannot write`).
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The derived expressions hold a number that is not finite (a division by
+    /// a literal zero, for example).
+    #[error("{0}")]
+    NonFinite(String),
+    /// A setting of the builder is missing or wrong.
+    #[error("{0}")]
+    Config(String),
+    /// The emitted Rust did not parse: a bug of the generator, please report it.
+    #[error("internal error: the generated code of `{model}` does not parse ({message})")]
+    Emit {
+        /// The model.
+        model: String,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+/// Rendered with `Display`, so that `fn main() -> Result<(), model_gen::Error>`
+/// in a build script prints the readable message.
+impl fmt::Debug for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(self, f)
+    }
+}
+
+fn render_all(d: &[Diagnostic]) -> String {
+    let mut s = String::new();
+    for (i, x) in d.iter().enumerate() {
+        if i > 0 {
+            s.push_str("\n\n");
+        }
+        s.push_str(&x.to_string());
+    }
+    if d.len() > 1 {
+        s.push_str(&format!("\n\n{} errors in the topology file", d.len()));
+    }
+    s
+}
+
+impl Error {
+    /// The diagnostics, if the error is about the topology file.
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        match self {
+            Error::Invalid(d) => d,
+            _ => &[],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Diagnostic;
+
+    #[test]
+    fn renders_line_column_and_underline() {
+        let src = "a = 1\nparent = \"forarm\"\n";
+        let start = src.find("\"forarm\"").unwrap();
+        let d = Diagnostic::new("m.toml", src, start..start + 8, "unknown parent `forarm`").with_help("did you mean `forearm`?");
+        assert_eq!((d.line, d.column), (2, 10));
+        assert_eq!(
+            d.to_string(),
+            "error: unknown parent `forarm`\n --> m.toml:2:10\n  |\n2 | parent = \"forarm\"\n  |          ^^^^^^^^\n  = help: did you mean `forearm`?"
+        );
+    }
+}

@@ -1,0 +1,141 @@
+//! Common-subexpression elimination and ordering for one kernel.
+//!
+//! Hash-consing has already made every repeated subexpression one node; what
+//! is left is to decide which nodes get a `let` and in what order:
+//!
+//! * a symbol that a kernel uses is bound once at the top (`let beta1 = q[2];`);
+//! * sin, cos and sqrt are always bound (they are the expensive operations, and
+//!   `sin x` and `cos x` of the same `x` become one `sin_cos` call);
+//! * any other node used more than once within the kernel — by several parents
+//!   or several outputs — is bound; a node used once is written inline in its user.
+//!
+//! Bindings follow the arena order, in which children precede parents, so the
+//! order is a topological one and the same on every run.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::expr::{Arena, ExprId, Node, SymbolId, SymbolKind};
+
+/// The plan for one kernel.
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    /// The symbols the kernel reads, by kind then declaration order.
+    pub symbols: Vec<SymbolId>,
+    /// The nodes bound with `let`, in dependency order.
+    pub bound: Vec<ExprId>,
+    /// The name of every bound node and every used symbol.
+    pub names: HashMap<ExprId, String>,
+    /// Pairs (sin x, cos x) both bound: emitted as one `sin_cos`.
+    pub sin_cos: HashMap<ExprId, ExprId>,
+}
+
+/// Plans a kernel whose outputs are `roots` (in output order; repeats allowed);
+/// `reserved` are the kernel's argument names, which no local may shadow.
+pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule {
+    let mut uses: HashMap<ExprId, u32> = HashMap::new();
+    let mut reached: Vec<ExprId> = Vec::new();
+    let mut seen: HashSet<ExprId> = HashSet::new();
+    let mut stack: Vec<ExprId> = Vec::new();
+    for &r in roots {
+        *uses.entry(r).or_default() += 1;
+        stack.push(r);
+    }
+    while let Some(e) = stack.pop() {
+        if !seen.insert(e) {
+            continue;
+        }
+        reached.push(e);
+        for &c in arena.node(e).children() {
+            *uses.entry(c).or_default() += 1;
+            stack.push(c);
+        }
+    }
+    reached.sort_unstable();
+
+    let mut symbols: Vec<SymbolId> = reached
+        .iter()
+        .filter_map(|&e| match arena.node(e) {
+            Node::Sym(s) => Some(*s),
+            _ => None,
+        })
+        .collect();
+    symbols.sort_by_key(|&s| (kind_rank(arena.symbol_info(s).kind), s));
+
+    let bound: Vec<ExprId> = reached
+        .iter()
+        .copied()
+        .filter(|&e| match arena.node(e) {
+            Node::Const(_) | Node::Sym(_) => false,
+            Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => true,
+            _ => uses.get(&e).copied().unwrap_or(0) >= 2,
+        })
+        .collect();
+
+    // Names: symbols as declared, trig of a symbol as sin_<name>, hints, else t<n>.
+    let mut names: HashMap<ExprId, String> = HashMap::new();
+    let mut taken: HashSet<String> = reserved.iter().map(|s| s.to_string()).collect();
+    let fresh = |base: String, taken: &mut HashSet<String>| -> String {
+        let mut name = base.clone();
+        let mut k = 2;
+        while taken.contains(&name) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        taken.insert(name.clone());
+        name
+    };
+    for &e in &reached {
+        if let Node::Sym(s) = arena.node(e) {
+            let n = fresh(arena.symbol_info(*s).name.clone(), &mut taken);
+            names.insert(e, n);
+        }
+    }
+    let mut counter = 0usize;
+    for &e in &bound {
+        let base = match arena.node(e) {
+            Node::Sin(x) | Node::Cos(x) if matches!(arena.node(*x), Node::Sym(_)) => {
+                let f = if matches!(arena.node(e), Node::Sin(_)) { "sin" } else { "cos" };
+                format!("{f}_{}", names[x])
+            }
+            _ => match arena.hint(e) {
+                Some(h) => h.to_owned(),
+                None => {
+                    counter += 1;
+                    format!("t{}", counter - 1)
+                }
+            },
+        };
+        let n = fresh(base, &mut taken);
+        names.insert(e, n);
+    }
+
+    // sin x and cos x both bound: one sin_cos, at the first of the two.
+    let bound_set: HashSet<ExprId> = bound.iter().copied().collect();
+    let mut sin_cos = HashMap::new();
+    for &e in &bound {
+        if let Node::Sin(x) = arena.node(e) {
+            if let Some(c) = find_cos(arena, *x) {
+                if bound_set.contains(&c) {
+                    sin_cos.insert(e, c);
+                }
+            }
+        }
+    }
+    Schedule { symbols, bound, names, sin_cos }
+}
+
+fn find_cos(arena: &Arena, x: ExprId) -> Option<ExprId> {
+    // The cos node exists in the arena iff it was ever built; look it up without building.
+    arena.lookup(&Node::Cos(x))
+}
+
+fn kind_rank(k: SymbolKind) -> u8 {
+    match k {
+        SymbolKind::Parameter(_) => 0,
+        SymbolKind::Input(_) => 1,
+        SymbolKind::InputRate(_) => 2,
+        SymbolKind::Coordinate(_) => 3,
+        SymbolKind::Rate(_) => 4,
+        SymbolKind::Free => 5,
+    }
+}

@@ -1,0 +1,162 @@
+//! An independent run-time evaluation of a topology: nalgebra rotations
+//! multiplied along the body tree, formulas evaluated directly from their
+//! syntax tree. It shares only the file parser with the generator, none of the
+//! symbolic engine, so agreement between the two is a real check.
+
+use std::collections::HashMap;
+
+use model_gen::Topology;
+use model_gen::topology::{Axis, Target};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+
+/// A topology with parameter values, evaluated at run time.
+pub struct Reference<'t> {
+    topo: &'t Topology,
+    params: Vec<f64>,
+}
+
+/// The frames of every body at one configuration.
+pub struct Frames {
+    /// R_b, body to world.
+    pub rotation: Vec<Matrix3<f64>>,
+    /// O_b, the joint point.
+    pub origin: Vec<Vector3<f64>>,
+    /// The world axis of every coordinate.
+    pub axis: Vec<Vector3<f64>>,
+}
+
+fn unit(axis: Axis) -> Unit<Vector3<f64>> {
+    match axis {
+        Axis::X => Vector3::x_axis(),
+        Axis::Y => Vector3::y_axis(),
+        Axis::Z => Vector3::z_axis(),
+    }
+}
+
+impl<'t> Reference<'t> {
+    /// `params` in the topology's parameter order (the generated `Model::to_array`).
+    pub fn new(topo: &'t Topology, params: &[f64]) -> Self {
+        assert_eq!(params.len(), topo.parameters.len(), "one value per parameter");
+        Reference { topo, params: params.to_vec() }
+    }
+
+    /// The value of every name (parameters, inputs, definitions) for inputs `u`.
+    fn env(&self, u: &[f64]) -> HashMap<String, f64> {
+        let mut env: HashMap<String, f64> = HashMap::new();
+        for (p, v) in self.topo.parameters.iter().zip(&self.params) {
+            env.insert(p.name.clone(), *v);
+        }
+        for (i, v) in self.topo.inputs.iter().zip(u) {
+            env.insert(i.name.clone(), *v);
+        }
+        for (name, ast) in &self.topo.definitions {
+            let v = ast.eval(&|n| env[n]);
+            env.insert(name.clone(), v);
+        }
+        env
+    }
+
+    fn vec3(env: &HashMap<String, f64>, v: &[model_gen::formula::Ast; 3]) -> Vector3<f64> {
+        Vector3::new(v[0].eval(&|n| env[n]), v[1].eval(&|n| env[n]), v[2].eval(&|n| env[n]))
+    }
+
+    /// The frames of every body, walking the tree from the ground.
+    pub fn frames(&self, q: &[f64]) -> Frames {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        let nb = self.topo.bodies.len();
+        let mut rotation = vec![Matrix3::identity(); nb];
+        let mut origin = vec![Vector3::zeros(); nb];
+        let mut axis = vec![Vector3::zeros(); self.topo.coordinates.len()];
+        for &b in &self.topo.order {
+            let body = &self.topo.bodies[b];
+            let (rp, op) = match body.parent {
+                Some(p) => (rotation[p], origin[p]),
+                None => (Matrix3::identity(), Vector3::zeros()),
+            };
+            origin[b] = op + rp * Self::vec3(&env, &body.joint);
+            let mut r = rp;
+            for rot in &body.rotations {
+                let a = unit(rot.axis);
+                axis[rot.coordinate] = r * a.into_inner();
+                r *= Rotation3::from_axis_angle(&a, q[rot.coordinate]).into_inner();
+            }
+            rotation[b] = r;
+        }
+        Frames { rotation, origin, axis }
+    }
+
+    /// x: the CoMs, stacked.
+    pub fn com(&self, q: &[f64]) -> Vec<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        let f = self.frames(q);
+        let mut out = Vec::new();
+        for (b, body) in self.topo.bodies.iter().enumerate() {
+            let x = f.origin[b] + f.rotation[b] * Self::vec3(&env, &body.com);
+            out.extend_from_slice(x.as_slice());
+        }
+        out
+    }
+
+    /// The named points, stacked.
+    pub fn points(&self, q: &[f64]) -> Vec<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        let f = self.frames(q);
+        let mut out = Vec::new();
+        for p in &self.topo.points {
+            let x = f.origin[p.body] + f.rotation[p.body] * Self::vec3(&env, &p.at);
+            out.extend_from_slice(x.as_slice());
+        }
+        out
+    }
+
+    /// C(q, u).
+    pub fn constraints(&self, q: &[f64], u: &[f64]) -> Vec<f64> {
+        let env = self.env(u);
+        let pts = self.points(q);
+        let mut out = Vec::new();
+        for c in &self.topo.constraints {
+            let target = match &c.target {
+                Target::Formula(f) => Self::vec3(&env, f),
+                Target::Point(j) => Vector3::new(pts[3 * j], pts[3 * j + 1], pts[3 * j + 2]),
+            };
+            for &k in &c.components {
+                out.push(pts[3 * c.point + k] - target[k]);
+            }
+        }
+        out
+    }
+
+    /// The body masses.
+    pub fn masses(&self) -> Vec<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        self.topo.bodies.iter().map(|b| b.mass.eval(&|n| env[n])).collect()
+    }
+
+    /// The inertia of body `b` about its CoM in its frame (zero if none).
+    pub fn inertia(&self, b: usize) -> Matrix3<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        match &self.topo.bodies[b].inertia {
+            None => Matrix3::zeros(),
+            Some(i) => Matrix3::from_fn(|r, c| i.entry(r, c).eval(&|n| env[n])),
+        }
+    }
+
+    /// The gravity vector.
+    pub fn gravity(&self) -> Vector3<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        Self::vec3(&env, &self.topo.gravity)
+    }
+
+    /// The world angular velocity of body `b`: the sum of the axes of its chain times their rates.
+    pub fn angular_velocity(&self, q: &[f64], qd: &[f64], b: usize) -> Vector3<f64> {
+        let f = self.frames(q);
+        self.topo.chain(b).iter().map(|&i| f.axis[i] * qd[i]).sum()
+    }
+
+    /// The potential energy of gravity, V = −Σ m_b gravity · x_b.
+    pub fn potential(&self, q: &[f64]) -> f64 {
+        let x = self.com(q);
+        let g = self.gravity();
+        self.masses().iter().enumerate().map(|(b, m)| -m * (g[0] * x[3 * b] + g[1] * x[3 * b + 1] + g[2] * x[3 * b + 2])).sum()
+    }
+}
