@@ -203,8 +203,11 @@ impl Renderer<'_> {
                     den.push(self.power(b, n));
                 }
                 _ => {
+                    // A later factor must be atomic: `a * (x * x)` is not `a * x * x` in
+                    // floating point, and a node must round the same inline as bound.
                     let r = self.expr(f);
-                    num.push(r.at_least(Prec::Product));
+                    let p = if num.is_empty() { Prec::Product } else { Prec::Unary };
+                    num.push(r.at_least(p));
                 }
             }
         }

@@ -6,6 +6,7 @@
 //! * a symbol that a kernel uses is bound once at the top (`let beta1 = q[2];`);
 //! * sin, cos and sqrt are always bound (they are the expensive operations, and
 //!   `sin x` and `cos x` of the same `x` become one `sin_cos` call);
+//! * a reciprocal x⁻ⁿ is never bound: each product divides by it;
 //! * any other node used more than once within the kernel — by several parents
 //!   or several outputs — is bound; a node used once is written inline in its user.
 //!
@@ -67,6 +68,10 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
         .filter(|&e| match arena.node(e) {
             Node::Const(_) | Node::Sym(_) => false,
             Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => true,
+            // A reciprocal is written as a division in each product that uses it
+            // (`a / x`, one rounding): binding it would make the product round
+            // differently in kernels where it is shared.
+            Node::Pow(_, n) if *n < 0 => false,
             _ => uses.get(&e).copied().unwrap_or(0) >= 2,
         })
         .collect();

@@ -34,8 +34,16 @@ pub fn directional(f: &dyn Fn(&[f64]) -> Vec<f64>, x: &[f64], v: &[f64]) -> Vec<
 /// Asserts |got − want| ≤ tol · (|want| + ‖want‖∞) entry by entry: relative to
 /// the entry, with the size of the whole quantity as the floor for entries near zero.
 pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64) {
+    assert_close_floor(what, got, want, tol, 0.0);
+}
+
+/// Like [`assert_close`], with the floor at least `floor`. A reference
+/// obtained by finite differences carries an error relative to the size of the
+/// quantities that were differenced, not to its own size (which may be zero):
+/// `floor` is that size.
+pub fn assert_close_floor(what: &str, got: &[f64], want: &[f64], tol: f64, floor: f64) {
     assert_eq!(got.len(), want.len(), "{what}: length");
-    let scale = want.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
+    let scale = want.iter().fold(floor, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         assert!(g.is_finite(), "{what}[{i}] is {g}");
         assert!(

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod conformance;
 pub mod reference;
 pub mod worked;
 

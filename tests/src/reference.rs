@@ -141,6 +141,16 @@ impl<'t> Reference<'t> {
         }
     }
 
+    /// Whether body `b` has rotational inertia.
+    pub fn has_inertia(&self, b: usize) -> bool {
+        self.topo.bodies[b].inertia.is_some()
+    }
+
+    /// The coordinates that move body `b`, root first.
+    pub fn chain(&self, b: usize) -> Vec<usize> {
+        self.topo.chain(b)
+    }
+
     /// The gravity vector.
     pub fn gravity(&self) -> Vector3<f64> {
         let env = self.env(&vec![0.0; self.topo.inputs.len()]);

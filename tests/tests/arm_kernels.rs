@@ -1,0 +1,35 @@
+//! The driver-arm kernels: every kernel through the conformance check (run-time
+//! rotation chains, central differences at 1e-7, second formulations), and the
+//! symmetry of the two arms.
+
+use arm_dynamics::generated::{self as arm, NPX, NQ};
+use tests::check::{self, assert_close};
+use tests::conformance::{EXACT_TOL, check_model};
+use tests::reference::Reference;
+
+#[test]
+fn every_kernel_against_the_reference_and_finite_differences() {
+    let m = tests::worked::arm_params();
+    check_model(&m, &Reference::new(&tests::arm_topology(), &m.to_array()), 40, 200);
+}
+
+/// Mirror symmetry: mirroring the configuration in the sagittal plane
+/// (y → l1 − y) maps the right arm onto the left one.
+#[test]
+fn the_two_arms_are_mirror_images() {
+    let m = tests::worked::arm_params();
+    for (q, _) in check::states::<NQ>(7, 50) {
+        // Right arm angles (α1, β1, β2, γ2) → left arm (−α1, β1, β2, −γ2).
+        let mut mirrored = q;
+        mirrored[1] = -q[0]; // α4
+        mirrored[5] = q[2]; // β4
+        mirrored[4] = q[3]; // β3
+        mirrored[7] = -q[6]; // γ3
+        let (mut a, mut b) = ([0.0; NPX], [0.0; NPX]);
+        arm::point_positions(&m, &q, &mut a);
+        arm::point_positions(&m, &mirrored, &mut b);
+        // The left hand (D, points 3..6) of the mirrored posture is the mirror of the right hand (C, 0..3).
+        let want = [a[0], m.l1 - a[1], a[2]];
+        assert_close("mirrored hand", &b[3..6], &want, EXACT_TOL);
+    }
+}
