@@ -596,7 +596,10 @@ impl Checker<'_> {
                         None
                     }
                 };
-                if let (Some(axis), Some(c)) = (axis, coord) {
+                if let Some(c) = coord {
+                    // A bad axis is reported above; the coordinate is still used, so
+                    // that it is not also reported as driving no rotation.
+                    let axis = axis.unwrap_or(Axis::X);
                     if let Some((ob, _, _, ospan)) = &coord_use[c] {
                         let (line, _) = line_col(self.source, ospan.start);
                         self.err(
@@ -1080,7 +1083,7 @@ fn suggest(name: &str, known: &[&str], otherwise: &str) -> String {
     let best = known
         .iter()
         .map(|k| (strsim::damerau_levenshtein(name, k), *k))
-        .filter(|(d, k)| *d <= 2.max(name.len() / 3) && *d < k.len().max(1))
+        .filter(|(d, k)| *d <= 1.max(name.len() / 3) && *d < name.len().max(k.len()))
         .min();
     match best {
         Some((_, k)) => format!("did you mean `{k}`? ({otherwise})"),

@@ -1,0 +1,102 @@
+//! `model-gen`: the generator as a command, for writing the code of a topology
+//! to a file, checking that a checked-in copy is current, and seeing the
+//! kernels' sizes.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Parser;
+
+/// Generate flat Rust kernels from a body topology (TOML).
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    /// The topology file.
+    topology: PathBuf,
+    /// Write the generated code to this file (default: standard output).
+    #[arg(short, long, conflicts_with = "check")]
+    out: Option<PathBuf>,
+    /// Do not write: exit with an error if this file differs from what would be generated.
+    #[arg(long, value_name = "FILE")]
+    check: Option<PathBuf>,
+    /// How the header and diagnostics name the topology (default: the path as given).
+    #[arg(long)]
+    name: Option<String>,
+    /// The crate that defines the model traits.
+    #[arg(long, default_value = "::solver")]
+    runtime: String,
+    /// Print the kernels' sizes and operation counts on standard error.
+    #[arg(long)]
+    stats: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let name = cli.name.clone().unwrap_or_else(|| cli.topology.to_string_lossy().replace('\\', "/"));
+    let source = match std::fs::read_to_string(&cli.topology) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: cannot read `{}`: {e}", cli.topology.display());
+            return ExitCode::FAILURE;
+        }
+    };
+    let start = Instant::now();
+    let file = match model_gen::generate(&name, &source, &model_gen::Options { runtime: cli.runtime.clone() }) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let elapsed = start.elapsed();
+    if cli.stats {
+        eprintln!("model `{}`: {} expression nodes, {} bytes of Rust, generated in {:.1} ms", file.model, file.nodes, file.content.len(), elapsed.as_secs_f64() * 1e3);
+        eprintln!("{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}", "kernel", "nonzeros", "lets", "add", "mul", "div", "trig");
+        for k in &file.kernels {
+            eprintln!(
+                "{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}",
+                k.name,
+                format!("{}/{}", k.nonzeros.0, k.nonzeros.1),
+                k.lets,
+                k.ops.add,
+                k.ops.mul,
+                k.ops.div,
+                k.ops.trig
+            );
+        }
+    }
+    if let Some(target) = &cli.check {
+        return match std::fs::read_to_string(target) {
+            Ok(existing) if existing == file.content => ExitCode::SUCCESS,
+            Ok(_) => {
+                eprintln!(
+                    "error: `{}` is not the code of `{}`: regenerate it with `model-gen {} --name {} -o {}`",
+                    target.display(),
+                    cli.topology.display(),
+                    cli.topology.display(),
+                    name,
+                    target.display()
+                );
+                ExitCode::FAILURE
+            }
+            Err(e) => {
+                eprintln!("error: cannot read `{}`: {e}", target.display());
+                ExitCode::FAILURE
+            }
+        };
+    }
+    match &cli.out {
+        Some(path) => match model_gen::builder::write_file_if_changed(path, file.content.as_bytes()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("{e}");
+                ExitCode::FAILURE
+            }
+        },
+        None => {
+            print!("{}", file.content);
+            ExitCode::SUCCESS
+        }
+    }
+}

@@ -1,0 +1,278 @@
+//! Every kind of mistake in a topology file gives a diagnostic with the file,
+//! the line and column, what is wrong and what to write instead; never a panic.
+
+use model_gen::{Error, Options, generate};
+
+/// A valid two-body model; each case below breaks one thing in it.
+const BASE: &str = r#"name = "arm"
+coordinates = ["a", "b"]
+gravity = [0, 0, "-g"]
+
+[parameters]
+l = { doc = "length", unit = "m" }
+m = 1.0
+g = 9.81
+
+[inputs]
+s = { doc = "target" }
+
+[[bodies]]
+name = "upper"
+parent = "ground"
+rotations = [["x", "a"]]
+com = [0, 0, "-l/2"]
+mass = "m"
+
+[[bodies]]
+name = "lower"
+parent = "upper"
+joint = [0, 0, "-l"]
+rotations = [["y", "b"]]
+com = ["l/2", 0, 0]
+mass = "m"
+
+[[points]]
+name = "tip"
+body = "lower"
+at = ["l", 0, 0]
+
+[[constraints]]
+name = "hold"
+point = "tip"
+target = ["s", 0, 0]
+components = "x"
+"#;
+
+/// Replaces the first occurrence of `from` in BASE (which must be there).
+fn with(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "the base model has no `{from}`");
+    BASE.replacen(from, to, 1)
+}
+
+/// Generates `src` and returns the single diagnostic's (line, column, message, help, rendered).
+fn diagnose(src: &str) -> (usize, usize, String, String, String) {
+    let err = generate("models/arm.toml", src, &Options::default()).expect_err("the file has a mistake");
+    let d = match &err {
+        Error::Invalid(d) => d.clone(),
+        other => panic!("expected a diagnostic, got {other}"),
+    };
+    assert!(!d.is_empty());
+    let rendered = err.to_string();
+    assert!(rendered.contains("--> models/arm.toml:"), "{rendered}");
+    (d[0].line, d[0].column, d[0].message.clone(), d[0].help.clone().unwrap_or_default(), rendered)
+}
+
+fn line_of(src: &str, needle: &str) -> usize {
+    src[..src.find(needle).expect("needle in source")].matches('\n').count() + 1
+}
+
+#[test]
+fn the_base_model_is_valid() {
+    generate("models/arm.toml", BASE, &Options::default()).unwrap();
+}
+
+#[test]
+fn unknown_parent() {
+    let src = with("parent = \"upper\"", "parent = \"uper\"");
+    let (line, col, msg, help, rendered) = diagnose(&src);
+    assert_eq!((line, col), (line_of(&src, "parent = \"uper\""), 10));
+    assert_eq!(msg, "unknown parent `uper` of body `lower`");
+    assert!(help.contains("did you mean `upper`?"), "{help}");
+    assert!(rendered.contains("^^^^^^"), "{rendered}");
+}
+
+#[test]
+fn cycle_of_parents() {
+    let src = with("parent = \"ground\"", "parent = \"lower\"");
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert!(msg.contains("form a cycle of parents"), "{msg}");
+    assert!(msg.contains("upper") && msg.contains("lower"), "{msg}");
+    assert!(help.contains("ground"), "{help}");
+    assert!(line == line_of(&src, "parent = \"lower\"") || line == line_of(&src, "parent = \"upper\""));
+}
+
+#[test]
+fn own_parent() {
+    let src = with("parent = \"upper\"", "parent = \"lower\"");
+    let (line, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the body `lower` is its own parent");
+    assert_eq!(line, line_of(&src, "parent = \"lower\""));
+}
+
+#[test]
+fn unknown_coordinate() {
+    let src = with("[\"y\", \"b\"]", "[\"y\", \"bb\"]");
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "unknown coordinate `bb` in a rotation of body `lower`");
+    assert_eq!((line, col), (line_of(&src, "\"bb\""), 20));
+    assert!(help.contains("did you mean `b`?") && help.contains("coordinates"), "{help}");
+}
+
+#[test]
+fn unknown_symbol_in_a_formula() {
+    let src = with("com = [\"l/2\", 0, 0]", "com = [\"len/2\", 0, 0]");
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "unknown name `len` in the centre of mass");
+    // The column points into the string, at the name itself.
+    assert_eq!((line, col), (line_of(&src, "\"len/2\""), 9));
+    assert!(help.contains("[parameters]"), "{help}");
+}
+
+#[test]
+fn formula_syntax() {
+    let src = with("\"-l/2\"", "\"-l/*2\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("expected a number or a name, found `*`"), "{msg}");
+    let src = with("\"-l/2\"", "\"-l^0.5\"");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert!(msg.contains("not a small integer") && help.contains("sqrt"), "{msg} / {help}");
+}
+
+#[test]
+fn input_in_geometry() {
+    let src = with("joint = [0, 0, \"-l\"]", "joint = [0, 0, \"-s\"]");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the input `s` cannot appear in the joint point");
+    assert!(help.contains("parameters"), "{help}");
+}
+
+#[test]
+fn coordinate_in_a_formula() {
+    let src = with("at = [\"l\", 0, 0]", "at = [\"l*a\", 0, 0]");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the coordinate `a` cannot appear in a point");
+    assert!(help.contains("rotations"), "{help}");
+}
+
+#[test]
+fn duplicate_names() {
+    let src = with("name = \"lower\"", "name = \"upper\"");
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "`upper` is declared twice");
+    assert_eq!(line, line_of(&src, "name = \"upper\"\nparent = \"upper\""));
+    assert!(help.contains(&format!("line {}", line_of(BASE, "name = \"upper\""))), "{help}");
+    let src = with("g = 9.81", "g = 9.81\na = 2.0");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "`a` is declared twice");
+}
+
+#[test]
+fn bad_axis() {
+    let src = with("[\"x\", \"a\"]", "[\"w\", \"a\"]");
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "`w` is not an axis");
+    assert_eq!((line, col), (line_of(&src, "\"w\""), 15));
+    assert!(help.contains("\"x\", \"y\" or \"z\""), "{help}");
+}
+
+#[test]
+fn body_without_mass() {
+    let src = with("mass = \"m\"\n\n[[bodies]]", "\n[[bodies]]");
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the body `upper` has no mass");
+    assert_eq!(line, line_of(&src, "name = \"upper\""));
+    assert!(help.contains("mass = "), "{help}");
+    let src = with("mass = \"m\"", "mass = -2");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the mass of body `upper` is -2");
+}
+
+#[test]
+fn body_without_com() {
+    let src = with("com = [0, 0, \"-l/2\"]\n", "");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the body `upper` has no `com`");
+    assert!(help.contains("com = [0, 0, 0]"), "{help}");
+}
+
+#[test]
+fn unused_and_reused_coordinates() {
+    let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [\"a\", \"b\", \"c\"]");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the coordinate `c` drives no rotation");
+    let src = with("[\"y\", \"b\"]", "[\"y\", \"a\"]");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.starts_with("the coordinate `a` already drives a rotation"), "{msg}");
+}
+
+#[test]
+fn bad_names() {
+    let src = with("name = \"arm\"", "name = \"Arm-1\"");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the model name `Arm-1` is not a snake_case identifier");
+    assert!(help.contains("`arm_1`"), "{help}");
+    let src = with("l = { doc", "fn = { doc");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("`fn` is reserved"), "{msg}");
+    let src = with("name = \"upper\"", "name = \"ground\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("`ground` is reserved"), "{msg}");
+}
+
+#[test]
+fn constraint_mistakes() {
+    let src = with("point = \"tip\"", "point = \"top\"");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "unknown point `top` in constraint `hold`");
+    assert!(help.contains("did you mean `tip`?"), "{help}");
+    let src = with("components = \"x\"", "components = \"xw\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "`xw` is not a set of components");
+    let src = with("target = [\"s\", 0, 0]\n", "");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the constraint `hold` has no target");
+    let src = with("target = [\"s\", 0, 0]", "target = [\"s\", 0]");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "a constraint target needs three components, found 2");
+}
+
+#[test]
+fn toml_syntax_and_unknown_keys() {
+    let src = with("mass = \"m\"", "mass = \"m\"\nmas = 3");
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert!(msg.contains("unknown field `mas`"), "{msg}");
+    assert_eq!(line, line_of(&src, "mas = 3"));
+    assert!(help.contains("spelling"), "{help}");
+    let src = with("m = 1.0", "m = = 1.0");
+    let (line, _, _, _, _) = diagnose(&src);
+    assert_eq!(line, line_of(&src, "m = = 1.0"));
+}
+
+#[test]
+fn definition_cycles() {
+    let src = with("[inputs]", "[definitions]\nd1 = \"d2 + 1\"\nd2 = \"2*d1\"\n\n[inputs]");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("cycle") && msg.contains("d1") && msg.contains("d2"), "{msg}");
+}
+
+#[test]
+fn several_mistakes_are_all_reported() {
+    let src = with("parent = \"upper\"", "parent = \"uper\"").replacen("[\"x\", \"a\"]", "[\"q\", \"a\"]", 1);
+    let err = generate("models/arm.toml", &src, &Options::default()).unwrap_err();
+    assert_eq!(err.diagnostics().len(), 2);
+    assert!(err.to_string().ends_with("2 errors in the topology file"));
+}
+
+#[test]
+fn literal_division_by_zero_is_refused() {
+    let src = with("com = [\"l/2\", 0, 0]", "com = [\"l/0\", 0, 0]");
+    let err = generate("models/arm.toml", &src, &Options::default()).unwrap_err();
+    assert!(matches!(err, Error::NonFinite(_)), "{err}");
+    assert!(err.to_string().contains("inf"), "{err}");
+}
+
+#[test]
+fn garbage_never_panics() {
+    // Truncations and byte flips of a valid file: every one is Ok or a diagnostic.
+    for cut in (0..BASE.len()).step_by(7) {
+        let _ = generate("t.toml", &BASE[..cut], &Options::default());
+    }
+    let bytes = BASE.as_bytes();
+    for (i, flip) in (0..bytes.len()).step_by(11).zip([b'"', b'[', b'=', b'0', b'x', b'\n', b'-', b'/'].iter().cycle()) {
+        let mut b = bytes.to_vec();
+        b[i] = *flip;
+        if let Ok(s) = String::from_utf8(b) {
+            let _ = generate("t.toml", &s, &Options::default());
+        }
+    }
+}
