@@ -128,9 +128,10 @@ impl Arena {
 /// let (q, qd) = (a.find_symbol("q").unwrap(), a.parse("qd").unwrap());
 /// let mut dt = TimeDerivative::new([(q, qd)]);
 /// let v = dt.apply(&mut a, x);
-/// assert_eq!(a.display(v).to_string(), "(* l qd (cos q))");
+/// // Products of products stay nested, so that shared factors are computed once.
+/// assert_eq!(a.display(v).to_string(), "(* l (* qd (cos q)))");
 /// let acc = dt.apply(&mut a, v);
-/// assert_eq!(a.display(acc).to_string(), "(* -1 l (sin q) (^ qd 2))");
+/// assert_eq!(a.display(acc).to_string(), "(* -1 l (* qd (* (sin q) qd)))");
 /// ```
 #[derive(Clone, Debug)]
 pub struct TimeDerivative {

@@ -100,11 +100,13 @@ impl fmt::Debug for Number {
 /// One node of the expression DAG.
 ///
 /// Invariants kept by the smart constructors: `Add` has at least two terms and
-/// `Mul` at least two factors, both sorted (a constant first, then by id) and
-/// flat (no `Add` directly inside an `Add`, no `Mul` inside a `Mul`); at most
-/// one constant each, never `0` in a sum nor `0` or `1` in a product; like
-/// terms and like factors are merged; `Pow` has an exponent other than 0 and 1
-/// and a base that is neither a constant nor a product.
+/// `Mul` at least two factors, both sorted (a constant first, then by id); a
+/// sum is flat (no `Add` directly inside an `Add`); a product may hold other
+/// products as factors (the product of two products keeps them whole, so each
+/// is computed once), never one with a constant factor; at most one constant
+/// each, never `0` in a sum nor `0` or `1` in a product; like terms and like
+/// factors are merged; `Pow` has an exponent other than 0 and 1 and a base
+/// that is neither a constant nor a product.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// A literal number.

@@ -8,17 +8,28 @@
 //! x_b = O_b + R_b · com_b                         CoM (eq. 2–7, A-3)
 //! ```
 //!
-//! and from those, with q̇ the rates and D the time derivative at q̈ = 0
-//! ([`TimeDerivative`]):
+//! and from those, with q̇ the rates and the time derivatives taken at q̈ = 0
+//! (the convective parts) along the tree, Ṙ_b = [ω_b]× R_b:
 //!
 //! ```text
-//! T = ∂x/∂q                                       (eq. 10, 17)
-//! g = D(D x) = (∂(T q̇)/∂q) q̇                      convective acceleration, ẍ = T q̈ + g
+//! ω_b = ω_parent + Σ a_i q̇_i                      a_i the world axis of coordinate i
+//! α_b = α_parent + Σ (ω_i⁻ × a_i) q̇_i             ω_i⁻ the angular velocity of the frame a_i is fixed in
+//! p̈ = ä_O + α_b × r + ω_b × (ω_b × r)             any point p = O_b + r of body b, r = R_b · local
+//! ```
+//!
+//! This is the directional derivative d/dt = Σ q̇_i ∂/∂q_i applied twice to
+//! the positions, taken on the frames rather than on the expanded entries (it
+//! forms no third-order tensor, and costs a few products per point), so
+//!
+//! ```text
+//! T = ∂x/∂q                                       (eq. 10, 17; symbolic differentiation)
+//! g = (∂(T q̇)/∂q) q̇ = ẍ at q̈ = 0                  ẍ = T q̈ + g
 //! C = point − target(u),  C_q = ∂C/∂q,  C_u = ∂C/∂u        (eq. 23–27, 39, A-5)
-//! (∂(C_q q̇)/∂q) q̇ = D_q(D_q C),  bias = D(D C) with u moving too (eq. 22)
+//! (∂(C_q q̇)/∂q) q̇ = p̈ (− p̈ of a target point)
+//! bias = d²C/dt² at q̈ = ü = 0 = (∂(C_q q̇)/∂q) q̇ − D_u(D_u target)   (eq. 22; D_u the time derivative of the formula)
 //! M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b                     (eq. 10, 19; J_b body-frame angular velocity Jacobian)
 //! Q_g = Tᵀ f,  f = m_b · gravity                  (eq. 9, 12)
-//! h = Tᵀ M g + Σ J_bᵀ (I_b D(ω_b) + ω_b × I_b ω_b)   so that M̄ q̈ + h = Q  (eq. 20–21)
+//! h = Tᵀ M g + Σ J_bᵀ (I_b α̃_b + ω̃_b × I_b ω̃_b)   so that M̄ q̈ + h = Q  (eq. 20–21; ~ body frame)
 //! ```
 //!
 //! The world axis of coordinate i is the column a of the frame in which its
@@ -209,6 +220,267 @@ const XYZ: [&str; 3] = ["x", "y", "z"];
 /// Derives every quantity of the module docs for `topo`.
 pub fn derive(topo: &Topology) -> Derived {
     let mut low = Lowering { arena: Arena::new(), names: HashMap::new() };
+    let syms = declare_symbols(topo, &mut low);
+    let nb = topo.bodies.len();
+    let nq = topo.coordinates.len();
+    let ident = identity(&low.arena);
+    let zero3 = [low.arena.zero(); 3];
+    let qd_e: Vec<ExprId> = syms.qd.iter().map(|&s| low.arena.sym(s)).collect();
+
+    // The tree, from the ground: frames, angular velocities and convective
+    // accelerations (α_b, and ä_O of each joint point).
+    let mut rotations: Vec<Mat3> = vec![ident; nb];
+    let mut origins: Vec<[ExprId; 3]> = vec![zero3; nb];
+    let mut omega: Vec<[ExprId; 3]> = vec![zero3; nb];
+    let mut alpha: Vec<[ExprId; 3]> = vec![zero3; nb];
+    let mut origin_acc: Vec<[ExprId; 3]> = vec![zero3; nb];
+    let mut axes: Vec<[ExprId; 3]> = vec![zero3; nq];
+    // The elementary rotation matrix of every coordinate, for the body-frame axes.
+    let mut elem: Vec<Mat3> = vec![ident; nq];
+    for &b in &topo.order {
+        let body = &topo.bodies[b];
+        let parent = body.parent.map(|p| (rotations[p], origins[p], omega[p], alpha[p], origin_acc[p]));
+        let (r_parent, o_parent, w_parent, al_parent, acc_parent) = parent.unwrap_or((ident, zero3, zero3, zero3, zero3));
+        let joint = low.lower3(&body.joint);
+        let a = &mut low.arena;
+        let offset = matvec(a, &r_parent, &joint);
+        origins[b] = add3(a, &o_parent, &offset);
+        origin_acc[b] = point_acceleration(a, &acc_parent, &w_parent, &al_parent, &offset);
+        let (mut r, mut w, mut al) = (r_parent, w_parent, al_parent);
+        for rot in &body.rotations {
+            let i = rot.coordinate;
+            let k = rot.axis.index();
+            let axis = [r[0][k], r[1][k], r[2][k]];
+            // α += (ω × a_i) q̇_i with ω the frame's angular velocity before this rotation.
+            let turning = cross(a, &w, &axis);
+            let turning = scale3(a, &turning, qd_e[i]);
+            al = add3(a, &al, &turning);
+            let spin = scale3(a, &axis, qd_e[i]);
+            w = add3(a, &w, &spin);
+            axes[i] = axis;
+            let q = a.sym(syms.q[i]);
+            let (s, c) = (a.sin(q), a.cos(q));
+            elem[i] = elementary(a, rot.axis, s, c);
+            r = matmul(a, &r, &elem[i]);
+        }
+        for (i, row) in r.iter().enumerate() {
+            for (j, &e) in row.iter().enumerate() {
+                a.set_hint(e, format!("r_{}_{i}{j}", body.name));
+            }
+        }
+        for k in 0..3 {
+            a.set_hint(origins[b][k], format!("{}_origin_{}", body.name, XYZ[k]));
+            a.set_hint(w[k], format!("omega_{}_{}", body.name, XYZ[k]));
+            a.set_hint(al[k], format!("alpha_{}_{}", body.name, XYZ[k]));
+        }
+        rotations[b] = r;
+        omega[b] = w;
+        alpha[b] = al;
+    }
+
+    // A point of body b at `local` in its frame: its position and its convective acceleration.
+    let attached = |low: &mut Lowering, b: usize, local: &[Ast; 3], name: &str| {
+        let local = low.lower3(local);
+        let a = &mut low.arena;
+        let r = matvec(a, &rotations[b], &local);
+        let x = add3(a, &origins[b], &r);
+        let acc = point_acceleration(a, &origin_acc[b], &omega[b], &alpha[b], &r);
+        for k in 0..3 {
+            a.set_hint(x[k], format!("{name}_{}", XYZ[k]));
+        }
+        (x, acc)
+    };
+    let mut com = Vec::with_capacity(3 * nb);
+    let mut com_convective = Vec::with_capacity(3 * nb);
+    for (b, body) in topo.bodies.iter().enumerate() {
+        let (x, acc) = attached(&mut low, b, &body.com, &format!("com_{}", body.name));
+        com.extend_from_slice(&x);
+        com_convective.extend_from_slice(&acc);
+    }
+    let mut points = Vec::with_capacity(3 * topo.points.len());
+    let mut point_convective = Vec::with_capacity(3 * topo.points.len());
+    for p in &topo.points {
+        let (x, acc) = attached(&mut low, p.body, &p.at, &p.name);
+        points.extend_from_slice(&x);
+        point_convective.extend_from_slice(&acc);
+    }
+    let masses: Vec<ExprId> = topo.bodies.iter().map(|b| low.lower(&b.mass)).collect();
+
+    // Constraints: C = p − target, its convective term p̈ − p̈_target, and the
+    // bias with the inputs moving, where a formula target contributes D_u(D_u target).
+    let ud_e: Vec<ExprId> = syms.ud.iter().map(|&s| low.arena.sym(s)).collect();
+    let mut du = TimeDerivative::new(syms.u.iter().copied().zip(ud_e.iter().copied()));
+    let mut constraints = Vec::new();
+    let mut constraint_convective = Vec::new();
+    let mut constraint_bias = Vec::new();
+    for c in &topo.constraints {
+        let (target, target_acc, target_input_acc) = match &c.target {
+            Target::Formula(f) => {
+                let t = low.lower3(f);
+                let a = &mut low.arena;
+                let tacc = t.map(|e| {
+                    let v = du.apply(a, e);
+                    du.apply(a, v)
+                });
+                (t, zero3, tacc)
+            }
+            Target::Point(j) => {
+                let j = *j;
+                (
+                    [points[3 * j], points[3 * j + 1], points[3 * j + 2]],
+                    [point_convective[3 * j], point_convective[3 * j + 1], point_convective[3 * j + 2]],
+                    zero3,
+                )
+            }
+        };
+        let a = &mut low.arena;
+        for &k in &c.components {
+            constraints.push(a.sub(points[3 * c.point + k], target[k]));
+            let conv = a.sub(point_convective[3 * c.point + k], target_acc[k]);
+            constraint_convective.push(conv);
+            constraint_bias.push(a.sub(conv, target_input_acc[k]));
+        }
+    }
+
+    let gravity_vec = low.lower3(&topo.gravity);
+    let inertias: Vec<Option<Mat3>> = topo
+        .bodies
+        .iter()
+        .map(|b| {
+            b.inertia.as_ref().map(|i| {
+                let mut m = [[low.arena.zero(); 3]; 3];
+                for (r, row) in m.iter_mut().enumerate() {
+                    for (c, e) in row.iter_mut().enumerate() {
+                        *e = low.lower(i.entry(r, c));
+                    }
+                }
+                m
+            })
+        })
+        .collect();
+
+    let mut a = low.arena;
+    let com_jacobian = jacobian(&mut a, &com, &syms.q);
+    let point_jacobian = jacobian(&mut a, &points, &syms.q);
+    let constraint_jacobian = jacobian(&mut a, &constraints, &syms.q);
+    let constraint_input_jacobian = jacobian(&mut a, &constraints, &syms.u);
+
+    // Angular velocity Jacobians: world frame (output) and body frame (mass matrix).
+    let inertial_bodies: Vec<usize> = (0..nb).filter(|&b| inertias[b].is_some()).collect();
+    let mut angular_jacobian = Vec::new();
+    let mut angular_convective = Vec::new();
+    let mut body_jacobians: Vec<Vec<[ExprId; 3]>> = Vec::new(); // per inertial body, per coordinate
+    for &b in &inertial_bodies {
+        let chain = topo.chain(b);
+        let mut jw = vec![zero3; nq];
+        for &i in &chain {
+            jw[i] = axes[i];
+        }
+        // Body-frame axis of coordinate i: Sᵀ e_a, S the product of the rotations after i.
+        let mut jb = vec![zero3; nq];
+        let mut s = identity(&a);
+        for &i in chain.iter().rev() {
+            let k = topo.coordinates[i].axis.index();
+            jb[i] = s[k];
+            s = matmul(&mut a, &elem[i], &s);
+        }
+        for r in 0..3 {
+            for col in &jw {
+                angular_jacobian.push(col[r]);
+            }
+        }
+        angular_convective.extend_from_slice(&alpha[b]);
+        body_jacobians.push(jb);
+    }
+
+    // M̄ = Tᵀ M T + Σ J_bᵀ I J_b, symmetric: computed for i ≤ j.
+    let mut mass_matrix = vec![a.zero(); nq * nq];
+    for i in 0..nq {
+        for j in i..nq {
+            let mut terms = Vec::new();
+            for b in 0..nb {
+                let col = |k: usize, c: usize| com_jacobian[(3 * b + k) * nq + c];
+                let s: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k, i), col(k, j))).collect();
+                let dot = a.add(&s);
+                terms.push(a.mul2(masses[b], dot));
+            }
+            for (n, &b) in inertial_bodies.iter().enumerate() {
+                let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
+                let (ji, jj) = (body_jacobians[n][i], body_jacobians[n][j]);
+                let ij = matvec(&mut a, &inertia, &jj);
+                terms.push(a.dot(&ji, &ij));
+            }
+            let e = a.add(&terms);
+            mass_matrix[i * nq + j] = e;
+            mass_matrix[j * nq + i] = e;
+        }
+    }
+
+    // Q_g = Σ_b T_bᵀ m_b gravity and h = Σ_b T_bᵀ m_b g_b + Σ J_bᵀ (I α̃ + ω̃ × I ω̃),
+    // with ω̃ = J_b q̇ and α̃ = R_bᵀ α_b in the body frame.
+    let mut rot_terms: Vec<[ExprId; 3]> = Vec::new();
+    for (n, &b) in inertial_bodies.iter().enumerate() {
+        let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
+        let mut w = zero3;
+        for (r, wr) in w.iter_mut().enumerate() {
+            let terms: Vec<ExprId> = (0..nq).map(|i| a.mul2(body_jacobians[n][i][r], qd_e[i])).collect();
+            *wr = a.add(&terms);
+        }
+        let rt = transpose(&rotations[b]);
+        let wdot = matvec(&mut a, &rt, &alpha[b]);
+        let iw = matvec(&mut a, &inertia, &w);
+        let iwdot = matvec(&mut a, &inertia, &wdot);
+        let gyro = cross(&mut a, &w, &iw);
+        rot_terms.push(add3(&mut a, &iwdot, &gyro));
+    }
+    let mut gravity = Vec::with_capacity(nq);
+    let mut inertial_bias = Vec::with_capacity(nq);
+    for i in 0..nq {
+        let (mut gterms, mut hterms) = (Vec::new(), Vec::new());
+        for b in 0..nb {
+            let col = |k: usize| com_jacobian[(3 * b + k) * nq + i];
+            let gs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), gravity_vec[k])).collect();
+            let hs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), com_convective[3 * b + k])).collect();
+            let (gd, hd) = (a.add(&gs), a.add(&hs));
+            gterms.push(a.mul2(masses[b], gd));
+            hterms.push(a.mul2(masses[b], hd));
+        }
+        for (n, t) in rot_terms.iter().enumerate() {
+            hterms.push(a.dot(&body_jacobians[n][i], t));
+        }
+        gravity.push(a.add(&gterms));
+        inertial_bias.push(a.add(&hterms));
+    }
+
+    Derived {
+        arena: a,
+        syms,
+        rotations,
+        origins,
+        axes,
+        com,
+        com_jacobian,
+        com_convective,
+        points,
+        point_jacobian,
+        point_convective,
+        inertial_bodies,
+        angular_jacobian,
+        angular_convective,
+        constraints,
+        constraint_jacobian,
+        constraint_convective,
+        constraint_input_jacobian,
+        constraint_bias,
+        mass_matrix,
+        gravity,
+        inertial_bias,
+    }
+}
+
+/// Declares parameters, coordinates and their rates, inputs and their rates,
+/// and lowers the definitions.
+fn declare_symbols(topo: &Topology, low: &mut Lowering) -> Symbols {
     let mut syms = Symbols::default();
     for (i, p) in topo.parameters.iter().enumerate() {
         let s = low.arena.symbol(&p.name, SymbolKind::Parameter(i));
@@ -236,273 +508,23 @@ pub fn derive(topo: &Topology) -> Derived {
         low.arena.set_hint(e, name.clone());
         low.names.insert(name.clone(), e);
     }
+    syms
+}
 
-    let nb = topo.bodies.len();
-    let nq = topo.coordinates.len();
-    let ident = identity(&low.arena);
-    let zero3 = [low.arena.zero(); 3];
-    let mut rotations: Vec<Mat3> = vec![ident; nb];
-    let mut origins: Vec<[ExprId; 3]> = vec![zero3; nb];
-    let mut axes: Vec<[ExprId; 3]> = vec![zero3; nq];
-    // The elementary rotation matrix of every coordinate, for the body-frame axes.
-    let mut elem: Vec<Mat3> = vec![ident; nq];
+/// The convective acceleration of a point at r from a frame origin with
+/// convective acceleration `origin`: ä_O + α × r + ω × (ω × r).
+fn point_acceleration(a: &mut Arena, origin: &[ExprId; 3], w: &[ExprId; 3], al: &[ExprId; 3], r: &[ExprId; 3]) -> [ExprId; 3] {
+    let tangential = cross(a, al, r);
+    let wr = cross(a, w, r);
+    let centripetal = cross(a, w, &wr);
+    let sum = add3(a, &tangential, &centripetal);
+    add3(a, origin, &sum)
+}
 
-    for &b in &topo.order {
-        let body = &topo.bodies[b];
-        let (r_parent, o_parent) = match body.parent {
-            Some(p) => (rotations[p], origins[p]),
-            None => (ident, zero3),
-        };
-        let joint = low.lower3(&body.joint);
-        let a = &mut low.arena;
-        let offset = matvec(a, &r_parent, &joint);
-        let origin = add3(a, &o_parent, &offset);
-        let mut r = r_parent;
-        for rot in &body.rotations {
-            let q = a.sym(syms.q[rot.coordinate]);
-            let (s, c) = (a.sin(q), a.cos(q));
-            let e = elementary(a, rot.axis, s, c);
-            elem[rot.coordinate] = e;
-            r = matmul(a, &r, &e);
-            let k = rot.axis.index();
-            axes[rot.coordinate] = [r[0][k], r[1][k], r[2][k]];
-        }
-        for (i, row) in r.iter().enumerate() {
-            for (j, &e) in row.iter().enumerate() {
-                a.set_hint(e, format!("r_{}_{i}{j}", body.name));
-            }
-        }
-        for (k, &e) in origin.iter().enumerate() {
-            a.set_hint(e, format!("{}_origin_{}", body.name, XYZ[k]));
-        }
-        rotations[b] = r;
-        origins[b] = origin;
-    }
+fn scale3(a: &mut Arena, v: &[ExprId; 3], k: ExprId) -> [ExprId; 3] {
+    [a.mul2(v[0], k), a.mul2(v[1], k), a.mul2(v[2], k)]
+}
 
-    // CoMs and points.
-    let mut com = Vec::with_capacity(3 * nb);
-    let mut masses = Vec::with_capacity(nb);
-    for (b, body) in topo.bodies.iter().enumerate() {
-        let local = low.lower3(&body.com);
-        masses.push(low.lower(&body.mass));
-        let a = &mut low.arena;
-        let off = matvec(a, &rotations[b], &local);
-        let x = add3(a, &origins[b], &off);
-        for (k, &e) in x.iter().enumerate() {
-            a.set_hint(e, format!("com_{}_{}", body.name, XYZ[k]));
-        }
-        com.extend_from_slice(&x);
-    }
-    let mut points = Vec::with_capacity(3 * topo.points.len());
-    for p in &topo.points {
-        let local = low.lower3(&p.at);
-        let a = &mut low.arena;
-        let off = matvec(a, &rotations[p.body], &local);
-        let x = add3(a, &origins[p.body], &off);
-        for (k, &e) in x.iter().enumerate() {
-            a.set_hint(e, format!("{}_{}", p.name, XYZ[k]));
-        }
-        points.extend_from_slice(&x);
-    }
-
-    // Constraints.
-    let mut constraints = Vec::new();
-    for c in &topo.constraints {
-        let target = match &c.target {
-            Target::Formula(f) => low.lower3(f),
-            Target::Point(j) => [points[3 * j], points[3 * j + 1], points[3 * j + 2]],
-        };
-        let a = &mut low.arena;
-        for &k in &c.components {
-            let p = points[3 * c.point + k];
-            constraints.push(a.sub(p, target[k]));
-        }
-    }
-
-    let gravity_vec = low.lower3(&topo.gravity);
-    let inertias: Vec<Option<Mat3>> = topo
-        .bodies
-        .iter()
-        .map(|b| {
-            b.inertia.as_ref().map(|i| {
-                let mut m = [[low.arena.zero(); 3]; 3];
-                for (r, row) in m.iter_mut().enumerate() {
-                    for (c, e) in row.iter_mut().enumerate() {
-                        *e = low.lower(i.entry(r, c));
-                    }
-                }
-                m
-            })
-        })
-        .collect();
-
-    let mut a = low.arena;
-    let qd_e: Vec<ExprId> = syms.qd.iter().map(|&s| a.sym(s)).collect();
-    let ud_e: Vec<ExprId> = syms.ud.iter().map(|&s| a.sym(s)).collect();
-    let mut dq = TimeDerivative::new(syms.q.iter().copied().zip(qd_e.iter().copied()));
-    let mut dfull =
-        TimeDerivative::new(syms.q.iter().copied().zip(qd_e.iter().copied()).chain(syms.u.iter().copied().zip(ud_e.iter().copied())));
-
-    let com_jacobian = jacobian(&mut a, &com, &syms.q);
-    let com_convective: Vec<ExprId> = com
-        .iter()
-        .map(|&x| {
-            let v = dq.apply(&mut a, x);
-            dq.apply(&mut a, v)
-        })
-        .collect();
-    let point_jacobian = jacobian(&mut a, &points, &syms.q);
-    let point_convective: Vec<ExprId> = points
-        .iter()
-        .map(|&x| {
-            let v = dq.apply(&mut a, x);
-            dq.apply(&mut a, v)
-        })
-        .collect();
-    let constraint_jacobian = jacobian(&mut a, &constraints, &syms.q);
-    let constraint_input_jacobian = jacobian(&mut a, &constraints, &syms.u);
-    let constraint_convective: Vec<ExprId> = constraints
-        .iter()
-        .map(|&c| {
-            let v = dq.apply(&mut a, c);
-            dq.apply(&mut a, v)
-        })
-        .collect();
-    let constraint_bias: Vec<ExprId> = constraints
-        .iter()
-        .map(|&c| {
-            let v = dfull.apply(&mut a, c);
-            dfull.apply(&mut a, v)
-        })
-        .collect();
-
-    // Angular velocity Jacobians: world frame (output) and body frame (mass matrix).
-    let inertial_bodies: Vec<usize> = (0..nb).filter(|&b| inertias[b].is_some()).collect();
-    let mut angular_jacobian = Vec::new();
-    let mut angular_convective = Vec::new();
-    let mut body_jacobians: Vec<Vec<[ExprId; 3]>> = Vec::new(); // per inertial body, per coordinate
-    for &b in &inertial_bodies {
-        let chain = topo.chain(b);
-        let mut jw = vec![zero3; nq];
-        for &i in &chain {
-            jw[i] = axes[i];
-        }
-        // Body-frame axis of coordinate i: Sᵀ e_a, S the product of the rotations after i.
-        let mut jb = vec![zero3; nq];
-        let mut s = identity(&a);
-        for &i in chain.iter().rev() {
-            let k = topo.coordinates[i].axis.index();
-            jb[i] = s[k];
-            s = matmul(&mut a, &elem[i], &s);
-        }
-        for r in 0..3 {
-            for col in &jw {
-                angular_jacobian.push(col[r]);
-            }
-        }
-        for r in 0..3 {
-            let terms: Vec<ExprId> = (0..nq).map(|i| a.mul2(jw[i][r], qd_e[i])).collect();
-            let w = a.add(&terms);
-            angular_convective.push(dq.apply(&mut a, w));
-        }
-        body_jacobians.push(jb);
-    }
-
-    // M̄ = Tᵀ M T + Σ J_bᵀ I J_b, symmetric: computed for i ≤ j.
-    let mut mass_matrix = vec![a.zero(); nq * nq];
-    for i in 0..nq {
-        for j in i..nq {
-            let mut terms = Vec::new();
-            for b in 0..nb {
-                let mut s = Vec::new();
-                for k in 0..3 {
-                    let (ti, tj) = (com_jacobian[(3 * b + k) * nq + i], com_jacobian[(3 * b + k) * nq + j]);
-                    s.push(a.mul2(ti, tj));
-                }
-                let dot = a.add(&s);
-                terms.push(a.mul2(masses[b], dot));
-            }
-            for (n, &b) in inertial_bodies.iter().enumerate() {
-                let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
-                let (ji, jj) = (body_jacobians[n][i], body_jacobians[n][j]);
-                let ij = matvec(&mut a, &inertia, &jj);
-                terms.push(a.dot(&ji, &ij));
-            }
-            let e = a.add(&terms);
-            mass_matrix[i * nq + j] = e;
-            mass_matrix[j * nq + i] = e;
-        }
-    }
-
-    // Q_g = Σ_b T_bᵀ m_b gravity.
-    let mut gravity = Vec::with_capacity(nq);
-    for i in 0..nq {
-        let mut terms = Vec::new();
-        for b in 0..nb {
-            let mut s = Vec::new();
-            for (k, &gk) in gravity_vec.iter().enumerate() {
-                s.push(a.mul2(com_jacobian[(3 * b + k) * nq + i], gk));
-            }
-            let dot = a.add(&s);
-            terms.push(a.mul2(masses[b], dot));
-        }
-        gravity.push(a.add(&terms));
-    }
-
-    // h = Tᵀ M g + Σ J_bᵀ (I D(ω_b) + ω_b × I ω_b).
-    let mut rot_terms: Vec<[ExprId; 3]> = Vec::new();
-    for (n, &b) in inertial_bodies.iter().enumerate() {
-        let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
-        let mut w = zero3;
-        for (r, wr) in w.iter_mut().enumerate() {
-            let terms: Vec<ExprId> = (0..nq).map(|i| a.mul2(body_jacobians[n][i][r], qd_e[i])).collect();
-            *wr = a.add(&terms);
-        }
-        let wdot = [dq.apply(&mut a, w[0]), dq.apply(&mut a, w[1]), dq.apply(&mut a, w[2])];
-        let iw = matvec(&mut a, &inertia, &w);
-        let iwdot = matvec(&mut a, &inertia, &wdot);
-        let gyro = cross(&mut a, &w, &iw);
-        rot_terms.push(add3(&mut a, &iwdot, &gyro));
-    }
-    let mut inertial_bias = Vec::with_capacity(nq);
-    for i in 0..nq {
-        let mut terms = Vec::new();
-        for b in 0..nb {
-            let mut s = Vec::new();
-            for k in 0..3 {
-                s.push(a.mul2(com_jacobian[(3 * b + k) * nq + i], com_convective[3 * b + k]));
-            }
-            let dot = a.add(&s);
-            terms.push(a.mul2(masses[b], dot));
-        }
-        for (n, t) in rot_terms.iter().enumerate() {
-            terms.push(a.dot(&body_jacobians[n][i], t));
-        }
-        inertial_bias.push(a.add(&terms));
-    }
-
-    Derived {
-        arena: a,
-        syms,
-        rotations,
-        origins,
-        axes,
-        com,
-        com_jacobian,
-        com_convective,
-        points,
-        point_jacobian,
-        point_convective,
-        inertial_bodies,
-        angular_jacobian,
-        angular_convective,
-        constraints,
-        constraint_jacobian,
-        constraint_convective,
-        constraint_input_jacobian,
-        constraint_bias,
-        mass_matrix,
-        gravity,
-        inertial_bias,
-    }
+fn transpose(m: &Mat3) -> Mat3 {
+    [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
 }

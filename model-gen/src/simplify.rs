@@ -7,12 +7,14 @@
 //! |---|---|
 //! | constant folding | `(+ 1 2)` → `3`, `(sin 0)` → `0` |
 //! | additive and multiplicative identities | `(+ x 0)` → `x`, `(* 1 x)` → `x`, `(* 0 x)` → `0` |
-//! | flattening and sorting of `+` and `*` | `(+ a (+ b c))` → `(+ a b c)` |
+//! | flattening sums, sorting operands | `(+ a (+ b c))` → `(+ a b c)`, `(* y x)` → `(* x y)` |
+//! | a product of products keeps them whole | `(* (* a b) (* c d))` stays, `(* 2 (* a b))` → `(* 2 a b)` |
 //! | merging like terms | `(+ x (* 2 x))` → `(* 3 x)`, `(+ x (- x))` → `0` |
 //! | a constant factor spread over a sum inside a sum | `(+ x (* -1 (+ x y)))` → `(* -1 y)` |
 //! | merging like factors | `(* x x)` → `(^ x 2)`, `(* x (/ 1 x))` → `1` |
 //! | integer powers | `(^ (^ x 2) 3)` → `(^ x 6)`, `(^ (* 2 x) 2)` → `(* 4 (^ x 2))`, `(^ (sqrt x) 2)` → `x` |
 //! | odd and even functions | `(sin (- x))` → `(- (sin x))`, `(cos (- x))` → `(cos x)` |
+//! | Pythagoras | `(+ (* a (^ (sin x) 2)) (* a (^ (cos x) 2)))` → `a` |
 //!
 //! ```
 //! use model_gen::expr::Arena;
@@ -25,7 +27,7 @@
 //! ```
 //!
 //! Not applied (on purpose, to keep expressions from growing): distributing a
-//! product over a sum, and trigonometric identities such as sin² + cos² = 1.
+//! product over a sum, and trigonometric identities other than sin² + cos² = 1.
 
 use crate::expr::{Arena, ExprId, Node, Number};
 
@@ -72,10 +74,7 @@ impl Arena {
         }
         // Merge like terms: same base, coefficients summed.
         parts.sort_by_key(|&(base, _)| base);
-        let mut out: Vec<ExprId> = Vec::with_capacity(parts.len() + 1);
-        if constant != 0.0 {
-            out.push(self.num(constant));
-        }
+        let mut merged: Vec<(ExprId, f64)> = Vec::with_capacity(parts.len());
         let mut i = 0;
         while i < parts.len() {
             let base = parts[i].0;
@@ -85,9 +84,19 @@ impl Arena {
                 i += 1;
             }
             if coef != 0.0 {
-                let c = self.num(coef);
-                out.push(self.mul(&[c, base]));
+                merged.push((base, coef));
             }
+        }
+        if let Some(folded) = self.pythagoras(&merged, constant) {
+            return folded;
+        }
+        let mut out: Vec<ExprId> = Vec::with_capacity(merged.len() + 1);
+        if constant != 0.0 {
+            out.push(self.num(constant));
+        }
+        for (base, coef) in merged {
+            let c = self.num(coef);
+            out.push(self.mul(&[c, base]));
         }
         match out.len() {
             0 => self.zero(),
@@ -97,6 +106,46 @@ impl Arena {
                 self.intern(Node::Add(out.into_boxed_slice()))
             }
         }
+    }
+
+    /// The rule c·m·sin²x + c·m·cos²x = c·m: finds one such pair among the
+    /// merged terms (base, coefficient) of a sum and rebuilds the sum without it.
+    fn pythagoras(&mut self, merged: &[(ExprId, f64)], constant: f64) -> Option<ExprId> {
+        for (k, &(base, coef)) in merged.iter().enumerate() {
+            let factors: Vec<ExprId> = match self.node(base) {
+                Node::Mul(f) => f.to_vec(),
+                _ => vec![base],
+            };
+            for (fi, &f) in factors.iter().enumerate() {
+                let Node::Pow(s, 2) = *self.node(f) else { continue };
+                let Node::Sin(x) = *self.node(s) else { continue };
+                let Some(cos) = self.lookup(&Node::Cos(x)) else { continue };
+                let Some(cos2) = self.lookup(&Node::Pow(cos, 2)) else { continue };
+                let mut partner_factors = factors.clone();
+                partner_factors[fi] = cos2;
+                let rest: Vec<ExprId> = factors.iter().enumerate().filter(|&(j, _)| j != fi).map(|(_, &g)| g).collect();
+                let partner = if partner_factors.len() == 1 {
+                    Some(cos2)
+                } else {
+                    self.sort_operands(&mut partner_factors);
+                    self.lookup(&Node::Mul(partner_factors.into_boxed_slice()))
+                };
+                let Some(partner) = partner else { continue };
+                let Some(pk) = merged.iter().position(|&(b, c)| b == partner && c == coef) else { continue };
+                let c = self.num(coef);
+                let mut terms: Vec<ExprId> = vec![self.num(constant)];
+                let rest = if rest.is_empty() { self.one() } else { self.mul(&rest) };
+                terms.push(self.mul(&[c, rest]));
+                for (j, &(b, cj)) in merged.iter().enumerate() {
+                    if j != k && j != pk {
+                        let cj = self.num(cj);
+                        terms.push(self.mul(&[cj, b]));
+                    }
+                }
+                return Some(self.add(&terms));
+            }
+        }
+        None
     }
 
     /// Splits `scale · t` into a constant and (coefficient, base) pairs,
@@ -137,8 +186,19 @@ impl Arena {
     pub fn mul(&mut self, factors: &[ExprId]) -> ExprId {
         let mut coef = 1.0;
         let mut parts: Vec<(ExprId, i32)> = Vec::with_capacity(factors.len());
+        // A product of a product with something else keeps the inner product as
+        // one factor: computed once, it is reused wherever it appears (the
+        // product of two monomials costs one multiplication, not the sum of
+        // their lengths). Only a constant is folded into a product.
+        let compound = factors.iter().filter(|&&f| !matches!(self.node(f), Node::Const(_))).count() > 1;
         for &f in factors {
-            self.collect_factor(f, &mut coef, &mut parts);
+            if compound && matches!(self.node(f), Node::Mul(_)) {
+                let (c, base) = self.split_coefficient(f);
+                coef *= c;
+                parts.push((base, 1));
+            } else {
+                self.collect_factor(f, &mut coef, &mut parts);
+            }
         }
         if coef == 0.0 {
             return self.zero();
@@ -183,12 +243,19 @@ impl Arena {
         self.intern(Node::Mul(out.into_boxed_slice()))
     }
 
+    /// Adds factor `f` to a product under construction: a constant to the
+    /// coefficient, a product by its own factors (one level: products nested in
+    /// it stay whole), a power by its base and exponent.
     fn collect_factor(&mut self, f: ExprId, coef: &mut f64, parts: &mut Vec<(ExprId, i32)>) {
         match self.node(f).clone() {
             Node::Const(n) => *coef *= n.value(),
             Node::Mul(children) => {
                 for &c in children.iter() {
-                    self.collect_factor(c, coef, parts);
+                    match self.node(c) {
+                        Node::Const(n) => *coef *= n.value(),
+                        Node::Pow(b, n) => parts.push((*b, *n)),
+                        _ => parts.push((c, 1)),
+                    }
                 }
             }
             Node::Pow(b, n) => parts.push((b, n)),
@@ -329,6 +396,30 @@ mod tests {
         assert_eq!(s("(^ (sqrt x) 2)"), "x");
         assert_eq!(s("(* (sqrt x) (sqrt x))"), "x");
         assert_eq!(s("(* (sqrt 2) (sqrt y) (sqrt y))"), s("(* (sqrt 2) y)"));
+    }
+
+    /// Whether two texts are the same node of one arena.
+    fn same(x: &str, y: &str) -> bool {
+        let mut a = Arena::new();
+        let (p, q) = (a.parse(x).unwrap(), a.parse(y).unwrap());
+        p == q
+    }
+
+    #[test]
+    fn pythagoras() {
+        assert_eq!(s("(+ (^ (sin x) 2) (^ (cos x) 2))"), "1");
+        assert!(same("(+ (* a (^ (sin x) 2)) (* a (^ (cos x) 2)) b)", "(+ a b)"));
+        assert_eq!(s("(+ (* 3 a (^ (sin x) 2)) (* 3 a (^ (cos x) 2)))"), "(* 3 a)");
+        // Unequal coefficients are left alone.
+        assert!(!same("(+ (* 2 (^ (sin x) 2)) (^ (cos x) 2))", "(+ 1 (^ (sin x) 2))"));
+    }
+
+    #[test]
+    fn products_of_products_stay_whole() {
+        assert!(same("(* (* a b) (* c d))", "(* (* d c) (* b a))"));
+        assert!(!same("(* (* a b) (* c d))", "(* a b c d)"));
+        assert_eq!(s("(* 2 (* a b))"), "(* 2 a b)");
+        assert!(same("(* (* -2 a b) (* 3 c d))", "(* -6 (* a b) (* c d))"));
     }
 
     #[test]

@@ -71,7 +71,9 @@ fn kernels_are_straight_line_code() {
         // The body ends at the first closing brace in column 0 (or is `{}` for an empty output).
         let body = &f[..f.find("\n}\n").or_else(|| f.find("{}\n")).expect("function end")];
         kernels += 1;
-        for banned in ["if ", "match ", "for ", "while ", "loop ", "Vec", "Box", "vec!", "unwrap", "expect(", "panic!", "unsafe", "as usize"] {
+        for banned in
+            ["if ", "match ", "for ", "while ", "loop ", "Vec", "Box", "vec!", "unwrap", "expect(", "panic!", "unsafe", "as usize"]
+        {
             assert!(!body.contains(banned), "`{banned}` in generated kernel `{}`", &f[..f.find('(').unwrap()]);
         }
     }

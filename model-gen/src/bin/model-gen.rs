@@ -51,7 +51,13 @@ fn main() -> ExitCode {
     };
     let elapsed = start.elapsed();
     if cli.stats {
-        eprintln!("model `{}`: {} expression nodes, {} bytes of Rust, generated in {:.1} ms", file.model, file.nodes, file.content.len(), elapsed.as_secs_f64() * 1e3);
+        eprintln!(
+            "model `{}`: {} expression nodes, {} bytes of Rust, generated in {:.1} ms",
+            file.model,
+            file.nodes,
+            file.content.len(),
+            elapsed.as_secs_f64() * 1e3
+        );
         eprintln!("{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}", "kernel", "nonzeros", "lets", "add", "mul", "div", "trig");
         for k in &file.kernels {
             eprintln!(
