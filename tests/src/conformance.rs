@@ -103,8 +103,8 @@ pub fn check_model<
         }
         let mut axes = [[0.0; 3]; NQ];
         model.joint_axes(&q, &mut axes);
-        for i in 0..NQ {
-            assert_close("axis", &axes[i], frames.axis[i].as_slice(), EXACT_TOL);
+        for (axis, want) in axes.iter().zip(&frames.axis) {
+            assert_close("axis", axis, want.as_slice(), EXACT_TOL);
         }
 
         // Jacobians against central differences.
@@ -230,9 +230,9 @@ pub fn check_model<
         let mut mm = [[0.0; NQ]; NQ];
         model.mass_matrix(&q, &mut mm);
         assert_close("Mbar", &flat(&mm), &want, FD_TOL);
-        for i in 0..NQ {
-            for j in 0..NQ {
-                assert_eq!(mm[i][j], mm[j][i], "M̄ is symmetric");
+        for (i, row) in mm.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                assert_eq!(*v, mm[j][i], "M̄ is symmetric");
             }
         }
 

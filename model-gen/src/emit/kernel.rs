@@ -1,0 +1,188 @@
+//! One kernel: its `let` bindings in dependency order, then its outputs.
+
+use std::collections::HashSet;
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use super::expr::{Prec, Renderer};
+use super::{EmittedKernel, Ops, doc_attrs};
+use crate::expr::{Arena, ExprId, Node, SymbolKind};
+use crate::kernels::{Arg, Kernel};
+use crate::schedule::{Schedule, schedule};
+
+/// Emits one kernel's function.
+pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> EmittedKernel {
+    let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
+    let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data"];
+    for o in &kernel.outputs {
+        reserved.push(o.name);
+    }
+    let plan: Schedule = schedule(arena, &roots, &reserved);
+    let mut r = Renderer { arena, names: &plan.names, ops: Ops::default() };
+    let mut body = TokenStream::new();
+
+    // Arguments actually read.
+    let mut used_args = [false; 4];
+    let mut model_used = false;
+    for &s in &plan.symbols {
+        let info = arena.symbol_info(s);
+        let e = arena.lookup(&Node::Sym(s)).unwrap_or_else(|| unreachable!("used symbols are nodes"));
+        let name = format_ident!("{}", plan.names[&e]);
+        let (src, idx) = match info.kind {
+            SymbolKind::Parameter(_) => {
+                model_used = true;
+                let field = format_ident!("{}", info.name);
+                body.extend(quote!(let #name = m.#field;));
+                continue;
+            }
+            SymbolKind::Coordinate(i) => (Arg::Q, i),
+            SymbolKind::Rate(i) => (Arg::Qd, i),
+            SymbolKind::Input(i) => (Arg::U, i),
+            SymbolKind::InputRate(i) => (Arg::Ud, i),
+            SymbolKind::Free => unreachable!("models have no free symbols"),
+        };
+        used_args[src as usize] = true;
+        let arg = format_ident!("{}", src.name());
+        let idx = Literal::usize_unsuffixed(idx);
+        body.extend(quote!(let #name = #arg[#idx];));
+    }
+
+    let mut skip = HashSet::new();
+    for &e in &plan.bound {
+        if skip.contains(&e) {
+            continue;
+        }
+        let name = format_ident!("{}", plan.names[&e]);
+        if let Some(&c) = plan.sin_cos.get(&e) {
+            let cname = format_ident!("{}", plan.names[&c]);
+            let x = match arena.node(e) {
+                Node::Sin(x) => *x,
+                _ => unreachable!("sin_cos keys are sines"),
+            };
+            r.ops.trig += 2;
+            let x = r.expr(x).at_least(Prec::Atom);
+            body.extend(quote!(let (#name, #cname) = #x.sin_cos();));
+            skip.insert(c);
+            continue;
+        }
+        if let Some(s) = plan.sin_cos.iter().find(|(_, c)| **c == e).map(|(s, _)| *s) {
+            // The cosine comes first in arena order; emit the pair here.
+            let sname = format_ident!("{}", plan.names[&s]);
+            let x = match arena.node(e) {
+                Node::Cos(x) => *x,
+                _ => unreachable!("sin_cos values are cosines"),
+            };
+            r.ops.trig += 2;
+            let x = r.expr(x).at_least(Prec::Atom);
+            body.extend(quote!(let (#sname, #name) = #x.sin_cos();));
+            skip.insert(s);
+            continue;
+        }
+        let value = r.define(e).ts;
+        body.extend(quote!(let #name = #value;));
+    }
+
+    // Outputs.
+    let mut params = Vec::new();
+    for o in &kernel.outputs {
+        let place = if kernel.into_data {
+            let f = format_ident!("{}", o.name);
+            quote!(data.#f)
+        } else {
+            let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
+            quote!(#f)
+        };
+        if !kernel.into_data {
+            let ty = array_type(&o.dims);
+            let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
+            params.push(quote!(#f: &mut #ty));
+        }
+        if o.exprs.is_empty() {
+            continue;
+        }
+        if o.exprs.iter().any(|&e| arena.is_zero(e)) {
+            let zeros = zero_array(&o.dims);
+            if kernel.into_data {
+                body.extend(quote!(#place = #zeros;));
+            } else {
+                body.extend(quote!(*#place = #zeros;));
+            }
+        }
+        for (k, &e) in o.exprs.iter().enumerate() {
+            if arena.is_zero(e) {
+                continue;
+            }
+            let index = index_tokens(&o.dims, k);
+            let value = r.expr(e).ts;
+            body.extend(quote!(#place #index = #value;));
+        }
+    }
+
+    let fname = format_ident!("{}", kernel.name);
+    let m = if model_used { quote!(m) } else { quote!(_m) };
+    let mut args = vec![quote!(#m: &Model)];
+    for a in &kernel.args {
+        let used = used_args[*a as usize];
+        let n = format_ident!("{}{}", if used { "" } else { "_" }, a.name());
+        let size = if matches!(a, Arg::Q | Arg::Qd) { quote!(NQ) } else { quote!(NU) };
+        args.push(quote!(#n: &[f64; #size]));
+    }
+    if kernel.into_data {
+        args.push(quote!(data: &mut #runtime::model::KernelData<NQ, NU, NX, NC>));
+    } else {
+        args.extend(params);
+    }
+    let doc = doc_attrs(&kernel.doc);
+    let tokens = quote! {
+        #doc
+        #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::unreadable_literal, clippy::similar_names)]
+        pub fn #fname(#(#args),*) {
+            #body
+        }
+    };
+    EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() }
+}
+
+fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
+    let mut ty = quote!(f64);
+    for (name, _) in dims.iter().rev() {
+        let n = size_tokens(name);
+        ty = quote!([#ty; #n]);
+    }
+    ty
+}
+
+fn zero_array(dims: &[(&'static str, usize)]) -> TokenStream {
+    let mut v = quote!(0.0);
+    for (name, _) in dims.iter().rev() {
+        let n = size_tokens(name);
+        v = quote!([#v; #n]);
+    }
+    v
+}
+
+fn size_tokens(name: &str) -> TokenStream {
+    match name.parse::<usize>() {
+        Ok(n) => {
+            let l = Literal::usize_unsuffixed(n);
+            quote!(#l)
+        }
+        Err(_) => {
+            let id = format_ident!("{}", name);
+            quote!(#id)
+        }
+    }
+}
+
+fn index_tokens(dims: &[(&'static str, usize)], flat: usize) -> TokenStream {
+    let mut idx = Vec::with_capacity(dims.len());
+    let mut rest = flat;
+    for (_, n) in dims.iter().rev() {
+        idx.push(rest % n);
+        rest /= n;
+    }
+    idx.reverse();
+    let lits = idx.into_iter().map(Literal::usize_unsuffixed);
+    quote!(#([#lits])*)
+}

@@ -1,0 +1,267 @@
+//! The topology file: its format, its validation, and the checked [`Topology`].
+//!
+//! A model is a TOML file (the driver arm is `arm-dynamics/models/driver_arm.toml`):
+//!
+//! ```toml
+//! name = "pendulum"                 # a snake_case identifier: the generated file's name
+//! doc = "A point mass on a rod."
+//! coordinates = ["phi"]             # the generalized coordinates q, in this order
+//! gravity = [0, 0, "-g"]            # world gravity vector (default: none)
+//!
+//! [parameters]                      # run-time constants: fields of the generated `Model`
+//! l = { doc = "rod length", unit = "m" }
+//! m = { doc = "mass", unit = "kg", default = 1.0 }
+//! g = 9.81                          # a bare number is the default value
+//!
+//! [inputs]                          # run-time inputs u that drive constraints (with rates u̇)
+//! # theta = { doc = "wheel angle", unit = "rad" }
+//!
+//! [definitions]                     # named formulas, substituted where used
+//! half = "l/2"
+//!
+//! [[bodies]]
+//! name = "rod"
+//! parent = "ground"                 # `ground` or another body
+//! joint = [0, 0, 0]                 # joint point in the parent's frame (default: origin)
+//! rotations = [["y", "phi"]]        # elementary rotations applied in order: axis, coordinate
+//! com = [0, 0, "-l"]                # centre of mass in the body's own frame
+//! mass = "m"
+//! inertia = { xx = 0, yy = "m*half^2/3", zz = 0 }   # optional, about the CoM, body frame
+//!
+//! [[points]]                        # named points (hands, tips)
+//! name = "tip"
+//! body = "rod"
+//! at = [0, 0, "-l"]
+//!
+//! # [[constraints]]                 # a point held at a target: C = point − target = 0
+//! # name = "hold"
+//! # point = "tip"
+//! # target = ["x0", 0, "-l"]        # formulas of parameters and inputs, or target_point = "…"
+//! # components = "xz"               # which world components (default "xyz")
+//! ```
+//!
+//! Every mistake is reported with the file, line and column, and what to write
+//! instead; validation goes on after the first so that all are listed.
+
+mod check;
+mod raw;
+
+use crate::error::{Diagnostic, Error};
+use crate::formula::Ast;
+
+/// One of the three body-frame axes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// x
+    X,
+    /// y
+    Y,
+    /// z
+    Z,
+}
+
+impl Axis {
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// A declared parameter or input.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Declared {
+    /// Its name (a snake_case identifier).
+    pub name: String,
+    /// What it means.
+    pub doc: String,
+    /// Its unit, as written (may be empty).
+    pub unit: String,
+    /// Its default value, if the file gives one.
+    pub default: Option<f64>,
+}
+
+/// A generalized coordinate: the one elementary rotation it drives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coordinate {
+    /// Its name.
+    pub name: String,
+    /// The body whose joint it rotates.
+    pub body: usize,
+    /// The position of its rotation in that body's `rotations`.
+    pub rotation: usize,
+    /// The axis of that rotation.
+    pub axis: Axis,
+}
+
+/// One elementary rotation of a joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rotation {
+    /// About which axis of the frame built so far.
+    pub axis: Axis,
+    /// The coordinate that gives the angle.
+    pub coordinate: usize,
+}
+
+/// Rotational inertia about the CoM in the body frame (symmetric).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inertia {
+    /// I_xx, I_yy, I_zz, I_xy, I_xz, I_yz.
+    pub entries: [Ast; 6],
+}
+
+impl Inertia {
+    /// The (row, column) entry of the symmetric matrix.
+    pub fn entry(&self, r: usize, c: usize) -> &Ast {
+        let k = match (r.min(c), r.max(c)) {
+            (0, 0) => 0,
+            (1, 1) => 1,
+            (2, 2) => 2,
+            (0, 1) => 3,
+            (0, 2) => 4,
+            _ => 5,
+        };
+        &self.entries[k]
+    }
+}
+
+/// A rigid body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub doc: String,
+    /// The parent body, `None` for ground.
+    pub parent: Option<usize>,
+    /// The joint point in the parent's frame.
+    pub joint: [Ast; 3],
+    /// The elementary rotations of the joint, applied in order.
+    pub rotations: Vec<Rotation>,
+    /// The CoM in the body's frame.
+    pub com: [Ast; 3],
+    /// The mass.
+    pub mass: Ast,
+    /// The rotational inertia, if given.
+    pub inertia: Option<Inertia>,
+}
+
+/// A named point on a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub doc: String,
+    /// The body it is fixed to.
+    pub body: usize,
+    /// Its position in the body's frame.
+    pub at: [Ast; 3],
+}
+
+/// What a constrained point is held at.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Target {
+    /// A world position given by formulas of parameters and inputs.
+    Formula([Ast; 3]),
+    /// Another named point (a loop closure).
+    Point(usize),
+}
+
+/// A constraint `point − target = 0` on some world components.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub doc: String,
+    /// The constrained point.
+    pub point: usize,
+    /// Where it is held.
+    pub target: Target,
+    /// The world components constrained (0 = x, 1 = y, 2 = z), in order.
+    pub components: Vec<usize>,
+}
+
+/// A validated model: every name resolved, bodies ordered, formulas parsed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Topology {
+    /// The model's name (a snake_case identifier).
+    pub name: String,
+    /// What it models.
+    pub doc: String,
+    /// The file it came from, as named to the generator.
+    pub source_name: String,
+    /// FNV-1a 64-bit hash of the file's bytes.
+    pub source_hash: u64,
+    /// Parameters, in file order.
+    pub parameters: Vec<Declared>,
+    /// Inputs, in file order.
+    pub inputs: Vec<Declared>,
+    /// Coordinates, in the order of the `coordinates` list.
+    pub coordinates: Vec<Coordinate>,
+    /// Definitions, each after those it uses.
+    pub definitions: Vec<(String, Ast)>,
+    /// The gravity vector (zero if not given).
+    pub gravity: [Ast; 3],
+    /// Bodies, in file order.
+    pub bodies: Vec<Body>,
+    /// Body indices with every parent before its children.
+    pub order: Vec<usize>,
+    /// Named points, in file order.
+    pub points: Vec<Point>,
+    /// Constraints, in file order.
+    pub constraints: Vec<Constraint>,
+}
+
+impl Topology {
+    /// Reads and validates a topology file from its text. `file` names it in
+    /// diagnostics and in the generated header.
+    pub fn parse(file: &str, source: &str) -> Result<Topology, Error> {
+        let raw: raw::RawFile = match toml::from_str(source) {
+            Ok(r) => r,
+            Err(e) => {
+                let span = e.span().unwrap_or(0..0);
+                let msg = e.message().trim().to_owned();
+                let mut d = Diagnostic::new(file, source, span, msg.clone());
+                if let Some(h) = check::toml_help(&msg) {
+                    d = d.with_help(h);
+                }
+                return Err(Error::Invalid(vec![d]));
+            }
+        };
+        let mut c = check::Checker::new(file, source);
+        let topo = c.check(raw);
+        match topo {
+            Some(t) if c.errors.is_empty() => Ok(Topology { source_hash: fnv1a64(source.as_bytes()), ..t }),
+            _ => Err(Error::Invalid(c.errors)),
+        }
+    }
+
+    /// The number of constraint equations.
+    pub fn constraint_rows(&self) -> usize {
+        self.constraints.iter().map(|c| c.components.len()).sum()
+    }
+
+    /// The coordinates that move body `b`: those of its joint and of all its ancestors, root first.
+    pub fn chain(&self, b: usize) -> Vec<usize> {
+        let mut bodies = vec![b];
+        while let Some(p) = self.bodies[*bodies.last().unwrap_or(&b)].parent {
+            bodies.push(p);
+        }
+        bodies.iter().rev().flat_map(|&k| self.bodies[k].rotations.iter().map(|r| r.coordinate)).collect()
+    }
+}
+
+/// FNV-1a, 64 bit: the hash named in generated headers.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
