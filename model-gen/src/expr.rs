@@ -106,7 +106,7 @@ impl fmt::Debug for Number {
 /// is computed once), never one with a constant factor; at most one constant
 /// each, never `0` in a sum nor `0` or `1` in a product; like terms and like
 /// factors are merged; `Pow` has an exponent other than 0 and 1 and a base
-/// that is neither a constant nor a product.
+/// that is not a constant (a product as base has no constant factor).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// A literal number.

@@ -12,7 +12,7 @@
 //! | merging like terms | `(+ x (* 2 x))` → `(* 3 x)`, `(+ x (- x))` → `0` |
 //! | a constant factor spread over a sum inside a sum | `(+ x (* -1 (+ x y)))` → `(* -1 y)` |
 //! | merging like factors | `(* x x)` → `(^ x 2)`, `(* x (/ 1 x))` → `1` |
-//! | integer powers | `(^ (^ x 2) 3)` → `(^ x 6)`, `(^ (* 2 x) 2)` → `(* 4 (^ x 2))`, `(^ (sqrt x) 2)` → `x` |
+//! | integer powers | `(^ (^ x 2) 3)` → `(^ x 6)`, `(^ (* 2 x) 2)` → `(* 4 (^ x 2))`, `(^ (sqrt x) 2)` → `x`; `(^ (* a b) 2)` stays |
 //! | odd and even functions | `(sin (- x))` → `(- (sin x))`, `(cos (- x))` → `(cos x)` |
 //! | Pythagoras | `(+ (* a (^ (sin x) 2)) (* a (^ (cos x) 2)))` → `a` |
 //!
@@ -282,9 +282,17 @@ impl Arena {
                 Some(e) => self.pow(b, e),
                 None => self.intern(Node::Pow(base, n)),
             },
-            Node::Mul(children) => {
-                let powered: Vec<ExprId> = children.iter().map(|&c| self.pow(c, n)).collect();
-                self.mul(&powered)
+            // (c·m)ⁿ = cⁿ·mⁿ with the product m kept whole: m is computed once
+            // (often for another output) and raised, rather than each factor raised.
+            Node::Mul(_) => {
+                let (c, m) = self.split_coefficient(base);
+                if c == 1.0 {
+                    self.intern(Node::Pow(base, n))
+                } else {
+                    let cn = self.num(c.powi(n));
+                    let mn = self.pow(m, n);
+                    self.mul(&[cn, mn])
+                }
             }
             Node::Sqrt(x) if n % 2 == 0 => self.pow(x, n / 2),
             _ => self.intern(Node::Pow(base, n)),
@@ -396,6 +404,8 @@ mod tests {
         assert_eq!(s("(^ (sqrt x) 2)"), "x");
         assert_eq!(s("(* (sqrt x) (sqrt x))"), "x");
         assert_eq!(s("(* (sqrt 2) (sqrt y) (sqrt y))"), s("(* (sqrt 2) y)"));
+        assert_eq!(s("(^ (* a b) 2)"), "(^ (* a b) 2)");
+        assert!(same("(^ (* -3 a b) 2)", "(* 9 (^ (* a b) 2))"));
     }
 
     /// Whether two texts are the same node of one arena.
