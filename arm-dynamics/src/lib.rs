@@ -1,4 +1,4 @@
-//! The driver's arms on the steering wheel: the embedded model and its command line.
+#![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
 pub mod generated;

@@ -305,7 +305,7 @@ impl std::fmt::Display for ModelDescription {
         writeln!(f, "kernels ({}):", self.kernels.len())?;
         writeln!(
             f,
-            "  {:<27} {:<12} {:<28} {:>6} {:>6} {:>5} {:>5}",
+            "  {:<27} {:<12} {:<40} {:>6} {:>6} {:>5} {:>5}",
             "name", "inputs", "outputs (shape, nonzeros)", "add", "mul", "div", "trig"
         )?;
         for k in self.kernels {
@@ -320,7 +320,7 @@ impl std::fmt::Display for ModelDescription {
             let outs = if outs.len() > 2 { format!("{} outputs", outs.len()) } else { outs.join(", ") };
             writeln!(
                 f,
-                "  {:<27} {:<12} {:<28} {:>6} {:>6} {:>5} {:>5}",
+                "  {:<27} {:<12} {:<40} {:>6} {:>6} {:>5} {:>5}",
                 k.name,
                 k.inputs.join(","),
                 outs,
