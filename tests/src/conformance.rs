@@ -50,6 +50,31 @@ fn mat_vec<const C: usize>(m: &[[f64; C]], v: &[f64; C]) -> Vec<f64> {
     m.iter().map(|row| row.iter().zip(v).map(|(a, b)| a * b).sum()).collect()
 }
 
+fn to_array<const N: usize>(v: &[f64]) -> [f64; N] {
+    v.try_into().unwrap_or_else(|_| panic!("a vector of {N}, found {}", v.len()))
+}
+
+/// A kernel with a vector output as a function of a slice, for the finite differences.
+fn vector_kernel<const N: usize, const M: usize>(f: impl Fn(&[f64; N], &mut [f64; M])) -> impl Fn(&[f64]) -> Vec<f64> {
+    move |v| {
+        let mut out = [0.0; M];
+        f(&to_array(v), &mut out);
+        out.to_vec()
+    }
+}
+
+/// A matrix kernel times a fixed vector, J(x) w, as a function of a slice.
+fn matrix_times<const N: usize, const C: usize, const R: usize>(
+    f: impl Fn(&[f64; N], &mut [[f64; C]; R]),
+    w: [f64; C],
+) -> impl Fn(&[f64]) -> Vec<f64> {
+    move |v| {
+        let mut m = [[0.0; C]; R];
+        f(&to_array(v), &mut m);
+        mat_vec(&m, &w)
+    }
+}
+
 /// Checks every kernel of `model` at `count` seeded random states (inputs u
 /// drawn in [−1, 1]): positions, frames, axes and constraints against
 /// `reference`; Jacobians, convective terms, C_u and the constraint bias
@@ -108,37 +133,21 @@ pub fn check_model<
         }
 
         // Jacobians against central differences.
-        let pos = |v: &[f64]| {
-            let mut out = [0.0; NX];
-            model.com_positions(v.try_into().unwrap(), &mut out);
-            out.to_vec()
-        };
+        let pos = vector_kernel(|v: &[f64; NQ], out: &mut [f64; NX]| model.com_positions(v, out));
         let mut t = [[0.0; NQ]; NX];
         model.com_jacobian(&q, &mut t);
         assert_close("T", &flat(&t), &check::jacobian(&pos, &q).concat(), FD_TOL);
-        let pts = |v: &[f64]| {
-            let mut out = [0.0; NPX];
-            model.point_positions(v.try_into().unwrap(), &mut out);
-            out.to_vec()
-        };
+        let pts = vector_kernel(|v: &[f64; NQ], out: &mut [f64; NPX]| model.point_positions(v, out));
         let mut jp = [[0.0; NQ]; NPX];
         model.point_jacobians(&q, &mut jp);
         assert_close("point Jacobians", &flat(&jp), &check::jacobian(&pts, &q).concat(), FD_TOL);
-        let cons = |v: &[f64]| {
-            let mut out = [0.0; NC];
-            model.constraints(v.try_into().unwrap(), &u, &mut out);
-            out.to_vec()
-        };
+        let cons = vector_kernel(|v: &[f64; NQ], out: &mut [f64; NC]| model.constraints(v, &u, out));
         let mut c_q = [[0.0; NQ]; NC];
         let mut c2 = [0.0; NC];
         model.constraints_and_jacobian(&q, &u, &mut c2, &mut c_q);
         assert_eq!(c, c2, "constraints and constraints_and_jacobian agree bitwise");
         assert_close("C_q", &flat(&c_q), &check::jacobian(&cons, &q).concat(), FD_TOL);
-        let of_u = |v: &[f64]| {
-            let mut out = [0.0; NC];
-            model.constraints(&q, v.try_into().unwrap(), &mut out);
-            out.to_vec()
-        };
+        let of_u = vector_kernel(|v: &[f64; NU], out: &mut [f64; NC]| model.constraints(&q, v, out));
         let mut c_u = [[0.0; NU]; NC];
         model.constraint_input_jacobian(&q, &u, &mut c_u);
         if NU > 0 {
@@ -146,27 +155,15 @@ pub fn check_model<
         }
 
         // Convective terms: derivatives of the velocities along q̇ (and u̇).
-        let tqd = |v: &[f64]| {
-            let mut m = [[0.0; NQ]; NX];
-            model.com_jacobian(v.try_into().unwrap(), &mut m);
-            mat_vec(&m, &qd)
-        };
+        let tqd = matrix_times(|v: &[f64; NQ], m: &mut [[f64; NQ]; NX]| model.com_jacobian(v, m), qd);
         let mut g = [0.0; NX];
         model.com_convective(&q, &qd, &mut g);
         assert_close("g", &g, &check::directional(&tqd, &q, &qd), FD_TOL);
-        let jqd = |v: &[f64]| {
-            let mut m = [[0.0; NQ]; NPX];
-            model.point_jacobians(v.try_into().unwrap(), &mut m);
-            mat_vec(&m, &qd)
-        };
+        let jqd = matrix_times(|v: &[f64; NQ], m: &mut [[f64; NQ]; NPX]| model.point_jacobians(v, m), qd);
         let mut pc = [0.0; NPX];
         model.point_convective(&q, &qd, &mut pc);
         assert_close("point convective", &pc, &check::directional(&jqd, &q, &qd), FD_TOL);
-        let cqd = |v: &[f64]| {
-            let mut m = [[0.0; NQ]; NC];
-            model.constraint_jacobian(v.try_into().unwrap(), &u, &mut m);
-            mat_vec(&m, &qd)
-        };
+        let cqd = matrix_times(|v: &[f64; NQ], m: &mut [[f64; NQ]; NC]| model.constraint_jacobian(v, &u, m), qd);
         let mut cc = [0.0; NC];
         model.constraint_convective(&q, &qd, &u, &mut cc);
         assert_close("C convective", &cc, &check::directional(&cqd, &q, &qd), FD_TOL);
@@ -198,11 +195,7 @@ pub fn check_model<
             let s = rdot * frames.rotation[b].transpose();
             assert_close("omega (R' R^T)", &got, &[s[(2, 1)], s[(0, 2)], s[(1, 0)]], FD_TOL);
         }
-        let jwqd = |v: &[f64]| {
-            let mut m = [[0.0; NQ]; NW];
-            model.angular_velocity_jacobian(v.try_into().unwrap(), &mut m);
-            mat_vec(&m, &qd)
-        };
+        let jwqd = matrix_times(|v: &[f64; NQ], m: &mut [[f64; NQ]; NW]| model.angular_velocity_jacobian(v, m), qd);
         let mut wc = [0.0; NW];
         model.angular_convective(&q, &qd, &mut wc);
         if NW > 0 {
@@ -246,7 +239,7 @@ pub fn check_model<
         // h against thesis eq. 21: h_i = (∂M̄_ij/∂q_k − ½ ∂M̄_jk/∂q_i) q̇_j q̇_k.
         let mass = |v: &[f64]| {
             let mut m = [[0.0; NQ]; NQ];
-            model.mass_matrix(v.try_into().unwrap(), &mut m);
+            model.mass_matrix(&to_array(v), &mut m);
             flat(&m)
         };
         let dm = check::jacobian(&mass, &q);
