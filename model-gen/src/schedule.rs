@@ -26,8 +26,9 @@ pub struct Schedule {
     pub bound: Vec<ExprId>,
     /// The name of every bound node and every used symbol.
     pub names: HashMap<ExprId, String>,
-    /// Pairs (sin x, cos x) both bound: emitted as one `sin_cos`.
-    pub sin_cos: HashMap<ExprId, ExprId>,
+    /// Pairs (sin x, cos x) both bound, emitted as one `sin_cos` where the
+    /// first of the two comes: each of the two nodes maps to the pair.
+    pub sin_cos: HashMap<ExprId, (ExprId, ExprId)>,
 }
 
 /// Plans a kernel whose outputs are `roots` (in output order; repeats allowed);
@@ -119,19 +120,14 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
     let mut sin_cos = HashMap::new();
     for &e in &bound {
         if let Node::Sin(x) = arena.node(e) {
-            if let Some(c) = find_cos(arena, *x) {
-                if bound_set.contains(&c) {
-                    sin_cos.insert(e, c);
-                }
+            // The cos node exists in the arena iff it was ever built; look it up without building.
+            if let Some(c) = arena.lookup(&Node::Cos(*x)).filter(|c| bound_set.contains(c)) {
+                sin_cos.insert(e, (e, c));
+                sin_cos.insert(c, (e, c));
             }
         }
     }
     Schedule { symbols, bound, names, sin_cos }
-}
-
-fn find_cos(arena: &Arena, x: ExprId) -> Option<ExprId> {
-    // The cos node exists in the arena iff it was ever built; look it up without building.
-    arena.lookup(&Node::Cos(x))
 }
 
 fn kind_rank(k: SymbolKind) -> u8 {

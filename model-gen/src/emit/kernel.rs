@@ -48,37 +48,22 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         body.extend(quote!(let #name = #arg[#idx];));
     }
 
-    let mut skip = HashSet::new();
+    let mut done = HashSet::new();
     for &e in &plan.bound {
-        if skip.contains(&e) {
+        if !done.insert(e) {
+            continue;
+        }
+        if let Some(&(sin, cos)) = plan.sin_cos.get(&e) {
+            // The first of sin x and cos x in dependency order brings both.
+            done.insert(if e == sin { cos } else { sin });
+            let Node::Sin(x) = *arena.node(sin) else { unreachable!("a sin_cos pair starts with a sine") };
+            let (s, c) = (format_ident!("{}", plan.names[&sin]), format_ident!("{}", plan.names[&cos]));
+            r.ops.trig += 2;
+            let x = r.expr(x).at_least(Prec::Atom);
+            body.extend(quote!(let (#s, #c) = #x.sin_cos();));
             continue;
         }
         let name = format_ident!("{}", plan.names[&e]);
-        if let Some(&c) = plan.sin_cos.get(&e) {
-            let cname = format_ident!("{}", plan.names[&c]);
-            let x = match arena.node(e) {
-                Node::Sin(x) => *x,
-                _ => unreachable!("sin_cos keys are sines"),
-            };
-            r.ops.trig += 2;
-            let x = r.expr(x).at_least(Prec::Atom);
-            body.extend(quote!(let (#name, #cname) = #x.sin_cos();));
-            skip.insert(c);
-            continue;
-        }
-        if let Some(s) = plan.sin_cos.iter().find(|(_, c)| **c == e).map(|(s, _)| *s) {
-            // The cosine comes first in arena order; emit the pair here.
-            let sname = format_ident!("{}", plan.names[&s]);
-            let x = match arena.node(e) {
-                Node::Cos(x) => *x,
-                _ => unreachable!("sin_cos values are cosines"),
-            };
-            r.ops.trig += 2;
-            let x = r.expr(x).at_least(Prec::Atom);
-            body.extend(quote!(let (#sname, #name) = #x.sin_cos();));
-            skip.insert(s);
-            continue;
-        }
         let value = r.define(e).ts;
         body.extend(quote!(let #name = #value;));
     }
@@ -141,7 +126,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             #body
         }
     };
-    EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() }
+    EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }
 }
 
 fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
