@@ -12,7 +12,7 @@ fn summary_lists_the_generated_model() {
     assert!(text.contains("coordinates q (8): alpha1, alpha4, beta1, beta2, beta3, beta4, gamma2, gamma3"), "{text}");
     assert!(text.contains("bodies (5):"), "{text}");
     assert!(text.contains("constraint hand_r"), "{text}");
-    assert!(text.contains("kernels (20):"), "{text}");
+    assert!(text.contains("kernels (21):"), "{text}");
     for kernel in ["com_jacobian", "constraints_and_jacobian", "mass_matrix", "evaluate"] {
         assert!(text.contains(kernel), "{kernel} missing from\n{text}");
     }

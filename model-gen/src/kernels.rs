@@ -52,8 +52,9 @@ pub struct Kernel {
     pub args: Vec<Arg>,
     /// Its outputs, in order.
     pub outputs: Vec<Output>,
-    /// Whether the outputs are fields of one `data: &mut KernelData` argument.
-    pub into_data: bool,
+    /// When the outputs are the fields of one `data: &mut T` argument: the type
+    /// `T` of the runtime crate's `model` module (`"KernelData<NQ, NU, NX, NC>"`).
+    pub data: Option<&'static str>,
 }
 
 fn out(name: &'static str, dims: &[(&'static str, usize)], exprs: &[ExprId]) -> Output {
@@ -79,7 +80,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         doc: doc.to_owned(),
         args: args.to_vec(),
         outputs,
-        into_data: false,
+        data: None,
     };
     use Arg::*;
     let mut list = vec![
@@ -192,6 +193,23 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
     ];
     list.push(Kernel {
+        name: "statics",
+        doc: "Every field of `StaticsData` in one pass: x, the named points and their Jacobians, the body frames, Q_g and C_u — \
+              what the static joint torques and the joint reactions need."
+            .to_owned(),
+        args: vec![Q, U],
+        outputs: vec![
+            out("x", &[nx], &d.com),
+            out("points", &[npx], &d.points),
+            out("point_jacobians", &[npx, nq], &d.point_jacobian),
+            out("rotations", &[nb, three, three], &rot),
+            out("origins", &[nb, three], &orig),
+            out("gravity", &[nq], &d.gravity),
+            out("c_u", &[nc, nu], &d.constraint_input_jacobian),
+        ],
+        data: Some("StaticsData<NQ, NU, NX, NPX, NC, NB>"),
+    });
+    list.push(Kernel {
         name: "evaluate",
         doc: "Every field of `KernelData` in one pass: x, T, g, C, C_q, (∂(C_q q̇)/∂q) q̇, C_u, the constraint bias, M̄, Q_g and h.\n\n\
               Subexpressions shared between the quantities are computed once."
@@ -210,7 +228,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             out("gravity", &[nq], &d.gravity),
             out("bias", &[nq], &d.inertial_bias),
         ],
-        into_data: true,
+        data: Some("KernelData<NQ, NU, NX, NC>"),
     });
     list
 }

@@ -137,6 +137,48 @@ impl<const NQ: usize, const NU: usize, const NX: usize, const NC: usize> Default
     }
 }
 
+/// Everything a static evaluation needs (loads at points and CoMs, their
+/// generalized forces, joint reactions in body frames), in one pass.
+pub trait StaticsKernel<const NQ: usize, const NU: usize, const NX: usize, const NPX: usize, const NC: usize, const NB: usize> {
+    /// Fills every field of `data`.
+    fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>);
+}
+
+/// The outputs of [`StaticsKernel::statics`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StaticsData<const NQ: usize, const NU: usize, const NX: usize, const NPX: usize, const NC: usize, const NB: usize> {
+    /// x, the CoM positions.
+    pub x: [f64; NX],
+    /// The named points.
+    pub points: [f64; NPX],
+    /// Their Jacobians.
+    pub point_jacobians: [[f64; NQ]; NPX],
+    /// R_b of every body.
+    pub rotations: [[[f64; 3]; 3]; NB],
+    /// O_b of every body.
+    pub origins: [[f64; 3]; NB],
+    /// Q_g = Tᵀ f.
+    pub gravity: [f64; NQ],
+    /// C_u.
+    pub c_u: [[f64; NU]; NC],
+}
+
+impl<const NQ: usize, const NU: usize, const NX: usize, const NPX: usize, const NC: usize, const NB: usize> Default
+    for StaticsData<NQ, NU, NX, NPX, NC, NB>
+{
+    fn default() -> Self {
+        StaticsData {
+            x: [0.0; NX],
+            points: [0.0; NPX],
+            point_jacobians: [[0.0; NQ]; NPX],
+            rotations: [[[0.0; 3]; 3]; NB],
+            origins: [[0.0; 3]; NB],
+            gravity: [0.0; NQ],
+            c_u: [[0.0; NU]; NC],
+        }
+    }
+}
+
 /// A model that carries a static description of itself.
 pub trait Described {
     /// Names, tree and kernels of the model.

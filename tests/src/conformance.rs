@@ -3,7 +3,9 @@
 //! for a new topology can be checked with one call to [`check_model`].
 
 use nalgebra::{Matrix3, Vector3};
-use solver::model::{AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics};
+use solver::model::{
+    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, StaticsData, StaticsKernel,
+};
 
 use crate::check::{self, assert_close, assert_close_floor, flat};
 use crate::reference::Reference;
@@ -30,6 +32,7 @@ pub trait GeneratedModel<
     + Constraints<NQ, NU, NC>
     + MassProperties<NQ>
     + Combined<NQ, NU, NX, NC>
+    + StaticsKernel<NQ, NU, NX, NPX, NC, NB>
 {
 }
 
@@ -42,7 +45,8 @@ where
         + AngularKinematics<NQ, NW>
         + Constraints<NQ, NU, NC>
         + MassProperties<NQ>
-        + Combined<NQ, NU, NX, NC>,
+        + Combined<NQ, NU, NX, NC>
+        + StaticsKernel<NQ, NU, NX, NPX, NC, NB>,
 {
 }
 
@@ -263,5 +267,9 @@ pub fn check_model<
         model.evaluate(&q, &qd, &u, &ud, &mut data);
         let separate = KernelData { x, t, g, c, c_q, c_conv: cc, c_u, c_bias: cb, mass: mm, gravity: qg, bias: h };
         assert_eq!(data, separate, "the combined kernel equals the separate kernels");
+        let mut st = StaticsData::default();
+        model.statics(&q, &u, &mut st);
+        let separate = StaticsData { x, points: p, point_jacobians: jp, rotations: rot, origins: org, gravity: qg, c_u };
+        assert_eq!(st, separate, "the statics kernel equals the separate kernels");
     }
 }

@@ -71,14 +71,14 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     // Outputs.
     let mut params = Vec::new();
     for o in &kernel.outputs {
-        let place = if kernel.into_data {
+        let place = if kernel.data.is_some() {
             let f = format_ident!("{}", o.name);
             quote!(data.#f)
         } else {
             let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
             quote!(#f)
         };
-        if !kernel.into_data {
+        if kernel.data.is_none() {
             let ty = array_type(&o.dims);
             let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
             params.push(quote!(#f: &mut #ty));
@@ -88,7 +88,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         }
         if o.exprs.iter().any(|&e| arena.is_zero(e)) {
             let zeros = zero_array(&o.dims);
-            if kernel.into_data {
+            if kernel.data.is_some() {
                 body.extend(quote!(#place = #zeros;));
             } else {
                 body.extend(quote!(*#place = #zeros;));
@@ -113,10 +113,12 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         let size = if matches!(a, Arg::Q | Arg::Qd) { quote!(NQ) } else { quote!(NU) };
         args.push(quote!(#n: &[f64; #size]));
     }
-    if kernel.into_data {
-        args.push(quote!(data: &mut #runtime::model::KernelData<NQ, NU, NX, NC>));
-    } else {
-        args.extend(params);
+    match kernel.data {
+        Some(ty) => {
+            let ty: TokenStream = ty.parse().unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
+            args.push(quote!(data: &mut #runtime::model::#ty));
+        }
+        None => args.extend(params),
     }
     let doc = doc_attrs(&kernel.doc);
     let tokens = quote! {

@@ -274,6 +274,10 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             #[inline]
             fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
         }
+        impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
+            #[inline]
+            fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
+        }
         impl #rt::model::Described for Model {
             const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
         }

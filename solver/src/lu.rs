@@ -1,0 +1,116 @@
+//! LU factorisation with partial pivoting of a small fixed-size matrix, on the stack.
+//!
+//! Written out rather than taken from nalgebra so that it is generic over a
+//! plain `const N` with no trait bounds to carry through every caller, and so
+//! that it reports its pivots, from which the Newton solver detects rank loss
+//! (a stretched arm). `P A = L U` (Golub & Van Loan, alg. 3.4.1); `L` has a unit
+//! diagonal and both factors share the storage of `A`.
+
+/// The factors of `P A = L U` and the row permutation.
+#[derive(Clone, Copy, Debug)]
+pub struct Lu<const N: usize> {
+    lu: [[f64; N]; N],
+    perm: [usize; N],
+}
+
+impl<const N: usize> Lu<N> {
+    /// Factorises `a` (row-major).
+    pub fn new(mut a: [[f64; N]; N]) -> Self {
+        let mut perm: [usize; N] = std::array::from_fn(|i| i);
+        for k in 0..N {
+            let mut p = k;
+            for i in k + 1..N {
+                if a[i][k].abs() > a[p][k].abs() {
+                    p = i;
+                }
+            }
+            a.swap(k, p);
+            perm.swap(k, p);
+            let pivot = a[k][k];
+            if pivot == 0.0 {
+                continue;
+            }
+            let pivot_row = a[k];
+            for row in a.iter_mut().skip(k + 1) {
+                let f = row[k] / pivot;
+                row[k] = f;
+                for (x, p) in row.iter_mut().zip(&pivot_row).skip(k + 1) {
+                    *x -= f * p;
+                }
+            }
+        }
+        Lu { lu: a, perm }
+    }
+
+    /// The smallest |U_kk| over the largest: 0 for a singular matrix, 1 for the
+    /// best conditioned; a cheap lower bound on the reciprocal condition number's order.
+    pub fn pivot_ratio(&self) -> f64 {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for k in 0..N {
+            let d = self.lu[k][k].abs();
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        if N == 0 {
+            1.0
+        } else if hi == 0.0 || !lo.is_finite() {
+            0.0
+        } else {
+            lo / hi
+        }
+    }
+
+    /// Solves `A x = b` in place (`b` becomes `x`). Meaningful only when
+    /// [`pivot_ratio`](Self::pivot_ratio) is not zero.
+    pub fn solve(&self, b: &mut [f64; N]) {
+        let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i]]);
+        for i in 0..N {
+            for j in 0..i {
+                x[i] -= self.lu[i][j] * x[j];
+            }
+        }
+        for i in (0..N).rev() {
+            for j in i + 1..N {
+                x[i] -= self.lu[i][j] * x[j];
+            }
+            x[i] /= self.lu[i][i];
+        }
+        *b = x;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Lu;
+    use nalgebra::SMatrix;
+
+    #[test]
+    fn solves_like_nalgebra() {
+        let a = [[2.0, -1.0, 0.5, 3.0], [1.0, 4.0, -2.0, 0.0], [0.0, 0.5, 1.0, -1.0], [3.0, 0.0, 1.0, 2.0]];
+        let mut b = [1.0, -2.0, 0.5, 4.0];
+        let m = SMatrix::<f64, 4, 4>::from_fn(|i, j| a[i][j]);
+        let want = m.lu().solve(&nalgebra::Vector4::from_column_slice(&b)).unwrap();
+        let lu = Lu::new(a);
+        lu.solve(&mut b);
+        for i in 0..4 {
+            assert!((b[i] - want[i]).abs() < 1e-14, "{b:?} vs {want:?}");
+        }
+        assert!(lu.pivot_ratio() > 0.1);
+    }
+
+    #[test]
+    fn needs_pivoting() {
+        let a = [[0.0, 1.0], [1.0, 0.0]];
+        let mut b = [2.0, 3.0];
+        Lu::new(a).solve(&mut b);
+        assert_eq!(b, [3.0, 2.0]);
+    }
+
+    #[test]
+    fn reports_rank_loss() {
+        let singular = [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]];
+        assert_eq!(Lu::new(singular).pivot_ratio(), 0.0);
+        let nearly = [[1.0, 2.0], [1.0, 2.0 + 1e-14]];
+        assert!(Lu::new(nearly).pivot_ratio() < 1e-13);
+    }
+}

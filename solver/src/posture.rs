@@ -1,0 +1,273 @@
+//! Quasi-static posture: the free coordinates that satisfy the constraints for
+//! given inputs, and its continuation along an input (thesis ch. 4 §2.9, spec §4).
+//!
+//! With `free` the indices of the coordinates the solve may move (for the arm:
+//! the six β and γ; the shoulder abductions α stay locked), the posture solves
+//!
+//! ```text
+//! C(q, u) = 0        with J = C_q[:, free]   (square: as many free coordinates as constraint rows)
+//! ```
+//!
+//! by [`newton`]. Moving the input u_k along a path, the branch is followed by
+//! the tangent predictor dq_free/du_k = −J⁻¹ C_u[:, k] and a Newton corrector;
+//! a step that fails, leaves the branch or jumps is halved, and an input value
+//! no halving reaches is reported with the reason.
+
+use crate::lu::Lu;
+use crate::model::Constraints;
+use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton};
+
+/// The posture equations of a model, over its free coordinates.
+#[derive(Clone, Copy, Debug)]
+pub struct PostureSystem<'m, M, const NQ: usize, const NU: usize, const NC: usize> {
+    /// The model.
+    pub model: &'m M,
+    /// The coordinates the solve moves, one per constraint row.
+    pub free: [usize; NC],
+    /// The configuration whose other coordinates are held.
+    pub q: [f64; NQ],
+    /// The inputs.
+    pub u: [f64; NU],
+}
+
+impl<M: Constraints<NQ, NU, NC>, const NQ: usize, const NU: usize, const NC: usize> PostureSystem<'_, M, NQ, NU, NC> {
+    /// `q` with the free coordinates set to `x`.
+    pub fn configuration(&self, x: &[f64; NC]) -> [f64; NQ] {
+        let mut q = self.q;
+        for (k, &i) in self.free.iter().enumerate() {
+            q[i] = x[k];
+        }
+        q
+    }
+
+    /// The free coordinates of `q`.
+    pub fn unknowns(&self, q: &[f64; NQ]) -> [f64; NC] {
+        self.free.map(|i| q[i])
+    }
+}
+
+impl<M: Constraints<NQ, NU, NC>, const NQ: usize, const NU: usize, const NC: usize> SquareSystem<NC> for PostureSystem<'_, M, NQ, NU, NC> {
+    fn residual_and_jacobian(&self, x: &[f64; NC], r: &mut [f64; NC], j: &mut [[f64; NC]; NC]) {
+        let q = self.configuration(x);
+        let mut c_q = [[0.0; NQ]; NC];
+        self.model.constraints_and_jacobian(&q, &self.u, r, &mut c_q);
+        for (row, full) in j.iter_mut().zip(&c_q) {
+            for (k, &i) in self.free.iter().enumerate() {
+                row[k] = full[i];
+            }
+        }
+    }
+}
+
+/// Solves the posture from the start `q` (overwritten with the solution).
+///
+/// `free` lists the coordinates to move; the others keep their values in `q`.
+pub fn solve_posture<M, const NQ: usize, const NU: usize, const NC: usize>(
+    model: &M,
+    free: &[usize; NC],
+    q: &mut [f64; NQ],
+    u: &[f64; NU],
+    opts: &NewtonOptions,
+) -> Result<NewtonInfo, NewtonError>
+where
+    M: Constraints<NQ, NU, NC>,
+{
+    let sys = PostureSystem { model, free: *free, q: *q, u: *u };
+    let mut x = sys.unknowns(q);
+    let result = newton(&sys, &mut x, opts);
+    *q = sys.configuration(&x);
+    result
+}
+
+/// dq_free/du_k = −J⁻¹ C_u[:, k] at a solved posture: how the free
+/// coordinates move with input k.
+pub fn posture_tangent<M, const NQ: usize, const NU: usize, const NC: usize>(
+    model: &M,
+    free: &[usize; NC],
+    q: &[f64; NQ],
+    u: &[f64; NU],
+    input: usize,
+    opts: &NewtonOptions,
+) -> Result<[f64; NC], NewtonError>
+where
+    M: Constraints<NQ, NU, NC>,
+{
+    let sys = PostureSystem { model, free: *free, q: *q, u: *u };
+    let mut r = [0.0; NC];
+    let mut j = [[0.0; NC]; NC];
+    sys.residual_and_jacobian(&sys.unknowns(q), &mut r, &mut j);
+    let lu = Lu::new(j);
+    let pivot_ratio = lu.pivot_ratio();
+    if pivot_ratio < opts.rank_tolerance {
+        let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        return Err(NewtonError::Singular { iteration: 0, residual, pivot_ratio });
+    }
+    let mut c_u = [[0.0; NU]; NC];
+    model.constraint_input_jacobian(q, u, &mut c_u);
+    let mut t: [f64; NC] = std::array::from_fn(|row| -c_u[row][input]);
+    lu.solve(&mut t);
+    Ok(t)
+}
+
+/// A solved posture: the configuration and the inputs it satisfies the constraints for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State<const NQ: usize, const NU: usize> {
+    /// The configuration.
+    pub q: [f64; NQ],
+    /// The inputs.
+    pub u: [f64; NU],
+}
+
+/// Why the branch could not be followed to an input value.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ContinuationError {
+    /// No posture on the branch satisfies the constraints there (for the arm:
+    /// the hands cannot reach the wheel at that angle).
+    #[error("unreachable at {value}: the branch ends after {last_reached} ({cause})")]
+    Unreachable {
+        /// The input value asked for.
+        value: f64,
+        /// The last input value reached on the branch.
+        last_reached: f64,
+        /// Why the last attempt failed.
+        cause: NewtonError,
+    },
+    /// The posture left its branch (the branch test failed, or the corrector
+    /// jumped far from the prediction) at every step size tried.
+    #[error("the posture jumps off its branch at {value} (followed up to {last_reached})")]
+    BranchJump {
+        /// The input value asked for.
+        value: f64,
+        /// The last input value reached on the branch.
+        last_reached: f64,
+    },
+}
+
+impl ContinuationError {
+    /// The input value the error is about.
+    pub fn value(&self) -> f64 {
+        match *self {
+            ContinuationError::Unreachable { value, .. } | ContinuationError::BranchJump { value, .. } => value,
+        }
+    }
+
+    /// The same error, said of another input value.
+    pub fn at(mut self, v: f64) -> Self {
+        match &mut self {
+            ContinuationError::Unreachable { value, .. } | ContinuationError::BranchJump { value, .. } => *value = v,
+        }
+        self
+    }
+}
+
+/// How one advance went.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepInfo {
+    /// Newton iterations over all sub-steps.
+    pub iterations: usize,
+    /// Sub-steps taken (1 when the whole step succeeded at once).
+    pub substeps: usize,
+}
+
+/// The branch test a posture must pass (for the arm, spec §4: elbows below
+/// the shoulder–hand line, β2 and β3 within ±π/2, γ within (−π, π]).
+pub type BranchTest<'a, const NQ: usize> = &'a (dyn Fn(&[f64; NQ]) -> bool + Sync);
+
+/// Follows the posture branch as one input moves.
+#[derive(Clone, Copy)]
+pub struct Continuation<'m, M, const NQ: usize, const NU: usize, const NC: usize> {
+    /// The model.
+    pub model: &'m M,
+    /// The coordinates the solve moves.
+    pub free: [usize; NC],
+    /// The input that moves.
+    pub input: usize,
+    /// Settings of each Newton correction.
+    pub newton: NewtonOptions,
+    /// How many times a failing step is halved before giving up.
+    pub max_halvings: u32,
+    /// A correction larger than this (in the coordinates' units, rad) beyond
+    /// the predicted step is taken as a jump to another branch.
+    pub jump: f64,
+    /// The branch test, if any.
+    pub branch: Option<BranchTest<'m, NQ>>,
+}
+
+impl<'m, M, const NQ: usize, const NU: usize, const NC: usize> Continuation<'m, M, NQ, NU, NC>
+where
+    M: Constraints<NQ, NU, NC>,
+{
+    /// Defaults: 10 halvings (a step down to 1/1024 of the asked one), jumps of
+    /// 0.2 rad beyond the prediction, Newton to 1e-12, no branch test.
+    pub fn new(model: &'m M, free: [usize; NC], input: usize) -> Self {
+        Continuation { model, free, input, newton: NewtonOptions::default(), max_halvings: 10, jump: 0.2, branch: None }
+    }
+
+    /// With a branch test.
+    pub fn with_branch(mut self, branch: BranchTest<'m, NQ>) -> Self {
+        self.branch = Some(branch);
+        self
+    }
+
+    /// Whether a posture passes the branch test.
+    pub fn on_branch(&self, q: &[f64; NQ]) -> bool {
+        self.branch.is_none_or(|b| b(q))
+    }
+
+    /// Moves the solved `state` to input value `target`: tangent predictor,
+    /// Newton corrector, the step halved when it fails. On error `state` is
+    /// left at the last value reached.
+    pub fn advance(&self, state: &mut State<NQ, NU>, target: f64) -> Result<StepInfo, ContinuationError> {
+        let mut info = StepInfo::default();
+        let mut h = target - state.u[self.input];
+        let mut halvings = 0;
+        while state.u[self.input] != target {
+            let from = state.u[self.input];
+            let next = if (target - from).abs() <= h.abs() { target } else { from + h };
+            match self.try_step(state, next) {
+                Ok(iterations) => {
+                    info.iterations += iterations;
+                    info.substeps += 1;
+                }
+                Err(failure) => {
+                    if halvings >= self.max_halvings {
+                        return Err(match failure {
+                            Failure::Newton(cause) => ContinuationError::Unreachable { value: target, last_reached: from, cause },
+                            Failure::OffBranch => ContinuationError::BranchJump { value: target, last_reached: from },
+                        });
+                    }
+                    halvings += 1;
+                    h *= 0.5;
+                }
+            }
+        }
+        Ok(info)
+    }
+
+    /// One predictor–corrector step from `state` to `next`; `state` changes only on success.
+    fn try_step(&self, state: &mut State<NQ, NU>, next: f64) -> Result<usize, Failure> {
+        let du = next - state.u[self.input];
+        let tangent = posture_tangent(self.model, &self.free, &state.q, &state.u, self.input, &self.newton).map_err(Failure::Newton)?;
+        let mut trial = *state;
+        trial.u[self.input] = next;
+        let mut predicted_step = 0.0f64;
+        for (k, &i) in self.free.iter().enumerate() {
+            trial.q[i] += tangent[k] * du;
+            predicted_step = predicted_step.max((tangent[k] * du).abs());
+        }
+        let predicted = trial.q;
+        let info = solve_posture(self.model, &self.free, &mut trial.q, &trial.u, &self.newton).map_err(Failure::Newton)?;
+        let correction = self.free.iter().fold(0.0f64, |a, &i| a.max((trial.q[i] - predicted[i]).abs()));
+        if correction > self.jump + predicted_step || !self.on_branch(&trial.q) {
+            return Err(Failure::OffBranch);
+        }
+        *state = trial;
+        Ok(info.iterations)
+    }
+}
+
+enum Failure {
+    Newton(NewtonError),
+    OffBranch,
+}
