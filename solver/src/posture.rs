@@ -120,7 +120,6 @@ pub struct State<const NQ: usize, const NU: usize> {
 
 /// Why the branch could not be followed to an input value.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[non_exhaustive]
 pub enum ContinuationError {
     /// No posture on the branch satisfies the constraints there (for the arm:
     /// the hands cannot reach the wheel at that angle).

@@ -1,0 +1,181 @@
+//! The arm's posture on the wheel (spec §4): the six β and γ from the hand
+//! constraints, the shoulder abductions α1 and α4 locked, on the natural
+//! driving branch continued from θ = 0.
+//!
+//! The natural branch (spec §4): both elbows below the shoulder–hand line,
+//! β2 and β3 within (−π/2, π/2), γ2 and γ3 within (−π, π]. At θ = 0 Newton
+//! starts from the upper arms pitched 0.5 rad forward and the forearms
+//! straight ahead, which lies in that branch's basin for the spec's driver.
+
+use solver::newton::NewtonError;
+use solver::posture::{Continuation, ContinuationError, State, solve_posture};
+use solver::sweep::{SweepSummary, sweep};
+
+use crate::generated::{self as arm, NPX, NQ, NU};
+use crate::params::Params;
+
+/// The coordinates the posture solve moves: β1, β2, β3, β4, γ2, γ3 (spec §4).
+pub const FREE: [usize; 6] = [2, 3, 4, 5, 6, 7];
+
+/// Why no posture is returned.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PostureError {
+    /// Newton did not find the posture at θ = 0 where the branch starts.
+    #[error("no posture on the wheel at SWA 0°: {0}")]
+    NoStart(NewtonError),
+    /// The posture found at θ = 0 is not the natural driving posture.
+    #[error("the posture at SWA 0° is not the natural driving posture (elbows below the shoulder–hand line, |β2|, |β3| < 90°)")]
+    OffBranchAtStart,
+    /// The hands cannot reach the wheel at this angle on the natural branch.
+    #[error("SWA {swa_deg:.3}° is unreachable: the natural branch ends at {last_deg:.3}° ({cause})")]
+    Unreachable {
+        /// The angle asked for, degrees.
+        swa_deg: f64,
+        /// The last angle reached, degrees.
+        last_deg: f64,
+        /// Why the last step failed.
+        cause: NewtonError,
+    },
+    /// The posture jumps to another branch at this angle.
+    #[error("at SWA {swa_deg:.3}° the posture leaves the natural branch (followed up to {last_deg:.3}°)")]
+    BranchJump {
+        /// The angle asked for, degrees.
+        swa_deg: f64,
+        /// The last angle reached, degrees.
+        last_deg: f64,
+    },
+}
+
+impl From<ContinuationError> for PostureError {
+    fn from(e: ContinuationError) -> Self {
+        match e {
+            ContinuationError::Unreachable { value, last_reached, cause } => {
+                PostureError::Unreachable { swa_deg: value.to_degrees(), last_deg: last_reached.to_degrees(), cause }
+            }
+            ContinuationError::BranchJump { value, last_reached } => {
+                PostureError::BranchJump { swa_deg: value.to_degrees(), last_deg: last_reached.to_degrees() }
+            }
+        }
+    }
+}
+
+/// Whether a configuration is on the natural driving branch (spec §4).
+pub fn natural_branch(model: &arm::Model, q: &[f64; NQ]) -> bool {
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let pi = std::f64::consts::PI;
+    let angles_ok = q[3].abs() < half_pi && q[4].abs() < half_pi && q[6] > -pi && q[6] <= pi && q[7] > -pi && q[7] <= pi;
+    if !angles_ok {
+        return false;
+    }
+    let mut p = [0.0; NPX];
+    arm::point_positions(model, q, &mut p);
+    // Points: hand_r, hand_l, elbow_r, elbow_l; shoulders A = (0, 0, 0), F = (0, l1, 0).
+    let below = |shoulder: [f64; 3], hand: &[f64], elbow: &[f64]| {
+        let d = [hand[0] - shoulder[0], hand[1] - shoulder[1], hand[2] - shoulder[2]];
+        let e = [elbow[0] - shoulder[0], elbow[1] - shoulder[1], elbow[2] - shoulder[2]];
+        let t = (d[0] * e[0] + d[1] * e[1] + d[2] * e[2]) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        e[2] < t * d[2]
+    };
+    below([0.0, 0.0, 0.0], &p[0..3], &p[6..9]) && below([0.0, model.l1, 0.0], &p[3..6], &p[9..12])
+}
+
+/// The posture solver of one parameter set: the kernels, the locked
+/// shoulders, and the continuation from θ = 0.
+pub struct Arm {
+    /// The parameters.
+    pub params: Params,
+    /// The generated model they make.
+    pub model: arm::Model,
+}
+
+impl Arm {
+    /// The solver of a parameter set (which should be validated).
+    pub fn new(params: Params) -> Self {
+        let model = params.model();
+        Arm { params, model }
+    }
+
+    /// The Newton start at θ = 0: the shoulders locked, the upper arms pitched
+    /// 0.5 rad forward, the forearms straight ahead.
+    pub fn initial_guess(&self) -> [f64; NQ] {
+        let (a1, a4) = self.params.shoulders();
+        [a1, a4, -0.5, 0.0, 0.0, -0.5, 0.0, 0.0]
+    }
+
+    /// The natural posture at θ = 0, where every sweep's branch starts.
+    pub fn start(&self) -> Result<State<NQ, NU>, PostureError> {
+        let mut q = self.initial_guess();
+        let u = [0.0];
+        solve_posture(&self.model, &FREE, &mut q, &u, &solver::newton::NewtonOptions::default()).map_err(PostureError::NoStart)?;
+        if !natural_branch(&self.model, &q) {
+            return Err(PostureError::OffBranchAtStart);
+        }
+        Ok(State { q, u })
+    }
+
+    /// Runs `f` with the continuation of this arm along θ (input 0), whose branch test is [`natural_branch`].
+    pub fn with_continuation<R>(&self, f: impl FnOnce(&Continuation<'_, arm::Model, NQ, NU, 6>) -> R) -> R {
+        let model = &self.model;
+        let branch = move |q: &[f64; NQ]| natural_branch(model, q);
+        let cont = Continuation::new(model, FREE, 0).with_branch(&branch);
+        f(&cont)
+    }
+
+    /// The posture at one steering wheel angle (degrees), continued from θ = 0.
+    pub fn posture(&self, swa_deg: f64) -> Result<[f64; NQ], PostureError> {
+        let mut state = self.start()?;
+        self.with_continuation(|c| c.advance(&mut state, swa_deg.to_radians()))?;
+        Ok(state.q)
+    }
+
+    /// The posture at every angle of the ascending grid `swa_deg` (degrees),
+    /// on the natural branch, each passed to `sink` in order as it is found
+    /// (memory stays flat). A sink error stops the sweep. The summary's range
+    /// is in degrees.
+    pub fn sweep<E>(
+        &self,
+        swa_deg: &[f64],
+        mut sink: impl FnMut(f64, Result<&[f64; NQ], PostureError>) -> Result<(), E>,
+    ) -> Result<Result<SweepSummary, PostureError>, E> {
+        let start = match self.start() {
+            Ok(s) => s,
+            Err(e) => return Ok(Err(e)),
+        };
+        let radians: Vec<f64> = swa_deg.iter().map(|d| d.to_radians()).collect();
+        self.with_continuation(|c| {
+            sweep(c, &start, &radians, |theta, r| match r {
+                Ok(state) => sink(theta.to_degrees(), Ok(&state.q)),
+                Err(e) => sink(theta.to_degrees(), Err(e.into())),
+            })
+            .map(|summary| Ok(SweepSummary { reached: summary.reached.map(|(lo, hi)| (lo.to_degrees(), hi.to_degrees())), ..summary }))
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_start_is_on_the_wheel_and_the_branch() {
+        let arm = Arm::new(Params::default());
+        let s = arm.start().unwrap();
+        let mut c = [0.0; 6];
+        arm::constraints(&arm.model, &s.q, &s.u, &mut c);
+        assert!(c.iter().all(|v| v.abs() <= 1e-12), "{c:?}");
+        assert!(natural_branch(&arm.model, &s.q));
+        assert_eq!((s.q[0], s.q[1]), arm.params.shoulders());
+    }
+
+    #[test]
+    fn a_posture_far_beyond_reach_is_reported_with_its_angle() {
+        let arm = Arm::new(Params::default());
+        match arm.posture(179.0) {
+            Err(PostureError::Unreachable { swa_deg, .. }) | Err(PostureError::BranchJump { swa_deg, .. }) => {
+                assert!((swa_deg - 179.0).abs() < 1e-9)
+            }
+            other => panic!("expected unreachable, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! Loads, static joint torques and joint reactions of the arm on the wheel (spec §5).
+//!
+//! The driver turns the wheel with M_str(θ) = M_max θ/θ_max (thesis appendix
+//! A-4), pushing each grip point along its tangent with M_str/(2 r_sw); the
+//! wheel pushes back on each hand with
+//!
+//! ```text
+//! F_rh = −(M_str / 2 r_sw) t̂_R        F_lh = −(M_str / 2 r_sw) t̂_L        t̂ = (dp/dθ)/r_sw = −C_θ/r_sw
+//! ```
+//!
+//! With gravity m_k g at every CoM, the joint torques the muscles supply are
+//! τ = −Q_ext = −(Q_g + J_Cᵀ F_rh + J_Dᵀ F_lh) (thesis eq. 12, 28–32), and the
+//! reactions at the shoulders A, F and elbows B, E are those of
+//! [`solver::statics::joint_reactions`]: forces in the world frame, moments in
+//! the upper-arm frame (shoulders) and forearm frame (elbows), R_bᵀ M_P.
+
+use solver::model::StaticsData;
+use solver::statics::{PointLoad, Reaction, add_generalized_force, joint_reactions};
+
+use crate::generated::{self as arm, NB, NC, NPX, NQ, NU, NX};
+use crate::params::Params;
+
+/// Body indices of `models/driver_arm.toml` (checked by a test against `generated::BODIES`).
+const UPPER_ARM_R: usize = 1;
+const FOREARM_R: usize = 2;
+const UPPER_ARM_L: usize = 3;
+const FOREARM_L: usize = 4;
+
+/// The joints reported, in the order of spec §8: (body whose joint it is, name).
+pub const JOINTS: [(usize, &str); 4] =
+    [(UPPER_ARM_R, "shoulder_r"), (FOREARM_R, "elbow_r"), (UPPER_ARM_L, "shoulder_l"), (FOREARM_L, "elbow_l")];
+
+/// The static state of the arm at one posture.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Statics {
+    /// The driver torque M_str at this angle [N·m].
+    pub m_str: f64,
+    /// The reaction force of the wheel on the right hand [N, world].
+    pub f_rh: [f64; 3],
+    /// The reaction force of the wheel on the left hand [N, world].
+    pub f_lh: [f64; 3],
+    /// τ, one per coordinate [N·m].
+    pub tau: [f64; NQ],
+    /// The reactions at A, B, F, E: forces in the world frame [N], moments
+    /// in the frame of the body whose joint it is [N·m].
+    pub reactions: [Reaction; 4],
+}
+
+/// M_str(θ) = M_max θ/θ_max, θ in radians.
+pub fn driver_torque(p: &Params, theta: f64) -> f64 {
+    p.m_max * theta / p.theta_max_deg.to_radians()
+}
+
+/// The static torques and reactions at posture `q` and wheel angle `theta` (rad).
+/// `data` is scratch for the statics kernel.
+pub fn statics(p: &Params, model: &arm::Model, q: &[f64; NQ], theta: f64, data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>) -> Statics {
+    arm::statics(model, q, &[theta], data);
+    let m_str = driver_torque(p, theta);
+    // F = −(M_str / 2r) t̂ with t̂ = −C_θ / r: F = (M_str / 2r²) C_θ.
+    let k = m_str / (2.0 * p.r_sw * p.r_sw);
+    let f_rh = [k * data.c_u[0][0], k * data.c_u[1][0], k * data.c_u[2][0]];
+    let f_lh = [k * data.c_u[3][0], k * data.c_u[4][0], k * data.c_u[5][0]];
+    let mut q_ext = data.gravity;
+    add_generalized_force(&mut q_ext, &data.point_jacobians[0..3], &f_rh);
+    add_generalized_force(&mut q_ext, &data.point_jacobians[3..6], &f_lh);
+    let tau = q_ext.map(|v| -v);
+
+    let mut loads = [PointLoad { body: 0, at: [0.0; 3], force: [0.0; 3] }; NB + 2];
+    for (b, load) in loads.iter_mut().enumerate().take(NB) {
+        let mass = [model.m1, model.m2, model.m3, model.m4, model.m5][b];
+        *load = PointLoad { body: b, at: [data.x[3 * b], data.x[3 * b + 1], data.x[3 * b + 2]], force: [0.0, 0.0, -mass * model.g] };
+    }
+    loads[NB] = PointLoad { body: FOREARM_R, at: [data.points[0], data.points[1], data.points[2]], force: f_rh };
+    loads[NB + 1] = PointLoad { body: FOREARM_L, at: [data.points[3], data.points[4], data.points[5]], force: f_lh };
+    let parents = PARENTS;
+    let all = joint_reactions(&parents, &data.origins, &loads);
+    let reactions = JOINTS.map(|(b, _)| {
+        let r = &data.rotations[b];
+        let m = all[b].moment;
+        // R_bᵀ M: the moment in the body's frame.
+        let local = [0, 1, 2].map(|i| r[0][i] * m[0] + r[1][i] * m[1] + r[2][i] * m[2]);
+        Reaction { force: all[b].force, moment: local }
+    });
+    Statics { m_str, f_rh, f_lh, tau, reactions }
+}
+
+/// The body tree of the model.
+const PARENTS: [Option<usize>; NB] = {
+    let mut p = [None; NB];
+    let mut b = 0;
+    while b < NB {
+        p[b] = arm::DESCRIPTION.bodies[b].parent;
+        b += 1;
+    }
+    p
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn body_indices_match_the_topology() {
+        assert_eq!(
+            [arm::BODIES[UPPER_ARM_R], arm::BODIES[FOREARM_R], arm::BODIES[UPPER_ARM_L], arm::BODIES[FOREARM_L]],
+            ["upper_arm_r", "forearm_r", "upper_arm_l", "forearm_l"]
+        );
+        assert_eq!(PARENTS, [None, Some(0), Some(1), Some(0), Some(3)]);
+    }
+
+    /// All angles zero (upper arms down, forearms forward), no wheel torque:
+    /// only the forearm weights pull, at cg3 in front of the shoulder and elbow.
+    #[test]
+    fn gravity_moments_by_hand() {
+        let p = Params::default();
+        let m = p.model();
+        let mut data = StaticsData::default();
+        let s = statics(&p, &m, &[0.0; NQ], 0.0, &mut data);
+        let (w3, w5) = (p.m3 * p.g, p.m5 * p.g);
+        // About the shoulder's y axis (the axis of β1 at q = 0) the forearm weight at
+        // r = (cg3, 0, −l2) has the moment (r × F)_y = cg3 m3 g, so τ_β1 = −Q_β1 = −cg3 m3 g.
+        let want_beta1 = -p.cg3 * w3;
+        assert!((s.tau[2] - want_beta1).abs() < 1e-12, "{} vs {want_beta1}", s.tau[2]);
+        assert!((s.tau[3] - want_beta1).abs() < 1e-12, "the elbow β2 carries the same moment");
+        assert!((s.tau[5] + p.cg5 * w5).abs() < 1e-12 && (s.tau[4] + p.cg5 * w5).abs() < 1e-12);
+        for i in [0, 1, 6, 7] {
+            assert!(s.tau[i].abs() < 1e-12, "τ[{i}] = {}", s.tau[i]);
+        }
+        // The shoulder carries the whole arm's weight.
+        assert!((s.reactions[0].force[2] - (p.m2 + p.m3) * p.g).abs() < 1e-12);
+        assert!((s.reactions[1].force[2] - p.m3 * p.g).abs() < 1e-12);
+    }
+}
