@@ -572,8 +572,7 @@ mod tests {
             assert!(matches!(&e, ParamsError::Invalid { name: n, .. } if n == name), "{json}: {e}");
             assert!(e.to_string().contains(why), "{json}: {e}");
         }
-        let mut p = Params::default();
-        p.cg3 = f64::NAN;
+        let p = Params { cg3: f64::NAN, ..Params::default() };
         assert!(p.validate().unwrap_err().to_string().contains("`cg3` is NaN"));
     }
 

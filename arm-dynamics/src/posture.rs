@@ -60,6 +60,17 @@ impl From<ContinuationError> for PostureError {
     }
 }
 
+impl PostureError {
+    /// The same error said of `swa_deg` exactly (conversions to radians and back round).
+    fn at_degrees(mut self, deg: f64) -> Self {
+        match &mut self {
+            PostureError::Unreachable { swa_deg, .. } | PostureError::BranchJump { swa_deg, .. } => *swa_deg = deg,
+            _ => {}
+        }
+        self
+    }
+}
+
 /// Whether a configuration is on the natural driving branch (spec §4).
 pub fn natural_branch(model: &arm::Model, q: &[f64; NQ]) -> bool {
     let half_pi = std::f64::consts::FRAC_PI_2;
@@ -143,10 +154,17 @@ impl Arm {
             Err(e) => return Ok(Err(e)),
         };
         let radians: Vec<f64> = swa_deg.iter().map(|d| d.to_radians()).collect();
+        // The sweep visits the grid in order, once each: the k-th result is swa_deg[k]
+        // (passed as given, not converted back from radians).
+        let mut k = 0;
         self.with_continuation(|c| {
-            sweep(c, &start, &radians, |theta, r| match r {
-                Ok(state) => sink(theta.to_degrees(), Ok(&state.q)),
-                Err(e) => sink(theta.to_degrees(), Err(e.into())),
+            sweep(c, &start, &radians, |_, r| {
+                let deg = swa_deg[k];
+                k += 1;
+                match r {
+                    Ok(state) => sink(deg, Ok(&state.q)),
+                    Err(e) => sink(deg, Err(PostureError::from(e).at_degrees(deg))),
+                }
             })
             .map(|summary| Ok(SweepSummary { reached: summary.reached.map(|(lo, hi)| (lo.to_degrees(), hi.to_degrees())), ..summary }))
         })

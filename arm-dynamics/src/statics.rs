@@ -46,16 +46,16 @@ pub struct Statics {
     pub reactions: [Reaction; 4],
 }
 
-/// M_str(θ) = M_max θ/θ_max, θ in radians.
-pub fn driver_torque(p: &Params, theta: f64) -> f64 {
-    p.m_max * theta / p.theta_max_deg.to_radians()
+/// M_str(θ) = M_max θ/θ_max, with θ in degrees (so that grid angles give round torques).
+pub fn driver_torque(p: &Params, swa_deg: f64) -> f64 {
+    p.m_max * swa_deg / p.theta_max_deg
 }
 
-/// The static torques and reactions at posture `q` and wheel angle `theta` (rad).
-/// `data` is scratch for the statics kernel.
-pub fn statics(p: &Params, model: &arm::Model, q: &[f64; NQ], theta: f64, data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>) -> Statics {
-    arm::statics(model, q, &[theta], data);
-    let m_str = driver_torque(p, theta);
+/// The static torques and reactions at posture `q` and steering wheel angle
+/// `swa_deg` (degrees). `data` is scratch for the statics kernel.
+pub fn statics(p: &Params, model: &arm::Model, q: &[f64; NQ], swa_deg: f64, data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>) -> Statics {
+    arm::statics(model, q, &[swa_deg.to_radians()], data);
+    let m_str = driver_torque(p, swa_deg);
     // F = −(M_str / 2r) t̂ with t̂ = −C_θ / r: F = (M_str / 2r²) C_θ.
     let k = m_str / (2.0 * p.r_sw * p.r_sw);
     let f_rh = [k * data.c_u[0][0], k * data.c_u[1][0], k * data.c_u[2][0]];

@@ -1,27 +1,161 @@
-//! The `driver-arm` command line.
+//! The `driver-arm` command line: every command, its files and its errors.
 
-use std::process::Command;
+use std::path::PathBuf;
+use std::process::{Command, Output};
 
 const EXE: &str = env!("CARGO_BIN_EXE_driver-arm");
 
+fn run(args: &[&str]) -> Output {
+    Command::new(EXE).args(args).output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("driver-arm-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 #[test]
 fn summary_lists_the_generated_model() {
-    let out = Command::new(EXE).arg("summary").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
+    let out = run(&["summary"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
     assert!(text.contains("coordinates q (8): alpha1, alpha4, beta1, beta2, beta3, beta4, gamma2, gamma3"), "{text}");
-    assert!(text.contains("bodies (5):"), "{text}");
-    assert!(text.contains("constraint hand_r"), "{text}");
-    assert!(text.contains("kernels (21):"), "{text}");
-    for kernel in ["com_jacobian", "constraints_and_jacobian", "mass_matrix", "evaluate"] {
+    assert!(text.contains("bodies (5):") && text.contains("constraint hand_r") && text.contains("kernels (21):"), "{text}");
+    for kernel in ["com_jacobian", "constraints_and_jacobian", "mass_matrix", "statics", "evaluate"] {
         assert!(text.contains(kernel), "{kernel} missing from\n{text}");
     }
 }
 
 #[test]
 fn an_unknown_command_is_an_error_that_lists_the_commands() {
-    let out = Command::new(EXE).arg("sumary").output().unwrap();
+    let out = run(&["sumary"]);
     assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("summary"), "{err}");
+    assert!(stderr(&out).contains("summary"), "{}", stderr(&out));
+}
+
+#[test]
+fn sweep_writes_the_csv_of_the_spec() {
+    let out = run(&["sweep", "--alpha1", "-20", "--alpha4", "20", "--from", "-2", "--to", "2", "--step", "0.5"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 10, "header and 9 rows");
+    assert!(lines[0].starts_with("swa_deg,m_str,alpha1,alpha4,beta1") && lines[0].ends_with("elbow_l_Mz"));
+    let first: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(first.len(), 42);
+    assert_eq!((first[0], first[1]), (-2.0, -0.1), "SWA and M_str = 3 N·m × (−2°/60°)");
+    assert!((first[2] + 20f64.to_radians()).abs() < 1e-15);
+    let zero: Vec<f64> = lines[5].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!((zero[0], zero[1]), (0.0, 0.0));
+}
+
+#[test]
+fn unreachable_angles_get_no_row_and_are_named() {
+    let dir = scratch("unreach");
+    let file = dir.join("far.csv");
+    let out = run(&["sweep", "--from", "95", "--to", "105", "--step", "1", "--out", file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("unreachable") && err.contains("105°"), "{err}");
+    let csv = std::fs::read_to_string(&file).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!((1..11).contains(&rows), "some angles solved, the others named: {rows} rows\n{err}");
+    assert!(!dir.join("far.csv.partial").exists());
+}
+
+#[test]
+fn params_round_trip_through_a_file() {
+    let dir = scratch("params");
+    let out = run(&["params"]);
+    assert!(out.status.success());
+    let json = stdout(&out);
+    for name in [
+        "\"l1\"",
+        "\"c_sw\"",
+        "\"n_sw\"",
+        "\"alpha1_deg\": -20.0",
+        "\"M_max\": 3.0",
+        "\"theta_max_deg\": 60.0",
+        "\"r_sw\": 0.19",
+        "\"g\": 9.81",
+    ] {
+        assert!(json.contains(name), "{name} in\n{json}");
+    }
+    let edited = json.replace("\"alpha1_deg\": -20.0", "\"alpha1_deg\": -10.0");
+    let file = dir.join("p.json");
+    std::fs::write(&file, &edited).unwrap();
+    let back = run(&["params", "--params", file.to_str().unwrap()]);
+    assert!(back.status.success(), "{}", stderr(&back));
+    assert_eq!(stdout(&back).trim(), edited.trim());
+    let sweep = run(&["sweep", "--params", file.to_str().unwrap(), "--from", "0", "--to", "0"]);
+    let row: Vec<f64> = stdout(&sweep).lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((row[2] + 10f64.to_radians()).abs() < 1e-15, "α1 from the file");
+}
+
+#[test]
+fn a_bad_parameter_file_is_an_error_naming_the_value() {
+    let dir = scratch("badparams");
+    let file = dir.join("p.json");
+    std::fs::write(&file, r#"{"l2": -0.3}"#).unwrap();
+    let out = run(&["sweep", "--params", file.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("`l2` is -0.3") && stdout(&out).is_empty(), "{}", stderr(&out));
+    std::fs::write(&file, r#"{"shoulder": 1}"#).unwrap();
+    let out = run(&["params", "--params", file.to_str().unwrap()]);
+    assert!(!out.status.success() && stderr(&out).contains("`shoulder` is not a parameter; the names are l1"), "{}", stderr(&out));
+}
+
+#[test]
+fn eval_gives_the_kernels_of_the_worked_values() {
+    let worked: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures/worked-values.json")).unwrap(),
+    )
+    .unwrap();
+    let e = &worked["eval"];
+    let join = |v: &serde_json::Value| v.as_array().unwrap().iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+    let (q, qd) = (join(&e["q"]), join(&e["qdot"]));
+    let out = run(&["eval", "--q", &q, "--qdot", &qd, "--swa", "30"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let got: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    for key in ["x", "T", "g_conv", "hands", "C", "C_q", "C_conv", "Mbar", "tau_static"] {
+        let want: Vec<f64> = match &e["result"][key] {
+            serde_json::Value::Array(a) if a.first().is_some_and(|r| r.is_array()) => {
+                a.iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap())).collect()
+            }
+            v => v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect(),
+        };
+        let have: Vec<f64> = got[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        assert_eq!(have.len(), want.len(), "{key}");
+        let scale = want.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        for (h, w) in have.iter().zip(&want) {
+            assert!((h - w).abs() <= 1e-12 * (w.abs() + scale), "{key}: {h} vs {w}");
+        }
+    }
+    let short = run(&["eval", "--q", "0.1,0.2", "--swa", "0"]);
+    assert!(!short.status.success() && stderr(&short).contains("--q needs the 8 coordinates, found 2"), "{}", stderr(&short));
+}
+
+#[test]
+fn study_writes_three_csvs_and_the_table() {
+    let dir = scratch("study");
+    let out = run(&["study", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    for f in ["alpha_0_0.csv", "alpha_-10_10.csv", "alpha_-20_20.csv", "findings.txt"] {
+        assert!(dir.join(f).exists(), "{f}");
+        assert!(text.contains(f), "the command names {f}:\n{text}");
+    }
+    let rows = std::fs::read_to_string(dir.join("alpha_-20_20.csv")).unwrap().lines().count();
+    assert_eq!(rows, 122, "header and −60°…60° in 1° steps");
+    assert!(text.contains("reach on the branch") && text.contains("peak |τ|") && text.contains("slope"), "{text}");
 }

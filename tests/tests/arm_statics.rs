@@ -14,7 +14,7 @@ use tests::worked;
 fn row_at(arm: &Arm, swa_deg: f64) -> Row {
     let q = arm.posture(swa_deg).unwrap_or_else(|e| panic!("{e}"));
     let mut data = StaticsData::default();
-    Row { swa_deg, q, statics: statics(&arm.params, &arm.model, &q, swa_deg.to_radians(), &mut data) }
+    Row { swa_deg, q, statics: statics(&arm.params, &arm.model, &q, swa_deg, &mut data) }
 }
 
 /// The worked sweep row (α = ∓20°, SWA 30°) of an independent implementation of the spec.
