@@ -19,7 +19,7 @@
 //! | m2, m4, upper arm | 0.028 M | table 4.1 |
 //! | m3, m5, forearm and hand | 0.022 M | table 4.1 |
 //! | m1, head and neck (the shoulder girdle body) | 0.081 M | table 4.1 |
-//! | l1, shoulder joint to shoulder joint | 0.23 H | the fraction of the spec's worked values; the joint centres lie inside the shoulder width of fig. 4.1 |
+//! | l1, shoulder joint to shoulder joint | 0.23 H | the fraction the spec's worked values use for the distance between the joint centres (not a segment length of fig. 4.1) |
 //!
 //! The wheel (spec §2): r_sw = 0.19 m, c_sw = (1.2 l3, l1/2, −l2/2), n_sw =
 //! (3 l3, 0, −l2); the shoulders locked at α = (−20°, +20°); the torque
