@@ -273,30 +273,10 @@ impl Params {
     }
 
     fn scalar(&self, name: &str) -> f64 {
-        match name {
-            "l1" => self.l1,
-            "l2" => self.l2,
-            "l3" => self.l3,
-            "l4" => self.l4,
-            "l5" => self.l5,
-            "cg2" => self.cg2,
-            "cg3" => self.cg3,
-            "cg4" => self.cg4,
-            "cg5" => self.cg5,
-            "m1" => self.m1,
-            "m2" => self.m2,
-            "m3" => self.m3,
-            "m4" => self.m4,
-            "m5" => self.m5,
-            "r_sw" => self.r_sw,
-            "alpha1_deg" => self.alpha1_deg,
-            "alpha4_deg" => self.alpha4_deg,
-            "M_max" => self.m_max,
-            "theta_max_deg" => self.theta_max_deg,
-            _ => self.g,
-        }
+        *self.clone().scalar_mut(name)
     }
 
+    /// The scalar parameter of a name of [`SCALARS`] (`g` for any other).
     fn scalar_mut(&mut self, name: &str) -> &mut f64 {
         match name {
             "l1" => &mut self.l1,

@@ -66,14 +66,13 @@ pub fn statics(p: &Params, model: &arm::Model, q: &[f64; NQ], swa_deg: f64, data
     let tau = q_ext.map(|v| -v);
 
     let mut loads = [PointLoad { body: 0, at: [0.0; 3], force: [0.0; 3] }; NB + 2];
-    for (b, load) in loads.iter_mut().enumerate().take(NB) {
-        let mass = [model.m1, model.m2, model.m3, model.m4, model.m5][b];
+    let masses = [model.m1, model.m2, model.m3, model.m4, model.m5];
+    for (b, (load, mass)) in loads.iter_mut().zip(masses).enumerate() {
         *load = PointLoad { body: b, at: [data.x[3 * b], data.x[3 * b + 1], data.x[3 * b + 2]], force: [0.0, 0.0, -mass * model.g] };
     }
     loads[NB] = PointLoad { body: FOREARM_R, at: [data.points[0], data.points[1], data.points[2]], force: f_rh };
     loads[NB + 1] = PointLoad { body: FOREARM_L, at: [data.points[3], data.points[4], data.points[5]], force: f_lh };
-    let parents = PARENTS;
-    let all = joint_reactions(&parents, &data.origins, &loads);
+    let all = joint_reactions(&PARENTS, &data.origins, &loads);
     let reactions = JOINTS.map(|(b, _)| {
         let r = &data.rotations[b];
         let m = all[b].moment;

@@ -75,7 +75,7 @@ impl Wheel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generated::{self as arm, NC, NPX, NQ};
+    use crate::generated::{self as arm, NC, NPX};
 
     #[test]
     fn up_is_in_the_plane_and_points_up_and_forward() {
@@ -117,6 +117,5 @@ mod tests {
                 }
             }
         }
-        let _ = NQ;
     }
 }

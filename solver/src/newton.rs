@@ -130,11 +130,21 @@ fn finite<const N: usize>(r: &[f64; N], j: &[[f64; N]; N]) -> bool {
 /// Solves `sys` from the start `x` (overwritten with the solution, or left at
 /// the last iterate on failure).
 pub fn newton<S: SquareSystem<N>, const N: usize>(sys: &S, x: &mut [f64; N], opts: &NewtonOptions) -> Result<NewtonInfo, NewtonError> {
+    newton_with_jacobian(sys, x, opts, &mut [[0.0; N]; N])
+}
+
+/// [`newton`], leaving in `j` the Jacobian at the solution (evaluated there
+/// for the convergence test anyway), for a caller that needs it next.
+pub fn newton_with_jacobian<S: SquareSystem<N>, const N: usize>(
+    sys: &S,
+    x: &mut [f64; N],
+    opts: &NewtonOptions,
+    j: &mut [[f64; N]; N],
+) -> Result<NewtonInfo, NewtonError> {
     let mut r = [0.0; N];
-    let mut j = [[0.0; N]; N];
-    sys.residual_and_jacobian(x, &mut r, &mut j);
+    sys.residual_and_jacobian(x, &mut r, j);
     let mut evaluations = 1;
-    if !finite(&r, &j) {
+    if !finite(&r, j) {
         return Err(NewtonError::NonFinite { iteration: 0 });
     }
     let mut residual = norm_inf(&r);
@@ -142,7 +152,7 @@ pub fn newton<S: SquareSystem<N>, const N: usize>(sys: &S, x: &mut [f64; N], opt
         return Ok(NewtonInfo { iterations: 0, evaluations, residual });
     }
     for iteration in 1..=opts.max_iterations {
-        let lu = Lu::new(j);
+        let lu = Lu::new(*j);
         let pivot_ratio = lu.pivot_ratio();
         if pivot_ratio < opts.rank_tolerance {
             return Err(NewtonError::Singular { iteration, residual, pivot_ratio });
@@ -156,9 +166,9 @@ pub fn newton<S: SquareSystem<N>, const N: usize>(sys: &S, x: &mut [f64; N], opt
             for k in 0..N {
                 x[k] = base[k] + lambda * step[k];
             }
-            sys.residual_and_jacobian(x, &mut r, &mut j);
+            sys.residual_and_jacobian(x, &mut r, j);
             evaluations += 1;
-            if finite(&r, &j) && norm2(&r) <= (1.0 - 1e-4 * lambda) * norm {
+            if finite(&r, j) && norm2(&r) <= (1.0 - 1e-4 * lambda) * norm {
                 break;
             }
             lambda *= 0.5;

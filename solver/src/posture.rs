@@ -15,7 +15,9 @@
 
 use crate::lu::Lu;
 use crate::model::Constraints;
-use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton};
+use std::cell::Cell;
+
+use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton_with_jacobian};
 
 /// The posture equations of a model, over its free coordinates.
 #[derive(Clone, Copy, Debug)]
@@ -72,9 +74,24 @@ pub fn solve_posture<M, const NQ: usize, const NU: usize, const NC: usize>(
 where
     M: Constraints<NQ, NU, NC>,
 {
+    solve_posture_with_jacobian(model, free, q, u, opts, &mut [[0.0; NC]; NC])
+}
+
+/// [`solve_posture`], leaving in `j` the Jacobian C_q[:, free] at the solution.
+fn solve_posture_with_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
+    model: &M,
+    free: &[usize; NC],
+    q: &mut [f64; NQ],
+    u: &[f64; NU],
+    opts: &NewtonOptions,
+    j: &mut [[f64; NC]; NC],
+) -> Result<NewtonInfo, NewtonError>
+where
+    M: Constraints<NQ, NU, NC>,
+{
     let sys = PostureSystem { model, free: *free, q: *q, u: *u };
     let mut x = sys.unknowns(q);
-    let result = newton(&sys, &mut x, opts);
+    let result = newton_with_jacobian(&sys, &mut x, opts, j);
     *q = sys.configuration(&x);
     result
 }
@@ -96,10 +113,26 @@ where
     let mut r = [0.0; NC];
     let mut j = [[0.0; NC]; NC];
     sys.residual_and_jacobian(&sys.unknowns(q), &mut r, &mut j);
-    let lu = Lu::new(j);
+    let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    tangent_from_jacobian(model, &j, q, u, input, residual, opts)
+}
+
+/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand.
+fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
+    model: &M,
+    j: &[[f64; NC]; NC],
+    q: &[f64; NQ],
+    u: &[f64; NU],
+    input: usize,
+    residual: f64,
+    opts: &NewtonOptions,
+) -> Result<[f64; NC], NewtonError>
+where
+    M: Constraints<NQ, NU, NC>,
+{
+    let lu = Lu::new(*j);
     let pivot_ratio = lu.pivot_ratio();
     if pivot_ratio < opts.rank_tolerance {
-        let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         return Err(NewtonError::Singular { iteration: 0, residual, pivot_ratio });
     }
     let mut c_u = [[0.0; NU]; NC];
@@ -173,8 +206,11 @@ pub struct StepInfo {
 /// the shoulder–hand line, β2 and β3 within ±π/2, γ within (−π, π]).
 pub type BranchTest<'a, const NQ: usize> = &'a (dyn Fn(&[f64; NQ]) -> bool + Sync);
 
+/// A solved posture with the Jacobian C_q[:, free] and residual it converged with.
+type Solved<const NQ: usize, const NU: usize, const NC: usize> = (State<NQ, NU>, [[f64; NC]; NC], f64);
+
 /// Follows the posture branch as one input moves.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct Continuation<'m, M, const NQ: usize, const NU: usize, const NC: usize> {
     /// The model.
     pub model: &'m M,
@@ -191,6 +227,9 @@ pub struct Continuation<'m, M, const NQ: usize, const NU: usize, const NC: usize
     pub jump: f64,
     /// The branch test, if any.
     pub branch: Option<BranchTest<'m, NQ>>,
+    /// The last posture this continuation solved, its Jacobian C_q[:, free] and residual,
+    /// so that the next step's tangent does not evaluate it again.
+    last: Cell<Option<Solved<NQ, NU, NC>>>,
 }
 
 impl<'m, M, const NQ: usize, const NU: usize, const NC: usize> Continuation<'m, M, NQ, NU, NC>
@@ -200,7 +239,16 @@ where
     /// Defaults: 10 halvings (a step down to 1/1024 of the asked one), jumps of
     /// 0.2 rad beyond the prediction, Newton to 1e-12, no branch test.
     pub fn new(model: &'m M, free: [usize; NC], input: usize) -> Self {
-        Continuation { model, free, input, newton: NewtonOptions::default(), max_halvings: 10, jump: 0.2, branch: None }
+        Continuation {
+            model,
+            free,
+            input,
+            newton: NewtonOptions::default(),
+            max_halvings: 10,
+            jump: 0.2,
+            branch: None,
+            last: Cell::new(None),
+        }
     }
 
     /// With a branch test.
@@ -247,7 +295,14 @@ where
     /// One predictor–corrector step from `state` to `next`; `state` changes only on success.
     fn try_step(&self, state: &mut State<NQ, NU>, next: f64) -> Result<usize, Failure> {
         let du = next - state.u[self.input];
-        let tangent = posture_tangent(self.model, &self.free, &state.q, &state.u, self.input, &self.newton).map_err(Failure::Newton)?;
+        let tangent = match self.last.get() {
+            // The Jacobian at `state` is the one the corrector converged with: the same numbers.
+            Some((s, j, residual)) if s == *state => {
+                tangent_from_jacobian(self.model, &j, &state.q, &state.u, self.input, residual, &self.newton)
+            }
+            _ => posture_tangent(self.model, &self.free, &state.q, &state.u, self.input, &self.newton),
+        }
+        .map_err(Failure::Newton)?;
         let mut trial = *state;
         trial.u[self.input] = next;
         let mut predicted_step = 0.0f64;
@@ -256,12 +311,15 @@ where
             predicted_step = predicted_step.max((tangent[k] * du).abs());
         }
         let predicted = trial.q;
-        let info = solve_posture(self.model, &self.free, &mut trial.q, &trial.u, &self.newton).map_err(Failure::Newton)?;
+        let mut j = [[0.0; NC]; NC];
+        let info =
+            solve_posture_with_jacobian(self.model, &self.free, &mut trial.q, &trial.u, &self.newton, &mut j).map_err(Failure::Newton)?;
         let correction = self.free.iter().fold(0.0f64, |a, &i| a.max((trial.q[i] - predicted[i]).abs()));
         if correction > self.jump + predicted_step || !self.on_branch(&trial.q) {
             return Err(Failure::OffBranch);
         }
         *state = trial;
+        self.last.set(Some((trial, j, info.residual)));
         Ok(info.iterations)
     }
 }

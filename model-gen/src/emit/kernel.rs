@@ -75,14 +75,12 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             let f = format_ident!("{}", o.name);
             quote!(data.#f)
         } else {
-            let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
+            // An empty output (no bodies with inertia, say) is an unused argument.
+            let f = format_ident!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name);
+            let ty = array_type(&o.dims);
+            params.push(quote!(#f: &mut #ty));
             quote!(#f)
         };
-        if kernel.data.is_none() {
-            let ty = array_type(&o.dims);
-            let f = format_ident!("{}", if o.exprs.is_empty() { format!("_{}", o.name) } else { o.name.to_owned() });
-            params.push(quote!(#f: &mut #ty));
-        }
         if o.exprs.is_empty() {
             continue;
         }
