@@ -3,10 +3,14 @@
 
 pub mod eval;
 pub mod generated;
+pub mod impedance;
+pub mod manoeuvre;
 pub mod output;
 pub mod params;
 pub mod posture;
+pub mod rig;
 pub mod row;
 pub mod statics;
+pub mod stiffness;
 pub mod study;
 pub mod wheel;

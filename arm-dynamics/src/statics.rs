@@ -54,8 +54,20 @@ pub fn driver_torque(p: &Params, swa_deg: f64) -> f64 {
 /// The static torques and reactions at posture `q` and steering wheel angle
 /// `swa_deg` (degrees). `data` is scratch for the statics kernel.
 pub fn statics(p: &Params, model: &arm::Model, q: &[f64; NQ], swa_deg: f64, data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>) -> Statics {
+    statics_with_torque(p, model, q, swa_deg, driver_torque(p, swa_deg), data)
+}
+
+/// [`statics`] with a driver torque `m_str` [N·m] other than the profile's
+/// (the rig's preload, or none).
+pub fn statics_with_torque(
+    p: &Params,
+    model: &arm::Model,
+    q: &[f64; NQ],
+    swa_deg: f64,
+    m_str: f64,
+    data: &mut StaticsData<NQ, NU, NX, NPX, NC, NB>,
+) -> Statics {
     arm::statics(model, q, &[swa_deg.to_radians()], data);
-    let m_str = driver_torque(p, swa_deg);
     // F = −(M_str / 2r) t̂ with t̂ = −C_θ / r: F = (M_str / 2r²) C_θ.
     let k = m_str / (2.0 * p.r_sw * p.r_sw);
     let f_rh = [k * data.c_u[0][0], k * data.c_u[1][0], k * data.c_u[2][0]];

@@ -30,12 +30,13 @@ impl Arg {
 }
 
 /// One output array: its name, dimensions (each with the constant that names
-/// it in generated code) and its entries in row-major order.
+/// it in generated code) and its entries in row-major order. No dimensions: a
+/// scalar (`out: &mut f64`, one entry).
 #[derive(Clone, Debug)]
 pub struct Output {
     /// The argument name (or the field of `KernelData` for the combined kernel).
     pub name: &'static str,
-    /// Dimensions, outermost first, as (constant name, size).
+    /// Dimensions, outermost first, as (constant name, size); empty for a scalar.
     pub dims: Vec<(&'static str, usize)>,
     /// Entries, row-major.
     pub exprs: Vec<ExprId>,
@@ -183,6 +184,22 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             "Q_g = Tᵀ f, the generalized force of gravity, f = m_b · gravity at every CoM (thesis eq. 9, 12).",
             &[Q],
             vec![out("out", &[nq], &d.gravity)],
+        ),
+        k(
+            "potential_energy",
+            "V(q) = −Σ_b m_b gravity · x_b, the potential energy of gravity, so that Q_g = −∂V/∂q (thesis eq. 9, 12).\n\n\
+             A scalar; V = 0 with every CoM at the world origin.",
+            &[Q],
+            vec![out("out", &[], &[d.potential_energy])],
+        ),
+        k(
+            "gravity_stiffness",
+            "K_g = ∂Q_g/∂q, the geometric stiffness of gravity (NQ × NQ, row-major, symmetric; thesis eq. 9, 12).\n\n\
+             K_g = −∂²V/∂q², derived symbolically from Q_g, so that Q_g(q + δq) ≈ Q_g(q) + K_g δq: the gravity term of a \
+             linearisation about an equilibrium (with constraints, the curvature of the constraints under their reaction \
+             forces adds to it).",
+            &[Q],
+            vec![out("out", &[nq, nq], &d.gravity_stiffness)],
         ),
         k(
             "inertial_bias",

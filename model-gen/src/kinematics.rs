@@ -29,6 +29,8 @@
 //! bias = d²C/dt² at q̈ = ü = 0 = (∂(C_q q̇)/∂q) q̇ − D_u(D_u target)   (eq. 22; D_u the time derivative of the formula)
 //! M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b                     (eq. 10, 19; J_b body-frame angular velocity Jacobian)
 //! Q_g = Tᵀ f,  f = m_b · gravity                  (eq. 9, 12)
+//! V = −Σ_b m_b gravity · x_b                      so that Q_g = −∂V/∂q  (eq. 9, 12)
+//! K_g = ∂Q_g/∂q = −∂²V/∂q²                        (symmetric; differentiated for i ≤ j, mirrored)
 //! h = Tᵀ M g + Σ J_bᵀ (I_b α̃_b + ω̃_b × I_b ω̃_b)   so that M̄ q̈ + h = Q  (eq. 20–21; ~ body frame)
 //! ```
 //!
@@ -106,6 +108,10 @@ pub struct Derived {
     pub mass_matrix: Vec<ExprId>,
     /// Q_g = Tᵀ f.
     pub gravity: Vec<ExprId>,
+    /// V = −Σ_b m_b gravity · x_b, the potential of gravity: Q_g = −∂V/∂q (thesis eq. 9, 12).
+    pub potential_energy: ExprId,
+    /// K_g = ∂Q_g/∂q = −∂²V/∂q², nq × nq, symmetric: the geometric stiffness of gravity.
+    pub gravity_stiffness: Vec<ExprId>,
     /// h, the velocity-dependent generalized inertial force.
     pub inertial_bias: Vec<ExprId>,
 }
@@ -452,6 +458,27 @@ pub fn derive(topo: &Topology) -> Derived {
         inertial_bias.push(a.add(&hterms));
     }
 
+    // V = −Σ_b m_b gravity · x_b, and K_g = ∂Q_g/∂q: the Hessian −∂²V/∂q² is
+    // symmetric, so ∂Q_g,i/∂q_j is differentiated for i ≤ j and mirrored (the
+    // two orders of differentiation would give equal values but not always
+    // equal expressions, and so not equal roundings).
+    let vterms: Vec<ExprId> = (0..nb)
+        .map(|b| {
+            let gx = a.dot(&gravity_vec, &com[3 * b..3 * b + 3]);
+            a.mul2(masses[b], gx)
+        })
+        .collect();
+    let weight_height = a.add(&vterms);
+    let potential_energy = a.neg(weight_height);
+    let mut gravity_stiffness = vec![a.zero(); nq * nq];
+    for i in 0..nq {
+        for j in i..nq {
+            let e = a.diff(gravity[i], syms.q[j]);
+            gravity_stiffness[i * nq + j] = e;
+            gravity_stiffness[j * nq + i] = e;
+        }
+    }
+
     Derived {
         arena: a,
         syms,
@@ -474,6 +501,8 @@ pub fn derive(topo: &Topology) -> Derived {
         constraint_bias,
         mass_matrix,
         gravity,
+        potential_energy,
+        gravity_stiffness,
         inertial_bias,
     }
 }

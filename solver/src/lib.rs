@@ -1,8 +1,13 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod cholesky;
+pub mod dynamics;
+pub mod inverse;
+pub mod linearize;
 pub mod lu;
 pub mod model;
+pub mod multibody;
 pub mod newton;
 pub mod posture;
 pub mod statics;

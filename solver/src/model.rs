@@ -85,6 +85,14 @@ pub trait MassProperties<const NQ: usize> {
     fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]);
 }
 
+/// Gravity as a potential: its energy and its stiffness (thesis eq. 9, 12).
+pub trait Potential<const NQ: usize> {
+    /// V(q) = −Σ m_b gravity · x_b, so that Q_g = −∂V/∂q.
+    fn potential_energy(&self, q: &[f64; NQ]) -> f64;
+    /// K_g = ∂Q_g/∂q (NQ × NQ, symmetric): the geometric stiffness of gravity.
+    fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]);
+}
+
 /// Everything a Newton step or a dynamics step needs, in one pass (shared
 /// subexpressions computed once across all of it).
 pub trait Combined<const NQ: usize, const NU: usize, const NX: usize, const NC: usize> {
@@ -356,7 +364,8 @@ impl std::fmt::Display for ModelDescription {
                 .iter()
                 .map(|o| {
                     let shape: Vec<String> = o.shape.iter().map(usize::to_string).collect();
-                    format!("{} {} ({})", o.name, shape.join("×"), o.nonzeros)
+                    let shape = if shape.is_empty() { "scalar".to_owned() } else { shape.join("×") };
+                    format!("{} {} ({})", o.name, shape, o.nonzeros)
                 })
                 .collect();
             let outs = if outs.len() > 2 { format!("{} outputs", outs.len()) } else { outs.join(", ") };

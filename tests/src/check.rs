@@ -1,7 +1,13 @@
-//! Finite differences, seeded random states and comparisons with tolerances that follow from the step.
+//! Finite differences, seeded random states and comparisons with tolerances
+//! that follow from the step; and [`check_potential`], the conformance check
+//! of the `Potential` kernels (V and K_g).
 
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
+use solver::model::{MassProperties, Potential};
+
+use crate::conformance::{EXACT_TOL, FD_TOL};
+use crate::reference::Reference;
 
 /// Central difference step for first derivatives: truncation h² ≈ 1e-10 and
 /// rounding ε/h ≈ 1e-11, both well below the 1e-7 relative tolerance.
@@ -75,4 +81,55 @@ pub fn states<const N: usize>(seed: u64, count: usize) -> Vec<([f64; N], [f64; N
 /// A seeded generator for other random inputs.
 pub fn rng(seed: u64) -> SmallRng {
     SmallRng::seed_from_u64(seed)
+}
+
+/// Checks the `Potential` kernels of `model` at `count` seeded random states
+/// (thesis eq. 9, 12):
+///
+/// * V against −Σ m_b gravity · x_b of the run-time `reference`, to the
+///   rounding of the sum (relative to Σ m_b |gravity|₁ ‖x‖∞, the size of its terms);
+/// * −∂V/∂q, by central differences of the generated V, against Q_g;
+/// * K_g against central differences of Q_g, and symmetric bit for bit.
+///
+/// The differences are good relative to the size of what was differenced (V
+/// and Q_g; the coordinates are angles, so all three have the unit of an
+/// energy), which is their floor.
+pub fn check_potential<M, const NQ: usize>(model: &M, reference: &Reference<'_>, seed: u64, count: usize)
+where
+    M: Potential<NQ> + MassProperties<NQ>,
+{
+    let masses = reference.masses();
+    let gravity = reference.gravity();
+    let to_q = |v: &[f64]| -> [f64; NQ] { v.try_into().unwrap_or_else(|_| panic!("a vector of {NQ}, found {}", v.len())) };
+    for (q, _) in states::<NQ>(seed, count) {
+        // V against the reference.
+        let v = model.potential_energy(&q);
+        let x = reference.com(&q);
+        let x_size = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let v_size = masses.iter().sum::<f64>() * gravity.abs().sum() * x_size;
+        assert_close_floor("V", &[v], &[reference.potential(&q)], EXACT_TOL, v_size);
+
+        // Q_g = −∂V/∂q.
+        let mut qg = [0.0; NQ];
+        model.generalized_gravity(&q, &mut qg);
+        let grad = jacobian(&|w: &[f64]| vec![model.potential_energy(&to_q(w))], &q);
+        let want: Vec<f64> = grad[0].iter().map(|d| -d).collect();
+        assert_close_floor("-dV/dq", &qg, &want, FD_TOL, v_size);
+
+        // K_g = ∂Q_g/∂q.
+        let mut k = [[0.0; NQ]; NQ];
+        model.gravity_stiffness(&q, &mut k);
+        let of_q = |w: &[f64]| {
+            let mut out = [0.0; NQ];
+            model.generalized_gravity(&to_q(w), &mut out);
+            out.to_vec()
+        };
+        let qg_size = qg.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert_close_floor("K_g", &flat(&k), &jacobian(&of_q, &q).concat(), FD_TOL, qg_size);
+        for (i, row) in k.iter().enumerate() {
+            for (j, kij) in row.iter().enumerate() {
+                assert_eq!(*kij, k[j][i], "K_g is symmetric ({i}, {j})");
+            }
+        }
+    }
 }

@@ -4,7 +4,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 use solver::model::{
-    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, StaticsData, StaticsKernel,
+    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, Potential, StaticsData,
+    StaticsKernel,
 };
 
 use crate::check::{self, assert_close, assert_close_floor, flat};
@@ -33,6 +34,7 @@ pub trait GeneratedModel<
     + MassProperties<NQ>
     + Combined<NQ, NU, NX, NC>
     + StaticsKernel<NQ, NU, NX, NPX, NC, NB>
+    + Potential<NQ>
 {
 }
 
@@ -46,7 +48,8 @@ where
         + Constraints<NQ, NU, NC>
         + MassProperties<NQ>
         + Combined<NQ, NU, NX, NC>
-        + StaticsKernel<NQ, NU, NX, NPX, NC, NB>,
+        + StaticsKernel<NQ, NU, NX, NPX, NC, NB>
+        + Potential<NQ>,
 {
 }
 
@@ -103,6 +106,7 @@ pub fn check_model<
     M: GeneratedModel<NQ, NU, NX, NPX, NC, NB, NW>,
 {
     use rand::Rng;
+    check::check_potential(model, reference, seed, count);
     let mut rng = check::rng(seed ^ 0x5eed);
     let masses = reference.masses();
     let inertial: Vec<usize> = (0..NB).filter(|&b| reference.has_inertia(b)).collect();

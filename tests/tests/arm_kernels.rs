@@ -1,6 +1,6 @@
 //! The driver-arm kernels: every kernel through the conformance check (run-time
-//! rotation chains, central differences at 1e-7, second formulations), and the
-//! symmetry of the two arms.
+//! rotation chains, central differences at 1e-7, second formulations) and the
+//! potential check (V, −∂V/∂q = Q_g, K_g = ∂Q_g/∂q), and the symmetry of the two arms.
 
 use arm_dynamics::generated::{self as arm, NPX, NQ};
 use tests::check::{self, assert_close};
@@ -10,7 +10,9 @@ use tests::reference::Reference;
 #[test]
 fn every_kernel_against_the_reference_and_finite_differences() {
     let m = tests::worked::arm_params();
-    check_model(&m, &Reference::new(&tests::arm_topology(), &m.to_array()), 40, 200);
+    let topo = tests::arm_topology();
+    let reference = Reference::new(&topo, &m.to_array());
+    check_model(&m, &reference, 40, 200);
 }
 
 /// Mirror symmetry: mirroring the configuration in the sagittal plane

@@ -5,9 +5,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use arm_dynamics::generated::NQ;
+use arm_dynamics::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
+use arm_dynamics::manoeuvre::Manoeuvre;
 use arm_dynamics::output::{AtomicFile, angle_ranges, write_sweep};
 use arm_dynamics::params::Params;
 use arm_dynamics::posture::Arm;
+use arm_dynamics::rig::{self, B_STR, Excitation, J_STR, Preload, Rig};
 use arm_dynamics::study::{self, Table};
 use clap::{Parser, Subcommand};
 use solver::model::Described;
@@ -81,6 +84,147 @@ enum Command {
     },
     /// The generated model: coordinates, bodies, points, constraints and kernels with their sizes.
     Summary,
+    /// Inverse dynamics of a driver-applied sine of SWA (the thesis's second experiment), as CSV in time.
+    Manoeuvre {
+        /// Amplitude of the sine [deg].
+        #[arg(long, default_value_t = 45.0)]
+        amplitude: f64,
+        /// Frequency [Hz].
+        #[arg(long, default_value_t = 0.5)]
+        frequency: f64,
+        /// Duration [s].
+        #[arg(long, default_value_t = 4.0)]
+        duration: f64,
+        /// Sampling step [s].
+        #[arg(long, default_value_t = 0.01)]
+        dt: f64,
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The rig of the first experiment in time: arm and free wheel under a motor sweep, as the CSV of a rig log.
+    Rig {
+        /// The angle the driver holds [deg].
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        swa: f64,
+        /// Excitation amplitude [N·m].
+        #[arg(long, default_value_t = 1.0)]
+        amplitude: f64,
+        /// Sweep start frequency [Hz].
+        #[arg(long, default_value_t = 0.1)]
+        f_start: f64,
+        /// Sweep end frequency [Hz].
+        #[arg(long, default_value_t = 20.0)]
+        f_end: f64,
+        /// Duration of the sweep and the log [s].
+        #[arg(long, default_value_t = 20.0)]
+        duration: f64,
+        /// Sampling (and integration) step [s].
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
+        #[arg(long, default_value = "rk4")]
+        method: Method,
+        #[command(flatten)]
+        rig: RigArgs,
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
+    Stiffness {
+        /// First SWA [deg].
+        #[arg(long, default_value_t = -90.0, allow_negative_numbers = true)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 90.0, allow_negative_numbers = true)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 5.0)]
+        step: f64,
+        #[command(flatten)]
+        rig: RigArgs,
+        /// A parameter file (JSON).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// The arm's parameters and shoulder setting.
+#[derive(clap::Args)]
+struct ArmArgs {
+    /// Locked right shoulder abduction α1 [deg] (default: the parameters', −20).
+    #[arg(long, allow_negative_numbers = true)]
+    alpha1: Option<f64>,
+    /// Locked left shoulder abduction α4 [deg] (default: the parameters', 20).
+    #[arg(long, allow_negative_numbers = true)]
+    alpha4: Option<f64>,
+    /// A parameter file (JSON).
+    #[arg(long)]
+    params: Option<PathBuf>,
+}
+
+impl ArmArgs {
+    fn params(&self) -> Result<Params, String> {
+        let mut p = load_params(&self.params)?;
+        p.alpha1_deg = self.alpha1.unwrap_or(p.alpha1_deg);
+        p.alpha4_deg = self.alpha4.unwrap_or(p.alpha4_deg);
+        p.validate().map_err(|e| e.to_string())?;
+        Ok(p)
+    }
+}
+
+/// The rig: wheel, joint impedance, preload.
+#[derive(clap::Args)]
+struct RigArgs {
+    /// Joint stiffness [N·m/rad]: shoulder flexion β1/β4, humeral rotation γ2/γ3, elbow flexion β2/β3.
+    #[arg(long, value_delimiter = ',', num_args = 1, default_values_t = DEFAULT_STIFFNESS)]
+    stiffness: Vec<f64>,
+    /// Joint damping [N·m·s/rad], in the same order.
+    #[arg(long, value_delimiter = ',', num_args = 1, default_values_t = DEFAULT_DAMPING)]
+    damping: Vec<f64>,
+    /// Wheel inertia J_str [kg·m²].
+    #[arg(long, default_value_t = J_STR)]
+    j_str: f64,
+    /// Wheel damping b_str [N·m·s/rad].
+    #[arg(long, default_value_t = B_STR)]
+    b_str: f64,
+    /// The driver torque held at equilibrium: none, or the steering-torque profile of spec §5 (held by the motor).
+    #[arg(long, default_value = "none")]
+    preload: PreloadArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum PreloadArg {
+    None,
+    Profile,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Method {
+    Rk4,
+    Midpoint,
+}
+
+impl RigArgs {
+    fn rig(&self, swa_deg: f64) -> Result<Rig, String> {
+        let three = |name: &str, v: &[f64]| -> Result<[f64; 3], String> {
+            v.try_into().map_err(|_| format!("--{name} takes three values (shoulder, humeral rotation, elbow), found {}", v.len()))
+        };
+        let impedance = Impedance::symmetric(three("stiffness", &self.stiffness)?, three("damping", &self.damping)?);
+        let preload = match self.preload {
+            PreloadArg::None => Preload::None,
+            PreloadArg::Profile => Preload::Profile,
+        };
+        Ok(Rig { swa_deg, wheel_inertia: self.j_str, wheel_damping: self.b_str, impedance, preload })
+    }
 }
 
 fn main() -> ExitCode {
@@ -133,6 +277,74 @@ fn run(command: Command) -> Result<(), String> {
             p.validate().map_err(|e| e.to_string())?;
             sweep(p, from, to, step, out.as_deref())
         }
+        Command::Manoeuvre { amplitude, frequency, duration, dt, arm, out } => {
+            let arm = Arm::new(arm.params()?);
+            let m = Manoeuvre { amplitude_deg: amplitude, frequency_hz: frequency, duration_s: duration, dt };
+            let rows = write_csv(out.as_deref(), &arm_dynamics::manoeuvre::header(), |w| m.run(&arm, |s| writeln!(w, "{}", s.csv())))?;
+            if let Some(path) = out {
+                eprintln!("wrote {rows} rows to {}", path.display());
+            }
+            Ok(())
+        }
+        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, arm, out } => {
+            let arm = Arm::new(arm.params()?);
+            let rig = rig_args.rig(swa)?;
+            for (name, v) in [("--amplitude", amplitude), ("--f-start", f_start), ("--f-end", f_end)] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(format!("{name} is {v}: give a finite value ≥ 0"));
+                }
+            }
+            let excitation = Excitation::Chirp { amplitude, f_start, f_end, duration };
+            let (sys, z0) = rig.system(&arm, excitation).map_err(|e| e.to_string())?;
+            let integrator = match method {
+                Method::Rk4 => solver::dynamics::Integrator::Rk4 { h: dt },
+                Method::Midpoint => solver::dynamics::Integrator::ImplicitMidpoint { h: dt },
+            };
+            let start = std::time::Instant::now();
+            let report =
+                write_csv(out.as_deref(), rig::HEADER, |w| rig::run(&sys, &z0, duration, integrator, |s| writeln!(w, "{}", s.csv())))?;
+            let wall = start.elapsed().as_secs_f64();
+            eprintln!(
+                "{} steps of {dt} s: {:.1} s simulated in {:.3} s ({:.0}× real time); largest constraint residual {:.1e} m",
+                report.steps,
+                report.t_end,
+                wall,
+                report.t_end / wall,
+                report.max_residual
+            );
+            if let Some(path) = out {
+                eprintln!("wrote {} rows to {}", report.steps + 1, path.display());
+            }
+            Ok(())
+        }
+        Command::Stiffness { from, to, step, rig: rig_args, params, out } => {
+            let p = load_params(&params)?;
+            check_grid(from, to, step)?;
+            let rig = rig_args.rig(0.0)?;
+            let grid = solver::sweep::grid(from, to, step);
+            let rows = arm_dynamics::stiffness::table(&p, &rig, &grid);
+            let mut failed = Vec::new();
+            let n = write_csv(out.as_deref(), arm_dynamics::stiffness::HEADER, |w| {
+                let mut n = 0;
+                for r in &rows {
+                    match r {
+                        Ok(row) => {
+                            writeln!(w, "{}", row.csv())?;
+                            n += 1;
+                        }
+                        Err(e) => failed.push(e),
+                    }
+                }
+                Ok::<_, std::io::Error>(Ok::<_, String>(n))
+            })?;
+            for (setting, swa, e) in &failed {
+                eprintln!("shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1);
+            }
+            if let Some(path) = out {
+                eprintln!("wrote {n} rows to {}", path.display());
+            }
+            Ok(())
+        }
         Command::Study { out, step, params } => {
             let p = load_params(&params)?;
             check_grid(-60.0, 60.0, step)?;
@@ -158,6 +370,35 @@ fn run(command: Command) -> Result<(), String> {
             }
             println!("  {}", summary.display());
             Ok(())
+        }
+    }
+}
+
+/// Writes a CSV (header, then what `body` writes) to a file atomically or to
+/// standard output. `body` returns `Err` for an I/O error and `Ok(Err(e))` for
+/// a model error, which leaves no file behind.
+fn write_csv<T, E: std::fmt::Display>(
+    out: Option<&Path>,
+    header: &str,
+    body: impl FnOnce(&mut dyn Write) -> std::io::Result<Result<T, E>>,
+) -> Result<T, String> {
+    match out {
+        Some(path) => {
+            let io = |e: std::io::Error| format!("cannot write `{}`: {e}", path.display());
+            let mut f = AtomicFile::create(path).map_err(io)?;
+            writeln!(f, "{header}").map_err(io)?;
+            let r = body(&mut f).map_err(io)?.map_err(|e| e.to_string())?;
+            f.commit().map_err(io)?;
+            Ok(r)
+        }
+        None => {
+            let io = |e: std::io::Error| format!("cannot write to standard output: {e}");
+            let stdout = std::io::stdout();
+            let mut lock = std::io::BufWriter::new(stdout.lock());
+            writeln!(lock, "{header}").map_err(io)?;
+            let r = body(&mut lock);
+            lock.flush().map_err(io)?;
+            r.map_err(io)?.map_err(|e| e.to_string())
         }
     }
 }

@@ -1,4 +1,10 @@
 //! One kernel: its `let` bindings in dependency order, then its outputs.
+//!
+//! An output with dimensions is a `&mut [[f64; C]; R]` argument written entry
+//! by entry (`out[i][j] = …;`, the structural zeros first with one
+//! `*out = [[0.0; C]; R];`); one without is a scalar, `out: &mut f64`, written
+//! `*out = …;` (or `*out = 0.0;`). The outputs of a `data` kernel are fields
+//! of that argument instead (`data.mass[i][j] = …;`).
 
 use std::collections::HashSet;
 
@@ -85,6 +91,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             continue;
         }
         if o.exprs.iter().any(|&e| arena.is_zero(e)) {
+            // `[[0.0; C]; R]`, or `0.0` for a scalar.
             let zeros = zero_array(&o.dims);
             if kernel.data.is_some() {
                 body.extend(quote!(#place = #zeros;));
@@ -96,9 +103,14 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             if arena.is_zero(e) {
                 continue;
             }
-            let index = index_tokens(&o.dims, k);
             let value = r.expr(e).ts;
-            body.extend(quote!(#place #index = #value;));
+            if o.dims.is_empty() && kernel.data.is_none() {
+                // A scalar argument, `out: &mut f64`.
+                body.extend(quote!(*#place = #value;));
+            } else {
+                let index = index_tokens(&o.dims, k);
+                body.extend(quote!(#place #index = #value;));
+            }
         }
     }
 
@@ -170,4 +182,61 @@ fn index_tokens(dims: &[(&'static str, usize)], flat: usize) -> TokenStream {
     idx.reverse();
     let lits = idx.into_iter().map(Literal::usize_unsuffixed);
     quote!(#([#lits])*)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Options, generate};
+
+    const PENDULUM: &str = r#"name = "pendulum"
+coordinates = ["phi"]
+gravity = [0, 0, "-g"]
+[parameters]
+l = 1.0
+m = 2.0
+g = 9.81
+[[bodies]]
+name = "bob"
+parent = "ground"
+rotations = [["y", "phi"]]
+com = [0, 0, "-l"]
+mass = "m"
+"#;
+
+    /// The text of the generated function `name`, from its signature to its closing brace.
+    fn function(code: &str, name: &str) -> String {
+        let start = code.find(&format!("pub fn {name}(")).unwrap_or_else(|| panic!("no `{name}` in\n{code}"));
+        let len = code[start..].find("\n}\n").expect("the end of the function") + 2;
+        code[start..start + len].to_owned()
+    }
+
+    #[test]
+    fn a_scalar_output_is_a_mut_f64_written_through_the_reference() {
+        let code = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap().content;
+        let v = function(&code, "potential_energy");
+        assert!(v.starts_with("pub fn potential_energy(m: &Model, q: &[f64; NQ], out: &mut f64) {"), "{v}");
+        // V = −m (−g) (−l cos φ) = −g l m cos φ: one assignment, no indexing.
+        let body: Vec<&str> = v.lines().skip(1).map(str::trim).filter(|l| !l.starts_with("let ") && *l != "}").collect();
+        assert_eq!(body.len(), 1, "{v}");
+        assert!(body[0].starts_with("*out = ") && body[0].ends_with(';') && !body[0].contains('['), "{v}");
+        // The matrix K_g keeps the indexed form.
+        let k = function(&code, "gravity_stiffness");
+        assert!(k.starts_with("pub fn gravity_stiffness(m: &Model, q: &[f64; NQ], out: &mut [[f64; NQ]; NQ]) {"), "{k}");
+        assert!(k.contains("out[0][0] = "), "{k}");
+        assert!(code.contains("impl ::solver::model::Potential<NQ> for Model {"));
+    }
+
+    #[test]
+    fn a_structurally_zero_scalar_is_written_as_zero() {
+        // Gravity along the hinge axis: V, Q_g and K_g are all structurally zero.
+        let code =
+            generate("sideways.toml", &PENDULUM.replace(r#"gravity = [0, 0, "-g"]"#, r#"gravity = [0, "-g", 0]"#), &Options::default())
+                .unwrap()
+                .content;
+        let v = function(&code, "potential_energy");
+        assert!(v.starts_with("pub fn potential_energy(_m: &Model, _q: &[f64; NQ], out: &mut f64) {"), "{v}");
+        assert!(v.contains("*out = 0.0;"), "{v}");
+        let k = function(&code, "gravity_stiffness");
+        assert!(k.contains("*out = [[0.0; NQ]; NQ];"), "{k}");
+    }
 }

@@ -3,6 +3,22 @@
 //! [`kernel`] writes one function per kernel; this module assembles the file:
 //! sizes, names, sparsity patterns, the parameter struct, the description,
 //! the kernels and the `solver::model` trait implementations.
+//!
+//! | trait | kernels |
+//! |---|---|
+//! | `Kinematics` | `com_positions`, `com_jacobian`, `com_convective` |
+//! | `PointKinematics` | `point_positions`, `point_jacobians`, `point_convective` |
+//! | `Frames` | `body_frames`, `joint_axes` |
+//! | `AngularKinematics` | `angular_velocity_jacobian`, `angular_convective` |
+//! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraint_convective`, `constraint_input_jacobian`, `constraint_bias` |
+//! | `MassProperties` | `mass_matrix`, `generalized_gravity`, `inertial_bias` |
+//! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
+//! | `Combined` | `evaluate` |
+//! | `StaticsKernel` | `statics` |
+//!
+//! The kernels themselves are listed in `kernels::kernels`; the matrix kernels
+//! also get their sparsity pattern (`COM_JACOBIAN_NONZEROS`, …,
+//! `GRAVITY_STIFFNESS_NONZEROS`).
 
 mod expr;
 mod kernel;
@@ -108,6 +124,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
                 | "constraint_jacobian"
                 | "constraint_input_jacobian"
                 | "mass_matrix"
+                | "gravity_stiffness"
         ) {
             continue;
         }
@@ -269,6 +286,16 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             fn generalized_gravity(&self, q: &[f64; NQ], out: &mut [f64; NQ]) { generalized_gravity(self, q, out) }
             #[inline]
             fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]) { inertial_bias(self, q, qd, out) }
+        }
+        impl #rt::model::Potential<NQ> for Model {
+            #[inline]
+            fn potential_energy(&self, q: &[f64; NQ]) -> f64 {
+                let mut v = 0.0;
+                potential_energy(self, q, &mut v);
+                v
+            }
+            #[inline]
+            fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]) { gravity_stiffness(self, q, k) }
         }
         impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
             #[inline]

@@ -1,0 +1,343 @@
+//! The first experiment of the thesis in time: both arms on a free wheel of
+//! the steering rig, excited by the rig's motor (thesis ch. 4 §3.1; spec §6–7).
+//!
+//! The wheel angle θ becomes a coordinate with the rig's inertia J_str and
+//! damping b_str; the six free arm coordinates follow the joint impedance
+//! τ = τ₀ − K (q − q₀) − B q̇ about the static posture q₀ at the rig's angle and
+//! its static torque τ₀; the motor applies a bias that holds the driver's
+//! preload (none by default: the position task of the thesis has no spring on
+//! the wheel) plus the excitation. The hand forces are the multipliers λ, and
+//! the torque the hands put on the wheel — what a torsion bar in the column
+//! reads — is −C_θᵀ λ. State z = (β1, β2, β3, β4, γ2, γ3, θ).
+
+use std::ops::ControlFlow;
+
+use solver::dynamics::{DynamicsError, Integrator, RunOptions, RunReport, simulate};
+use solver::linearize::{LinearizeError, linearize};
+use solver::model::StaticsData;
+use solver::multibody::{Dof, Loads, Multibody};
+
+use crate::generated::{self as arm, NC, NQ, NU, NX};
+use crate::impedance::{Impedance, ImpedanceError};
+use crate::posture::{Arm, PostureError};
+use crate::statics::{driver_torque, statics_with_torque};
+
+/// The state: the six free arm coordinates, then the wheel.
+pub const DOFS: [Dof; 7] =
+    [Dof::Coordinate(2), Dof::Coordinate(3), Dof::Coordinate(4), Dof::Coordinate(5), Dof::Coordinate(6), Dof::Coordinate(7), Dof::Input(0)];
+/// Where θ is in the state.
+pub const WHEEL: usize = 6;
+/// The rig's wheel inertia J_str [kg·m²] (thesis §3.2, spec §7).
+pub const J_STR: f64 = 0.03;
+/// The rig's wheel damping b_str [N·m·s/rad] (thesis §3.2, spec §7).
+pub const B_STR: f64 = 0.065;
+
+/// The arm and the wheel on the rig, as the solver integrates them.
+pub type RigSystem<'m> = Multibody<'m, arm::Model, RigLoads, NQ, NU, NX, NC, 7>;
+
+/// The torque the driver holds on the wheel at the rig's angle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Preload {
+    /// None: the hands hold the wheel without torque (the position task).
+    #[default]
+    None,
+    /// The steering torque profile of spec §5, M_str(θ) = M_max θ/θ_max, held by the motor's bias.
+    Profile,
+}
+
+/// What the motor adds to its bias.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Excitation {
+    /// Nothing.
+    None,
+    /// A linear sine sweep: M(t) = A sin(2π (f₀ t + (f₁ − f₀) t² / 2T)) for 0 ≤ t ≤ T, zero after.
+    Chirp {
+        /// A [N·m].
+        amplitude: f64,
+        /// f₀ [Hz].
+        f_start: f64,
+        /// f₁ [Hz].
+        f_end: f64,
+        /// T [s].
+        duration: f64,
+    },
+    /// A sine A sin(2π f t).
+    Sine {
+        /// A [N·m].
+        amplitude: f64,
+        /// f [Hz].
+        frequency: f64,
+    },
+}
+
+impl Excitation {
+    /// The thesis's disturbance: 0.1 → 20 Hz at 1 N·m over 20 s.
+    pub const THESIS: Excitation = Excitation::Chirp { amplitude: 1.0, f_start: 0.1, f_end: 20.0, duration: 20.0 };
+
+    /// The torque at time t [N·m].
+    pub fn at(&self, t: f64) -> f64 {
+        use std::f64::consts::TAU;
+        match *self {
+            Excitation::None => 0.0,
+            Excitation::Chirp { amplitude, f_start, f_end, duration } => {
+                if (0.0..=duration).contains(&t) {
+                    amplitude * (TAU * (f_start * t + (f_end - f_start) * t * t / (2.0 * duration))).sin()
+                } else {
+                    0.0
+                }
+            }
+            Excitation::Sine { amplitude, frequency } => amplitude * (TAU * frequency * t).sin(),
+        }
+    }
+}
+
+/// The loads of the rig: the joint impedance, the wheel's damping, the motor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigLoads {
+    /// q₀, the static posture the impedance holds.
+    pub q0: [f64; NQ],
+    /// τ₀, the static torque at q₀.
+    pub tau0: [f64; NQ],
+    /// K and B.
+    pub impedance: Impedance,
+    /// b_str.
+    pub wheel_damping: f64,
+    /// The motor's constant torque, −(the driver's preload).
+    pub bias: f64,
+    /// The motor's excitation.
+    pub excitation: Excitation,
+}
+
+impl Loads<NQ, NU> for RigLoads {
+    fn forces(&self, t: f64, q: &[f64; NQ], qd: &[f64; NQ], _u: &[f64; NU], ud: &[f64; NU], on_q: &mut [f64; NQ], on_u: &mut [f64; NU]) {
+        let (k, b) = (&self.impedance.stiffness, &self.impedance.damping);
+        for i in 0..NQ {
+            on_q[i] = self.tau0[i] - k[i] * (q[i] - self.q0[i]) - b[i] * qd[i];
+        }
+        on_u[0] = self.bias + self.excitation.at(t) - self.wheel_damping * ud[0];
+    }
+
+    /// ½ Σ K (q − q₀)² − τ₀ · (q − q₀) − bias · θ: the springs and the constant torques.
+    fn potential(&self, q: &[f64; NQ], u: &[f64; NU]) -> f64 {
+        let springs: f64 = (0..NQ)
+            .map(|i| {
+                let d = q[i] - self.q0[i];
+                0.5 * self.impedance.stiffness[i] * d * d - self.tau0[i] * d
+            })
+            .sum();
+        springs - self.bias * u[0]
+    }
+}
+
+/// The rig around one steering wheel angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rig {
+    /// The angle the driver holds [deg].
+    pub swa_deg: f64,
+    /// J_str [kg·m²].
+    pub wheel_inertia: f64,
+    /// b_str [N·m·s/rad].
+    pub wheel_damping: f64,
+    /// The arms' joint impedance.
+    pub impedance: Impedance,
+    /// The driver's torque held at equilibrium.
+    pub preload: Preload,
+}
+
+impl Default for Rig {
+    /// At 0°, the thesis's wheel, the default impedance, no preload.
+    fn default() -> Self {
+        Rig { swa_deg: 0.0, wheel_inertia: J_STR, wheel_damping: B_STR, impedance: Impedance::default(), preload: Preload::None }
+    }
+}
+
+/// Why the rig could not be set up or run.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    /// No static posture at the rig's angle.
+    #[error("no static posture at the rig's angle: {0}")]
+    Posture(#[from] PostureError),
+    /// A bad impedance.
+    #[error(transparent)]
+    Impedance(#[from] ImpedanceError),
+    /// A bad rig setting.
+    #[error("{0}")]
+    Setting(String),
+    /// The integration failed.
+    #[error("the simulation failed {0}")]
+    Dynamics(#[from] DynamicsError),
+    /// The linearisation failed.
+    #[error("the linearisation failed: {0}")]
+    Linearize(#[from] LinearizeError),
+}
+
+/// The effective one-degree-of-freedom arm felt at the wheel (spec §7):
+/// J_arm θ̈ + b_arm θ̇ + c_arm θ = (torque on the wheel from outside the arm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Admittance {
+    /// The angle [deg].
+    pub swa_deg: f64,
+    /// J_arm [kg·m²].
+    pub j_arm: f64,
+    /// b_arm [N·m·s/rad].
+    pub b_arm: f64,
+    /// c_arm [N·m/rad].
+    pub c_arm: f64,
+    /// The part of c_arm from the joint stiffness, Σ K_i (∂q_i/∂θ)².
+    pub c_joints: f64,
+    /// The part from the preload carried through the hands.
+    pub c_preload: f64,
+    /// The rest: the geometric stiffness of gravity (and of τ₀ through the posture's curvature).
+    pub c_gravity: f64,
+    /// J_tot = J_arm + J_str.
+    pub j_tot: f64,
+    /// b_tot = b_arm + b_str.
+    pub b_tot: f64,
+    /// The undamped eigenfrequency √(c_arm/J_tot)/2π [Hz] (NaN when c_arm ≤ 0).
+    pub f_n: f64,
+    /// The damping ratio b_tot / (2 √(c_arm J_tot)).
+    pub zeta: f64,
+    /// ∂q/∂θ of the free coordinates.
+    pub mode: [f64; 6],
+}
+
+impl Admittance {
+    /// H_adm(jω) = jω / (c_arm − J_tot ω² + j b_tot ω), as (re, im) — thesis eq. 40.
+    pub fn h_adm(&self, omega: f64) -> (f64, f64) {
+        let (re, im) = (self.c_arm - self.j_tot * omega * omega, self.b_tot * omega);
+        let d = re * re + im * im;
+        // jω / (re + j im) = jω (re − j im) / d
+        (omega * im / d, omega * re / d)
+    }
+}
+
+impl Rig {
+    fn check(&self) -> Result<(), RigError> {
+        self.impedance.validate()?;
+        if !(self.wheel_inertia.is_finite() && self.wheel_inertia > 0.0) {
+            return Err(RigError::Setting(format!("the wheel inertia J_str is {}: give a positive value in kg·m²", self.wheel_inertia)));
+        }
+        if !(self.wheel_damping.is_finite() && self.wheel_damping >= 0.0) {
+            return Err(RigError::Setting(format!("the wheel damping b_str is {}: give a value ≥ 0 in N·m·s/rad", self.wheel_damping)));
+        }
+        if !self.swa_deg.is_finite() {
+            return Err(RigError::Setting("the steering wheel angle must be finite".into()));
+        }
+        Ok(())
+    }
+
+    /// The system on the rig with an excitation, and its equilibrium state z₀.
+    pub fn system<'m>(&self, arm: &'m Arm, excitation: Excitation) -> Result<(RigSystem<'m>, [f64; 7]), RigError> {
+        self.check()?;
+        let q0 = arm.posture(self.swa_deg)?;
+        let m_str = match self.preload {
+            Preload::None => 0.0,
+            Preload::Profile => driver_torque(&arm.params, self.swa_deg),
+        };
+        let mut data = StaticsData::default();
+        let s = statics_with_torque(&arm.params, &arm.model, &q0, self.swa_deg, m_str, &mut data);
+        let loads = RigLoads { q0, tau0: s.tau, impedance: self.impedance, wheel_damping: self.wheel_damping, bias: -m_str, excitation };
+        let theta0 = self.swa_deg.to_radians();
+        let sys = Multibody::new(&arm.model, DOFS, q0, [theta0], [self.wheel_inertia], loads)
+            .map_err(|e| RigError::Setting(format!("the rig's state map does not fit the model: {e}")))?;
+        let z0 = sys.state(&q0, &[theta0]);
+        Ok((sys, z0))
+    }
+
+    /// The linearised arm at the rig's angle (spec §6): J_arm, b_arm, c_arm and the eigenfrequency.
+    pub fn admittance(&self, arm: &Arm) -> Result<Admittance, RigError> {
+        let (sys, z0) = self.system(arm, Excitation::None)?;
+        let r = linearize(&sys, 0.0, &z0, WHEEL, 1e-6)?;
+        let mode: [f64; 6] = std::array::from_fn(|k| r.mode[k]);
+        let c_joints: f64 = DOFS[..6]
+            .iter()
+            .zip(&mode)
+            .map(|(d, v)| match d {
+                Dof::Coordinate(i) => self.impedance.stiffness[*i] * v * v,
+                Dof::Input(_) => 0.0,
+            })
+            .sum();
+        let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
+        let f_n = if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN };
+        Ok(Admittance {
+            swa_deg: self.swa_deg,
+            j_arm: j_tot - self.wheel_inertia,
+            b_arm: b_tot - self.wheel_damping,
+            c_arm: c,
+            c_joints,
+            c_preload: r.preload_stiffness,
+            c_gravity: c - c_joints - r.preload_stiffness,
+            j_tot,
+            b_tot,
+            f_n,
+            zeta: b_tot / (2.0 * (c * j_tot).sqrt()),
+            mode,
+        })
+    }
+}
+
+/// One sample of the rig, the columns of a rig log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigSample {
+    /// t [s].
+    pub t: f64,
+    /// The motor's excitation [N·m] (without its constant bias).
+    pub m_dist: f64,
+    /// The torque the hands put on the wheel, −C_θᵀ λ [N·m].
+    pub m_driver: f64,
+    /// θ [rad].
+    pub theta: f64,
+    /// θ̇ [rad/s].
+    pub omega: f64,
+    /// The free arm coordinates (β1, β2, β3, β4, γ2, γ3) [rad].
+    pub q: [f64; 6],
+}
+
+/// The CSV header of a rig log: t [s], m_dist [N·m], m_driver [N·m], theta [rad], omega [rad/s].
+pub const HEADER: &str = "t,m_dist,m_driver,theta,omega";
+
+impl RigSample {
+    /// The CSV row of [`HEADER`].
+    pub fn csv(&self) -> String {
+        format!("{},{},{},{},{}", self.t, self.m_dist, self.m_driver, self.theta, self.omega)
+    }
+}
+
+/// Runs the rig from its equilibrium for `duration` seconds, passing every
+/// sample to `sink`; a sink error stops the run and is returned as `Err(Err(e))`.
+pub fn run<E>(
+    sys: &RigSystem<'_>,
+    z0: &[f64; 7],
+    duration: f64,
+    integrator: Integrator,
+    mut sink: impl FnMut(&RigSample) -> Result<(), E>,
+) -> Result<Result<RunReport, RigError>, E> {
+    if let Integrator::Dopri5 { .. } = integrator {
+        return Ok(Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4 or midpoint)".into())));
+    }
+    let (mut z, mut zd) = (*z0, [0.0; 7]);
+    let mut failure = None;
+    // Driven and damped: the energy is not conserved, so it is not tracked.
+    let report = simulate(sys, 0.0, duration, &mut z, &mut zd, &RunOptions::new(integrator).without_energy(), |s| {
+        let m_driver = -(0..NC).map(|r| s.terms.jac[r][WHEEL] * s.motion.lambda[r]).sum::<f64>();
+        let sample = RigSample {
+            t: s.t,
+            m_dist: sys.loads.excitation.at(s.t),
+            m_driver,
+            theta: s.z[WHEEL],
+            omega: s.zd[WHEEL],
+            q: std::array::from_fn(|k| s.z[k]),
+        };
+        match sink(&sample) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failure = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    });
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(report.map_err(RigError::from)),
+    }
+}

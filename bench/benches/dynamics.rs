@@ -1,0 +1,89 @@
+//! The constrained dynamics of the driver arm on the rig (spec §6).
+//!
+//! - `dynamics/terms`: the system's terms at one state (the combined kernel,
+//!   the impedance and the assembly of M, f, Φ_z, γ for the 7 coordinates).
+//! - `dynamics/accelerations`: the index-1 solve for z̈ and λ from those terms
+//!   (Cholesky of M, W = L⁻¹ Φ_zᵀ, the 6 × 6 Schur complement).
+//! - `dynamics/step-rk4`, `dynamics/step-midpoint`: one 1 ms step of the rig
+//!   (RK4 or implicit midpoint) with its projection and the evaluation of the
+//!   new state, from the equilibrium at SWA 30° under the thesis's sweep.
+//! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`: the thesis's rig run, 20 s of
+//!   the 0.1–20 Hz sweep at 1 N·m sampled every 1 ms (20 000 steps), one core.
+//! - `linearize`: J_arm, b_arm, c_arm at one posture (posture already solved).
+
+use std::hint::black_box;
+use std::ops::ControlFlow;
+
+use arm_dynamics::params::Params;
+use arm_dynamics::posture::Arm;
+use arm_dynamics::rig::{Excitation, Rig, WHEEL};
+use criterion::{Criterion, criterion_group, criterion_main};
+use solver::dynamics::{Dae, Integrator, RunOptions, Terms, accelerations, simulate};
+use solver::linearize::linearize;
+
+fn bench(c: &mut Criterion) {
+    let arm = Arm::new(Params::default());
+    let rig = Rig { swa_deg: 30.0, ..Rig::default() };
+    let (sys, z0) = rig.system(&arm, Excitation::THESIS).expect("the default rig");
+    let zd = [0.05, -0.02, 0.03, 0.01, -0.04, 0.02, 0.1];
+
+    let mut g = c.benchmark_group("dynamics");
+    let mut terms = Terms::default();
+    g.bench_function("terms", |b| {
+        b.iter(|| {
+            sys.terms(black_box(0.1), black_box(&z0), black_box(&zd), &mut terms);
+            black_box(&terms);
+        })
+    });
+    sys.terms(0.1, &z0, &zd, &mut terms);
+    g.bench_function("accelerations", |b| b.iter(|| black_box(accelerations(0.1, black_box(&terms)).expect("regular"))));
+    for (name, integrator) in [("step-rk4", Integrator::Rk4 { h: 1e-3 }), ("step-midpoint", Integrator::ImplicitMidpoint { h: 1e-3 })] {
+        g.bench_function(name, |b| {
+            b.iter_batched(
+                || (z0, [0.0; 7]),
+                |(mut z, mut zd)| {
+                    // One step: the start's projection and evaluation, then the step's.
+                    simulate(
+                        &sys,
+                        0.0,
+                        1e-3,
+                        &mut z,
+                        &mut zd,
+                        &RunOptions::new(integrator).without_energy(),
+                        |_| ControlFlow::Continue(()),
+                    )
+                    .expect("a step");
+                    black_box(z)
+                },
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group("rig");
+    g.sample_size(20);
+    for (name, integrator) in
+        [("20s-1kHz-rk4", Integrator::Rk4 { h: 1e-3 }), ("20s-1kHz-midpoint", Integrator::ImplicitMidpoint { h: 1e-3 })]
+    {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let (mut z, mut zd) = (z0, [0.0; 7]);
+                let mut sum = 0.0;
+                simulate(&sys, 0.0, 20.0, &mut z, &mut zd, &RunOptions::new(integrator).without_energy(), |s| {
+                    sum += s.z[WHEEL];
+                    ControlFlow::Continue(())
+                })
+                .expect("the rig run");
+                black_box(sum)
+            })
+        });
+    }
+    g.finish();
+
+    let (free, z_free) = rig.system(&arm, Excitation::None).expect("the default rig");
+    c.bench_function("linearize", |b| b.iter(|| black_box(linearize(&free, 0.0, black_box(&z_free), WHEEL, 1e-6).expect("regular"))));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
