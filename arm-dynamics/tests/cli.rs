@@ -159,3 +159,75 @@ fn study_writes_three_csvs_and_the_table() {
     assert_eq!(rows, 122, "header and −60°…60° in 1° steps");
     assert!(text.contains("reach on the branch") && text.contains("peak |τ|") && text.contains("slope"), "{text}");
 }
+
+#[test]
+fn manoeuvre_writes_its_csv_and_stops_where_the_reach_ends() {
+    let dir = scratch("manoeuvre");
+    let path = dir.join("m.csv");
+    let out =
+        run(&["manoeuvre", "--amplitude", "30", "--frequency", "1", "--duration", "0.5", "--dt", "0.01", "--out", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("t,theta,alpha1,") && header.contains(",tau_static_beta1,") && header.ends_with(",f_lh_z"), "{header}");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 51);
+    assert!(rows.iter().all(|r| r.len() == header.split(',').count() && r.iter().all(|v| v.is_finite())));
+    // θ at t = 0.25 s is the amplitude.
+    assert!((rows[25][1] - 30f64.to_radians()).abs() < 1e-12);
+
+    let bad = dir.join("bad.csv");
+    let out = run(&["manoeuvre", "--amplitude", "150", "--out", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("out of the hands' reach") && stderr(&out).contains("at t = "), "{}", stderr(&out));
+    assert!(!bad.exists() && !dir.join("bad.csv.partial").exists(), "no partial file is left");
+}
+
+#[test]
+fn rig_writes_a_rig_log() {
+    let dir = scratch("rig");
+    let path = dir.join("rig.csv");
+    let out = run(&["rig", "--swa", "-45", "--duration", "0.5", "--out", path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("largest constraint residual"), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,m_dist,m_driver,theta,omega"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 501);
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] - k as f64 * 1e-3).abs() < 1e-12, "uniform time");
+    }
+    assert!((rows[0][3] + 45f64.to_radians()).abs() < 1e-12, "starts at the held angle");
+    assert!(rows.iter().any(|r| r[3] != rows[0][3]), "the wheel moves");
+
+    for (args, says) in [
+        (vec!["rig", "--stiffness", "1,2"], "three values"),
+        (vec!["rig", "--stiffness", "10,-1,5"], "stiffness of joint"),
+        (vec!["rig", "--j-str", "0"], "wheel inertia"),
+        (vec!["rig", "--swa", "170"], "no static posture"),
+        (vec!["rig", "--duration", "0.0105"], "whole number of steps"),
+    ] {
+        let out = run(&args);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn stiffness_writes_the_admittance_against_swa() {
+    let out = run(&["stiffness", "--from", "-90", "--to", "90", "--step", "45"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(arm_dynamics::stiffness::HEADER));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 15, "3 shoulder settings × 5 angles");
+    for r in &rows {
+        assert!(r.iter().all(|v| v.is_finite()), "{r:?}");
+        let (j, c, f) = (r[3], r[5], r[9]);
+        let want = (c / (j + 0.03)).sqrt() / std::f64::consts::TAU;
+        assert!((f - want).abs() < 1e-12 * want, "f_n = √(c/J_tot)/2π");
+    }
+}

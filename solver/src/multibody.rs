@@ -93,12 +93,19 @@ pub enum DofError {
 
 /// A generated model with a state map and loads, as a [`Dae`] of N coordinates
 /// and NC constraints.
+///
+/// It keeps one [`KernelData`] as scratch for the combined kernel (so that an
+/// evaluation does not zero 2–3 KB first), which makes it `Send` but not `Sync`:
+/// give each thread its own.
 #[derive(Clone, Debug)]
 pub struct Multibody<'m, Mo, L, const NQ: usize, const NU: usize, const NX: usize, const NC: usize, const N: usize> {
     /// The model.
     pub model: &'m Mo,
-    /// The state's coordinates.
-    pub dofs: [Dof; N],
+    /// The state's coordinates (fixed at construction).
+    dofs: [Dof; N],
+    /// Which inputs are state coordinates.
+    promoted: [bool; NU],
+    scratch: std::cell::RefCell<KernelData<NQ, NU, NX, NC>>,
     /// The values of the locked coordinates (the others are overwritten from z).
     pub q: [f64; NQ],
     /// The values of the held inputs.
@@ -149,12 +156,13 @@ where
                 }
             }
         }
-        Ok(Multibody { model, dofs, q, u, input_inertia, loads })
+        let promoted = std::array::from_fn(|k| dofs.contains(&Dof::Input(k)));
+        Ok(Multibody { model, dofs, promoted, scratch: Default::default(), q, u, input_inertia, loads })
     }
 
-    /// Whether input k is part of the state.
-    fn promoted(&self, k: usize) -> bool {
-        self.dofs.contains(&Dof::Input(k))
+    /// The state's coordinates.
+    pub fn dofs(&self) -> &[Dof; N] {
+        &self.dofs
     }
 
     /// The state of a configuration.
@@ -207,7 +215,7 @@ where
     L: Loads<NQ, NU>,
 {
     fn terms(&self, t: f64, z: &[f64; N], zd: &[f64; N], out: &mut Terms<N, NC>) {
-        let mut data = KernelData::default();
+        let mut data = self.scratch.borrow_mut();
         let (c, on_q, on_u) = self.evaluate(t, z, zd, &mut data);
         for (a, &da) in self.dofs.iter().enumerate() {
             for (b, &db) in self.dofs.iter().enumerate() {
@@ -230,7 +238,7 @@ where
                 };
             }
             let (mut phi_t, mut prescribed_acc) = (0.0, 0.0);
-            for k in (0..NU).filter(|&k| !self.promoted(k)) {
+            for k in (0..NU).filter(|&k| !self.promoted[k]) {
                 phi_t += data.c_u[r][k] * c.ud[k];
                 prescribed_acc += data.c_u[r][k] * c.udd[k];
             }
