@@ -6,7 +6,8 @@
 //!   (Cholesky of M, W = L⁻¹ Φ_zᵀ, the 6 × 6 Schur complement).
 //! - `dynamics/step-rk4`, `dynamics/step-midpoint`: one 1 ms step of the rig
 //!   (RK4 or implicit midpoint) with its projection and the evaluation of the
-//!   new state, from the equilibrium at SWA 30° under the thesis's sweep.
+//!   new state, within a run from the equilibrium at SWA 30° under the
+//!   thesis's sweep (a `Stepper`).
 //! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`: the thesis's rig run, 20 s of
 //!   the 0.1–20 Hz sweep at 1 N·m sampled every 1 ms (20 000 steps), one core.
 //! - `linearize`: J_arm, b_arm, c_arm at one posture (posture already solved).
@@ -18,7 +19,7 @@ use arm_dynamics::params::Params;
 use arm_dynamics::posture::Arm;
 use arm_dynamics::rig::{Excitation, Rig, WHEEL};
 use criterion::{Criterion, criterion_group, criterion_main};
-use solver::dynamics::{Dae, Integrator, RunOptions, Terms, accelerations, simulate};
+use solver::dynamics::{Dae, Integrator, RunOptions, Stepper, Terms, accelerations, simulate};
 use solver::linearize::linearize;
 
 fn bench(c: &mut Criterion) {
@@ -38,25 +39,18 @@ fn bench(c: &mut Criterion) {
     sys.terms(0.1, &z0, &zd, &mut terms);
     g.bench_function("accelerations", |b| b.iter(|| black_box(accelerations(0.1, black_box(&terms)).expect("regular"))));
     for (name, integrator) in [("step-rk4", Integrator::Rk4 { h: 1e-3 }), ("step-midpoint", Integrator::ImplicitMidpoint { h: 1e-3 })] {
+        // Steps of a running simulation under the sweep (the implicit method's
+        // Jacobian, computed at its first step, is kept); restarted every 20 s.
+        let opts = RunOptions::new(integrator).without_energy();
+        let mut stepper = Stepper::new(&sys, 0.0, z0, [0.0; 7], &opts).expect("the start");
         g.bench_function(name, |b| {
-            b.iter_batched(
-                || (z0, [0.0; 7]),
-                |(mut z, mut zd)| {
-                    // One step: the start's projection and evaluation, then the step's.
-                    simulate(
-                        &sys,
-                        0.0,
-                        1e-3,
-                        &mut z,
-                        &mut zd,
-                        &RunOptions::new(integrator).without_energy(),
-                        |_| ControlFlow::Continue(()),
-                    )
-                    .expect("a step");
-                    black_box(z)
-                },
-                criterion::BatchSize::SmallInput,
-            )
+            b.iter(|| {
+                if stepper.t() >= 20.0 {
+                    stepper = Stepper::new(&sys, 0.0, z0, [0.0; 7], &opts).expect("the start");
+                }
+                stepper.step().expect("a step");
+                black_box(stepper.sample().z[WHEEL])
+            })
         });
     }
     g.finish();

@@ -147,14 +147,9 @@ impl<S: Dae<N, M>, const N: usize, const M: usize> Run<'_, S, N, M> {
         if m.zdd.iter().all(|a| a.is_finite()) { Ok(m.zdd) } else { Err(DynamicsError::NonFinite { t }) }
     }
 
-    /// Projects the new state, evaluates it and hands it to the observer.
-    fn accept(
-        &mut self,
-        t: f64,
-        z: &mut [f64; N],
-        zd: &mut [f64; N],
-        observer: &mut impl FnMut(&Sample<N, M>) -> ControlFlow<()>,
-    ) -> Result<Motion<N, M>, DynamicsError> {
+    /// Projects the new state and evaluates it (its terms stay in `self.terms`);
+    /// returns its motion and energy.
+    fn settle(&mut self, t: f64, z: &mut [f64; N], zd: &mut [f64; N]) -> Result<(Motion<N, M>, Option<f64>), DynamicsError> {
         if !z.iter().chain(zd.iter()).all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite { t });
         }
@@ -185,11 +180,81 @@ impl<S: Dae<N, M>, const N: usize, const M: usize> Run<'_, S, N, M> {
             _ => {}
         }
         self.report.t_end = t;
-        let sample = Sample { t, z, zd, motion: &motion, terms: &self.terms, energy };
-        if observer(&sample).is_break() {
-            self.report.stopped = true;
+        Ok((motion, energy))
+    }
+}
+
+/// Fixed-step integration one step at a time: for a loop that acts on the
+/// system between steps (a steering controller reading θ and setting a torque
+/// through loads with interior mutability), or that wants no callback.
+pub struct Stepper<'s, S, const N: usize, const M: usize> {
+    run: Run<'s, S, N, M>,
+    t0: f64,
+    h: f64,
+    steps: u64,
+    z: [f64; N],
+    zd: [f64; N],
+    motion: Motion<N, M>,
+    energy: Option<f64>,
+    implicit: Implicit<N>,
+}
+
+impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
+    /// Projects (z, ż) at t0 onto the constraints and evaluates it. The
+    /// integrator must be a fixed-step one.
+    pub fn new(sys: &'s S, t0: f64, z: [f64; N], zd: [f64; N], opts: &RunOptions) -> Result<Self, DynamicsError> {
+        let h = match opts.integrator {
+            Integrator::Rk4 { h } | Integrator::ImplicitMidpoint { h } => h,
+            Integrator::Dopri5 { .. } => {
+                return Err(DynamicsError::Options("a stepper takes fixed steps: use RK4 or the implicit midpoint rule"));
+            }
+        };
+        if !(h.is_finite() && h > 0.0) {
+            return Err(DynamicsError::Options("the step must be positive and finite"));
         }
-        Ok(motion)
+        if !t0.is_finite() {
+            return Err(DynamicsError::Options("the start time must be finite"));
+        }
+        let mut run = Run { sys, opts: *opts, terms: Terms::default(), report: RunReport::default() };
+        let (mut z, mut zd) = (z, zd);
+        let (motion, energy) = run.settle(t0, &mut z, &mut zd)?;
+        // The start's own residual is the caller's, not the method's drift.
+        run.report.max_drift = 0.0;
+        Ok(Stepper { run, t0, h, steps: 0, z, zd, motion, energy, implicit: Implicit::default() })
+    }
+
+    /// One step of h: integrate, project, evaluate.
+    pub fn step(&mut self) -> Result<(), DynamicsError> {
+        let t = self.t();
+        let t_next = self.t0 + (self.steps + 1) as f64 * self.h;
+        match self.run.opts.integrator {
+            Integrator::Rk4 { .. } => rk4_step(&mut self.run, t, self.h, &mut self.z, &mut self.zd, &self.motion.zdd)?,
+            _ => self.implicit.step(&mut self.run, t, self.h, &mut self.z, &mut self.zd, &self.motion.zdd)?,
+        }
+        self.run.report.steps += 1;
+        (self.motion, self.energy) = self.run.settle(t_next, &mut self.z, &mut self.zd)?;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// The time reached, t0 + k h.
+    pub fn t(&self) -> f64 {
+        self.t0 + self.steps as f64 * self.h
+    }
+
+    /// The current state, its motion, terms and energy.
+    pub fn sample(&self) -> Sample<'_, N, M> {
+        Sample { t: self.t(), z: &self.z, zd: &self.zd, motion: &self.motion, terms: &self.run.terms, energy: self.energy }
+    }
+
+    /// What the run did so far.
+    pub fn report(&self) -> &RunReport {
+        &self.run.report
+    }
+
+    /// The system.
+    pub fn system(&self) -> &'s S {
+        self.run.sys
     }
 }
 
@@ -209,10 +274,6 @@ pub fn simulate<S: Dae<N, M>, const N: usize, const M: usize>(
     if !(t0.is_finite() && t1.is_finite() && t1 >= t0) {
         return Err(DynamicsError::Options("the end time must be finite and not before the start"));
     }
-    let mut run = Run { sys, opts: *opts, terms: Terms::default(), report: RunReport::default() };
-    let mut motion = run.accept(t0, z, zd, &mut observer)?;
-    // The start's own residual is the caller's, not the method's drift.
-    run.report.max_drift = 0.0;
     match opts.integrator {
         Integrator::Rk4 { h } | Integrator::ImplicitMidpoint { h } => {
             if !(h.is_finite() && h > 0.0) {
@@ -222,29 +283,38 @@ pub fn simulate<S: Dae<N, M>, const N: usize, const M: usize>(
             if (n * h - (t1 - t0)).abs() > 1e-9 * (t1 - t0).abs().max(h) {
                 return Err(DynamicsError::Options("the duration must be a whole number of steps"));
             }
-            let mut implicit = Implicit::default();
-            for k in 0..n as usize {
-                if run.report.stopped {
+            let mut stepper = Stepper::new(sys, t0, *z, *zd, opts)?;
+            let mut stopped = observer(&stepper.sample()).is_break();
+            let mut result = Ok(());
+            for _ in 0..n as usize {
+                if stopped {
                     break;
                 }
-                let t = t0 + k as f64 * h;
-                let t_next = t0 + (k + 1) as f64 * h;
-                match opts.integrator {
-                    Integrator::Rk4 { .. } => rk4_step(&mut run, t, h, z, zd, &motion.zdd)?,
-                    _ => implicit.step(&mut run, t, h, z, zd, &motion.zdd)?,
+                result = stepper.step();
+                if result.is_err() {
+                    break;
                 }
-                run.report.steps += 1;
-                motion = run.accept(t_next, z, zd, &mut observer)?;
+                stopped = observer(&stepper.sample()).is_break();
             }
+            (*z, *zd) = (stepper.z, stepper.zd);
+            result?;
+            let mut report = *stepper.report();
+            report.stopped = stopped;
+            Ok(report)
         }
         Integrator::Dopri5 { rtol, atol, h_max } => {
             if !(rtol > 0.0 && atol > 0.0 && h_max > 0.0) {
                 return Err(DynamicsError::Options("the tolerances and the largest step must be positive"));
             }
+            let mut run = Run { sys, opts: *opts, terms: Terms::default(), report: RunReport::default() };
+            let (motion, energy) = run.settle(t0, z, zd)?;
+            run.report.max_drift = 0.0;
+            let sample = Sample { t: t0, z, zd, motion: &motion, terms: &run.terms, energy };
+            run.report.stopped = observer(&sample).is_break();
             dopri5(&mut run, t0, t1, z, zd, motion, (rtol, atol, h_max), &mut observer)?;
+            Ok(run.report)
         }
     }
-    Ok(run.report)
 }
 
 fn axpy<const N: usize>(x: &[f64; N], h: f64, d: &[f64; N]) -> [f64; N] {
@@ -462,7 +532,10 @@ fn dopri5<S: Dae<N, M>, const N: usize, const M: usize>(
             *z = z1;
             *zd = v1;
             run.report.steps += 1;
-            motion = run.accept(t, z, zd, observer)?;
+            let energy;
+            (motion, energy) = run.settle(t, z, zd)?;
+            let sample = Sample { t, z, zd, motion: &motion, terms: &run.terms, energy };
+            run.report.stopped = observer(&sample).is_break();
             h = (h * factor).min(h_max);
         } else {
             run.report.rejected += 1;

@@ -25,7 +25,7 @@
 
 mod integrate;
 
-pub use integrate::{Integrator, RunOptions, RunReport, Sample, simulate};
+pub use integrate::{Integrator, RunOptions, RunReport, Sample, Stepper, simulate};
 
 use crate::cholesky::Cholesky;
 

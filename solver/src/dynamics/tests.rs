@@ -177,3 +177,20 @@ fn projection_returns_to_the_manifold() {
     assert!((r - L).abs() < 1e-12);
     assert!((z[0] * zd[0] + z[1] * zd[1]).abs() < 1e-12, "velocity tangent");
 }
+
+#[test]
+fn a_stepper_takes_the_steps_simulate_takes() {
+    let sys = Pendulum { damping: 0.1 };
+    let (z0, zd0) = start(0.8);
+    let opts = RunOptions::new(Integrator::Rk4 { h: 1e-3 });
+    let mut stepper = Stepper::new(&sys, 0.0, z0, zd0, &opts).unwrap();
+    for _ in 0..500 {
+        stepper.step().unwrap();
+    }
+    let (mut z, mut zd) = (z0, zd0);
+    simulate(&sys, 0.0, 0.5, &mut z, &mut zd, &opts, |_| ControlFlow::Continue(())).unwrap();
+    let s = stepper.sample();
+    assert_eq!((*s.z, *s.zd), (z, zd), "bit for bit");
+    assert!((s.t - 0.5).abs() < 1e-15 && stepper.report().steps == 500);
+    assert!(Stepper::new(&sys, 0.0, z0, zd0, &RunOptions::new(Integrator::Dopri5 { rtol: 1e-6, atol: 1e-9, h_max: 0.1 })).is_err());
+}
