@@ -3,6 +3,7 @@
 
 pub mod eval;
 pub mod generated;
+pub mod identify;
 pub mod impedance;
 pub mod manoeuvre;
 pub mod output;

@@ -231,3 +231,64 @@ fn stiffness_writes_the_admittance_against_swa() {
         assert!((f - want).abs() < 1e-12 * want, "f_n = √(c/J_tot)/2π");
     }
 }
+
+#[test]
+fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
+    let dir = scratch("frf");
+    let mut logs = Vec::new();
+    for swa in ["0", "45"] {
+        let path = dir.join(format!("rig_{swa}.csv"));
+        let out = run(&["rig", "--swa", swa, "--duration", "10", "--out", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        logs.push(path);
+    }
+    let results = dir.join("out");
+    let out = run(&["frf", logs[0].to_str().unwrap(), logs[1].to_str().unwrap(), "--out", results.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("J_arm") && text.contains("rig_45_bode.png") && text.contains("fits.csv"), "{text}");
+    for file in [
+        "rig_0_frf.csv",
+        "rig_0_fit.json",
+        "rig_0_bode.png",
+        "rig_0_bode.svg",
+        "rig_45_fit.json",
+        "fits.csv",
+        "bode_all.png",
+        "bode_all.svg",
+    ] {
+        assert!(results.join(file).exists(), "{file} missing");
+    }
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(results.join("rig_45_fit.json")).unwrap()).unwrap();
+    let lin = arm_dynamics::rig::Rig { swa_deg: 45.0, ..Default::default() }
+        .admittance(&arm_dynamics::posture::Arm::new(arm_dynamics::params::Params::default()))
+        .unwrap();
+    let c = json["c_arm"].as_f64().unwrap();
+    assert!((c - lin.c_arm).abs() < 0.05 * lin.c_arm, "c_arm {c} against the linearised {}", lin.c_arm);
+    assert!(json["sigma_c_arm"].as_f64().unwrap() > 0.0 && json["f_n_hz"].as_f64().unwrap() > 1.0);
+    let table = std::fs::read_to_string(results.join("fits.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "header and one row per log:\n{table}");
+    let frf = std::fs::read_to_string(results.join("rig_0_frf.csv")).unwrap();
+    assert!(frf.starts_with("freq_hz,gain_db,phase_deg,coherence,model_gain_db,model_phase_deg,used\n"));
+    let png = std::fs::read(results.join("bode_all.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+
+    // Bad logs: each a clear error, and nothing written for them.
+    let bad = dir.join("bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    let gap = bad.join("gap.csv");
+    std::fs::write(&gap, "t,m_dist,theta,omega\n0,0,0,0\n0.001,0,0,0\n0.003,0,0,0\n0.004,0,0,0\n").unwrap();
+    let short = bad.join("short.csv");
+    std::fs::write(&short, "t,m_dist,theta,omega\n0,0,0,0\n0.001,0,0,0\n0.002,0,0,0\n").unwrap();
+    for (args, says) in [
+        (vec!["frf", gap.to_str().unwrap()], "line 4"),
+        (vec!["frf", short.to_str().unwrap(), "--out", bad.join("o").to_str().unwrap()], "fewer than one segment"),
+        (vec!["frf", logs[0].to_str().unwrap(), "--torque", "m_motor"], "no column `m_motor`"),
+        (vec!["frf", logs[0].to_str().unwrap(), "--band", "5,1"], "positive and ascending"),
+    ] {
+        let out = run(&args);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    }
+    assert!(!bad.join("o").join("short_frf.csv").exists());
+}

@@ -135,6 +135,17 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Identify J_arm, b_arm, c_arm from rig logs: Welch H1 estimate of H_adm, Levenberg–Marquardt fit, CSV, JSON and Bode plots.
+    Frf {
+        /// The logs (CSV with a header; `driver-arm rig` writes them).
+        #[arg(required = true)]
+        logs: Vec<PathBuf>,
+        #[command(flatten)]
+        frf: FrfArgs,
+        /// The folder for the results.
+        #[arg(long, default_value = "frf")]
+        out: PathBuf,
+    },
     /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
     Stiffness {
         /// First SWA [deg].
@@ -155,6 +166,44 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// Options of the FRF identification.
+#[derive(clap::Args)]
+struct FrfArgs {
+    /// The time column [s].
+    #[arg(long, default_value = "t")]
+    time: String,
+    /// The excitation torque column, the torque the rig's motor applies [N·m].
+    #[arg(long, default_value = "m_dist")]
+    torque: String,
+    /// The wheel angle column [rad] ("none" for none).
+    #[arg(long, default_value = "theta")]
+    angle: String,
+    /// The angular velocity column [rad/s] ("none" for none: then H_adm is jω times torque → angle).
+    #[arg(long, default_value = "omega")]
+    velocity: String,
+    /// Samples per Welch segment.
+    #[arg(long, default_value_t = 8192)]
+    segment: usize,
+    /// Overlap of the segments, 0 ≤ overlap < 1.
+    #[arg(long, default_value_t = 0.875)]
+    overlap: f64,
+    /// Do not extend the signals by half a segment at both ends with their edge values.
+    #[arg(long)]
+    no_pad: bool,
+    /// The least coherence of a frequency the fit uses.
+    #[arg(long, default_value_t = 0.8)]
+    coherence: f64,
+    /// The band the fit may use [Hz], LO,HI.
+    #[arg(long, value_delimiter = ',', num_args = 1, default_values_t = [0.5, 20.0])]
+    band: Vec<f64>,
+    /// The rig's wheel inertia J_str [kg·m²].
+    #[arg(long, default_value_t = J_STR)]
+    j_str: f64,
+    /// The rig's wheel damping b_str [N·m·s/rad].
+    #[arg(long, default_value_t = B_STR)]
+    b_str: f64,
 }
 
 /// The arm's parameters and shoulder setting.
@@ -314,6 +363,50 @@ fn run(command: Command) -> Result<(), String> {
             );
             if let Some(path) = out {
                 eprintln!("wrote {} rows to {}", report.steps + 1, path.display());
+            }
+            Ok(())
+        }
+        Command::Frf { logs, frf, out } => {
+            use arm_dynamics::identify::{self, fit::FitOptions, log, welch::WelchOptions};
+            let optional = |s: &str| (s != "none").then(|| s.to_owned());
+            let columns = log::Columns {
+                time: frf.time.clone(),
+                torque: frf.torque.clone(),
+                angle: optional(&frf.angle),
+                velocity: optional(&frf.velocity),
+            };
+            let band: [f64; 2] =
+                frf.band.as_slice().try_into().map_err(|_| format!("--band takes LO,HI in Hz, found {} values", frf.band.len()))?;
+            let options = FitOptions { j_str: frf.j_str, b_str: frf.b_str, band: (band[0], band[1]), coherence: frf.coherence };
+            let welch = WelchOptions { segment: frf.segment, overlap: frf.overlap, pad: !frf.no_pad };
+            let logs = logs.iter().map(|p| log::read(p, &columns)).collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
+            let (results, written) = identify::run(&logs, &welch, &options, &out).map_err(|e| e.to_string())?;
+            println!(
+                "{:<28} {:>8} {:>20} {:>20} {:>20} {:>14} {:>6} {:>16}",
+                "log", "SWA °", "J_arm kg·m²", "b_arm N·m·s/rad", "c_arm N·m/rad", "f_n Hz", "ζ", "RMS dB / °"
+            );
+            for id in &results {
+                let f = &id.fit;
+                println!(
+                    "{:<28} {:>8} {:>9.5} ± {:<8.5} {:>9.4} ± {:<8.4} {:>9.3} ± {:<8.3} {:>6.3} ± {:<5.3} {:>6.3} {:>7.2} / {:<6.2}",
+                    id.source,
+                    id.swa_deg.map_or("-".into(), |a| format!("{a:.1}")),
+                    f.j_arm,
+                    f.sigma[0],
+                    f.b_arm,
+                    f.sigma[1],
+                    f.c_arm,
+                    f.sigma[2],
+                    f.f_n,
+                    f.sigma_f_n,
+                    f.zeta,
+                    f.rms_gain_db,
+                    f.rms_phase_deg
+                );
+            }
+            println!("wrote:");
+            for p in written {
+                println!("  {}", p.display());
             }
             Ok(())
         }

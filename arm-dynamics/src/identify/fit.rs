@@ -1,0 +1,308 @@
+//! The inertia–spring–damper fit of the arm admittance (thesis eq. 40–41; spec §7).
+//!
+//! ```text
+//! Ĥ_adm(jω) = jω / (c_arm − J_tot ω² + j b_tot ω),   J_tot = J_arm + J_str,   b_tot = b_arm + b_str
+//! ```
+//!
+//! with J_str and b_str the rig's own wheel (known). The parameters
+//! p = (J_arm, b_arm, c_arm) minimise the mean square of the complex log error
+//!
+//! ```text
+//! r_i = ln(Ĥ(jω_i) / H(jω_i)) = ln|Ĥ/H| + j (∠Ĥ − ∠H)     (gain error in nepers, phase error in radians)
+//! ```
+//!
+//! over the frequencies of the band where the coherence is at least the
+//! threshold: the thesis's "RMS error in gain and phase", with 1 Np (8.7 dB)
+//! weighted as 1 rad (57°). Levenberg–Marquardt (the `levenberg-marquardt`
+//! crate, MINPACK's algorithm) from a start read off the data: c from the
+//! lowest band frequency's angle gain, J_tot from the gain's peak frequency,
+//! b_tot from the peak. The Jacobian is analytic, ∂r/∂p = −(∂D/∂p)/D with
+//! D = c − J_tot ω² + j b_tot ω. The uncertainty of each parameter is the
+//! square root of the diagonal of s² (JᵀJ)⁻¹ at the optimum, s² the residual
+//! variance: a local, first-order figure that assumes independent residuals
+//! (neighbouring Welch bins are correlated through the window, so read it as
+//! the scale of the uncertainty, not a confidence interval).
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{Dyn, OMatrix, OVector, Owned, U3, Vector3};
+use realfft::num_complex::Complex64;
+
+use super::welch::Frf;
+
+/// The rig's wheel and the fit's band.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    /// J_str [kg·m²].
+    pub j_str: f64,
+    /// b_str [N·m·s/rad].
+    pub b_str: f64,
+    /// The frequency band [Hz] the fit may use.
+    pub band: (f64, f64),
+    /// The least coherence of a frequency the fit uses.
+    pub coherence: f64,
+}
+
+impl Default for FitOptions {
+    /// The thesis's rig (J_str = 0.03 kg·m², b_str = 0.065 N·m·s/rad), 0.5–20 Hz, coherence ≥ 0.8.
+    fn default() -> Self {
+        FitOptions { j_str: crate::rig::J_STR, b_str: crate::rig::B_STR, band: (0.5, 20.0), coherence: 0.8 }
+    }
+}
+
+/// The fitted arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fit {
+    /// J_arm [kg·m²].
+    pub j_arm: f64,
+    /// b_arm [N·m·s/rad].
+    pub b_arm: f64,
+    /// c_arm [N·m/rad].
+    pub c_arm: f64,
+    /// One standard uncertainty of (J_arm, b_arm, c_arm), from the Jacobian at the optimum.
+    pub sigma: [f64; 3],
+    /// The rig's J_str and b_str used.
+    pub j_str: f64,
+    /// b_str.
+    pub b_str: f64,
+    /// The undamped eigenfrequency √(c_arm / J_tot) / 2π [Hz].
+    pub f_n: f64,
+    /// Its uncertainty (first order, from the covariance of c_arm and J_arm).
+    pub sigma_f_n: f64,
+    /// The damping ratio b_tot / (2 √(c_arm J_tot)).
+    pub zeta: f64,
+    /// RMS of the gain error [dB].
+    pub rms_gain_db: f64,
+    /// RMS of the phase error [deg].
+    pub rms_phase_deg: f64,
+    /// Frequencies used.
+    pub points: usize,
+    /// The lowest and highest frequency used [Hz].
+    pub band_used: (f64, f64),
+    /// Evaluations of the residuals by the minimiser.
+    pub evaluations: usize,
+}
+
+/// Why no fit could be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// Too few frequencies pass the band and coherence test.
+    #[error(
+        "only {points} frequencies in {lo}–{hi} Hz have a coherence of at least {threshold}; the fit needs 6. \
+         Widen --band, lower --coherence, or use a longer log or a shorter --segment"
+    )]
+    TooFewPoints {
+        /// Frequencies that passed.
+        points: usize,
+        /// The band.
+        lo: f64,
+        /// The band.
+        hi: f64,
+        /// The coherence threshold.
+        threshold: f64,
+    },
+    /// The minimiser failed.
+    #[error("the fit did not converge: {0}")]
+    NotConverged(String),
+    /// Bad options.
+    #[error("{0}")]
+    Options(String),
+}
+
+/// Ĥ_adm(j 2π f) of the inertia–spring–damper (eq. 40).
+pub fn h_adm(j_arm: f64, b_arm: f64, c_arm: f64, j_str: f64, b_str: f64, f: f64) -> Complex64 {
+    let w = std::f64::consts::TAU * f;
+    Complex64::new(0.0, w) / denominator([j_arm, b_arm, c_arm], j_str, b_str, w)
+}
+
+fn denominator(p: [f64; 3], j_str: f64, b_str: f64, w: f64) -> Complex64 {
+    Complex64::new(p[2] - (p[0] + j_str) * w * w, (p[1] + b_str) * w)
+}
+
+/// The least-squares problem of the log error.
+struct Problem<'a> {
+    freq: &'a [f64],
+    h: &'a [Complex64],
+    j_str: f64,
+    b_str: f64,
+    p: Vector3<f64>,
+}
+
+impl Problem<'_> {
+    fn errors(&self) -> impl Iterator<Item = Complex64> + '_ {
+        self.freq.iter().zip(self.h).map(move |(&f, &h)| {
+            let w = std::f64::consts::TAU * f;
+            let model = Complex64::new(0.0, w) / denominator([self.p[0], self.p[1], self.p[2]], self.j_str, self.b_str, w);
+            (model / h).ln()
+        })
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, U3> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, U3>;
+    type ParameterStorage = Owned<f64, U3>;
+
+    fn set_params(&mut self, x: &Vector3<f64>) {
+        self.p = *x;
+    }
+
+    fn params(&self) -> Vector3<f64> {
+        self.p
+    }
+
+    fn residuals(&self) -> Option<OVector<f64, Dyn>> {
+        let mut r = OVector::<f64, Dyn>::zeros(2 * self.freq.len());
+        for (i, e) in self.errors().enumerate() {
+            r[2 * i] = e.re;
+            r[2 * i + 1] = e.im;
+        }
+        r.iter().all(|v| v.is_finite()).then_some(r)
+    }
+
+    fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U3>> {
+        let mut jac = OMatrix::<f64, Dyn, U3>::zeros(2 * self.freq.len());
+        for (i, &f) in self.freq.iter().enumerate() {
+            let w = std::f64::consts::TAU * f;
+            let d = denominator([self.p[0], self.p[1], self.p[2]], self.j_str, self.b_str, w);
+            // r = ln(jω) − ln D − ln H: ∂r/∂p = −(∂D/∂p) / D.
+            let dd = [Complex64::new(-w * w, 0.0), Complex64::new(0.0, w), Complex64::new(1.0, 0.0)];
+            for (k, dk) in dd.iter().enumerate() {
+                let g = -dk / d;
+                jac[(2 * i, k)] = g.re;
+                jac[(2 * i + 1, k)] = g.im;
+            }
+        }
+        Some(jac)
+    }
+}
+
+/// Fits the admittance to the measured H_adm (torque → angular velocity).
+pub fn fit(frf: &Frf, opts: &FitOptions) -> Result<Fit, FitError> {
+    let (lo, hi) = opts.band;
+    if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
+        return Err(FitError::Options(format!("the band {lo}–{hi} Hz must be positive and ascending")));
+    }
+    if !(0.0..=1.0).contains(&opts.coherence) {
+        return Err(FitError::Options(format!("the coherence threshold {} must be within 0…1", opts.coherence)));
+    }
+    if !(opts.j_str.is_finite() && opts.j_str >= 0.0 && opts.b_str.is_finite() && opts.b_str >= 0.0) {
+        return Err(FitError::Options(format!("J_str = {} and b_str = {} must be finite and ≥ 0", opts.j_str, opts.b_str)));
+    }
+    let (mut freq, mut h) = (Vec::new(), Vec::new());
+    for i in 0..frf.freq.len() {
+        let f = frf.freq[i];
+        if f >= lo && f <= hi && frf.coherence[i] >= opts.coherence && frf.h[i].norm() > 0.0 && frf.h[i].is_finite() {
+            freq.push(f);
+            h.push(frf.h[i]);
+        }
+    }
+    if freq.len() < 6 {
+        return Err(FitError::TooFewPoints { points: freq.len(), lo, hi, threshold: opts.coherence });
+    }
+    let start = start(&freq, &h, opts);
+    let problem = Problem { freq: &freq, h: &h, j_str: opts.j_str, b_str: opts.b_str, p: start };
+    let (problem, report) = LevenbergMarquardt::new().with_patience(200).minimize(problem);
+    if !report.termination.was_successful() {
+        return Err(FitError::NotConverged(format!("{:?} after {} evaluations", report.termination, report.number_of_evaluations)));
+    }
+    let p = problem.p;
+    let m = 2 * freq.len();
+    let (mut sum_gain, mut sum_phase) = (0.0, 0.0);
+    for e in problem.errors() {
+        sum_gain += e.re * e.re;
+        sum_phase += e.im * e.im;
+    }
+    let s2 = (sum_gain + sum_phase) / (m - 3) as f64;
+    let jac = problem.jacobian().unwrap_or_else(|| unreachable!("the Jacobian is always computed"));
+    let cov = (jac.transpose() * &jac).try_inverse().map(|c| c * s2);
+    let sigma = cov.map_or([f64::NAN; 3], |c| [c[(0, 0)].sqrt(), c[(1, 1)].sqrt(), c[(2, 2)].sqrt()]);
+    let (j_arm, b_arm, c_arm) = (p[0], p[1], p[2]);
+    let j_tot = j_arm + opts.j_str;
+    let f_n = (c_arm / j_tot).sqrt() / std::f64::consts::TAU;
+    // f_n = √(c/J)/2π: ∂f/∂c = f/(2c), ∂f/∂J = −f/(2J).
+    let sigma_f_n = cov.map_or(f64::NAN, |c| {
+        let g = [-f_n / (2.0 * j_tot), 0.0, f_n / (2.0 * c_arm)];
+        let mut v = 0.0;
+        for a in 0..3 {
+            for b in 0..3 {
+                v += g[a] * c[(a, b)] * g[b];
+            }
+        }
+        v.sqrt()
+    });
+    let n = freq.len() as f64;
+    Ok(Fit {
+        j_arm,
+        b_arm,
+        c_arm,
+        sigma,
+        j_str: opts.j_str,
+        b_str: opts.b_str,
+        f_n,
+        sigma_f_n,
+        zeta: (b_arm + opts.b_str) / (2.0 * (c_arm * j_tot).sqrt()),
+        rms_gain_db: (sum_gain / n).sqrt() * 20.0 / std::f64::consts::LN_10,
+        rms_phase_deg: (sum_phase / n).sqrt().to_degrees(),
+        points: freq.len(),
+        band_used: (freq[0], freq[freq.len() - 1]),
+        evaluations: report.number_of_evaluations,
+    })
+}
+
+/// A start read off the data: |H_adm| = ω/|D| peaks at ω_n = √(c/J_tot) with
+/// the value 1/b_tot, and at the lowest frequency |D| ≈ c.
+fn start(freq: &[f64], h: &[Complex64], opts: &FitOptions) -> Vector3<f64> {
+    let peak = (0..freq.len()).max_by(|&a, &b| h[a].norm().total_cmp(&h[b].norm())).unwrap_or(0);
+    let w_n = std::f64::consts::TAU * freq[peak];
+    let b_tot = 1.0 / h[peak].norm();
+    let w0 = std::f64::consts::TAU * freq[0];
+    let c = (w0 / h[0].norm()).max(1e-6);
+    let j_tot = c / (w_n * w_n);
+    Vector3::new(j_tot - opts.j_str, b_tot - opts.b_str, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exact(p: [f64; 3], opts: &FitOptions) -> Frf {
+        let freq: Vec<f64> = (1..200).map(|i| i as f64 * 0.1).collect();
+        let h = freq.iter().map(|&f| h_adm(p[0], p[1], p[2], opts.j_str, opts.b_str, f)).collect();
+        Frf { coherence: vec![1.0; freq.len()], freq, h }
+    }
+
+    #[test]
+    fn an_exact_response_gives_its_parameters_back() {
+        let opts = FitOptions::default();
+        let p = [0.076, 0.285, 7.26];
+        let fit = fit(&exact(p, &opts), &opts).unwrap();
+        assert!((fit.j_arm - p[0]).abs() < 1e-9 && (fit.b_arm - p[1]).abs() < 1e-9 && (fit.c_arm - p[2]).abs() < 1e-8, "{fit:?}");
+        assert!(fit.rms_gain_db < 1e-6 && fit.rms_phase_deg < 1e-6);
+        let want_fn = (p[2] / (p[0] + opts.j_str)).sqrt() / std::f64::consts::TAU;
+        assert!((fit.f_n - want_fn).abs() < 1e-9);
+        assert!((fit.band_used.0 - 0.5).abs() < 1e-12 && (fit.band_used.1 - 19.9).abs() < 1e-12);
+    }
+
+    #[test]
+    fn low_coherence_frequencies_are_left_out() {
+        let opts = FitOptions::default();
+        let p = [0.1, 0.5, 20.0];
+        let mut frf = exact(p, &opts);
+        // Corrupt every frequency above 5 Hz but mark it incoherent: the fit must ignore it.
+        for i in 0..frf.freq.len() {
+            if frf.freq[i] > 5.0 {
+                frf.h[i] *= 3.0;
+                frf.coherence[i] = 0.5;
+            }
+        }
+        let fit = fit(&frf, &opts).unwrap();
+        assert!((fit.c_arm - p[2]).abs() < 1e-7 && fit.band_used.1 <= 5.0, "{fit:?}");
+    }
+
+    #[test]
+    fn too_few_points_is_an_error_that_says_what_to_change() {
+        let opts = FitOptions { band: (0.5, 0.9), ..FitOptions::default() };
+        let e = fit(&exact([0.1, 0.5, 20.0], &opts), &opts).unwrap_err().to_string();
+        assert!(e.contains("only 5 frequencies") && e.contains("--band"), "{e}");
+    }
+}

@@ -1,0 +1,146 @@
+//! The identification round trip (spec §7): logs from a known inertia–spring–
+//! damper, and from the 3-D rig simulation, give their parameters back.
+
+use arm_dynamics::identify::fit::FitOptions;
+use arm_dynamics::identify::log::{self, Columns, Log};
+use arm_dynamics::identify::welch::WelchOptions;
+use arm_dynamics::identify::{self, Identification};
+use arm_dynamics::params::Params;
+use arm_dynamics::posture::Arm;
+use arm_dynamics::rig::{self, Excitation, Rig, RigSample};
+use rand::{Rng, SeedableRng};
+
+/// J_tot θ̈ + b_tot θ̇ + c θ = M(t) under the thesis's sweep, by RK4 at 1 kHz
+/// (the torque evaluated at the stage times), with uniform measurement noise of
+/// `noise` times the signal's RMS on θ and ω (seeded).
+fn one_dof_log(p: [f64; 3], noise: f64, seed: u64) -> Log {
+    let opts = FitOptions::default();
+    let (j, b, c) = (p[0] + opts.j_str, p[1] + opts.b_str, p[2]);
+    let m = |t: f64| Excitation::THESIS.at(t);
+    let acc = |t: f64, x: f64, v: f64| (m(t) - b * v - c * x) / j;
+    let h = 1e-3;
+    let (mut x, mut v) = (0.0, 0.0);
+    let (mut torque, mut angle, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..=20_000 {
+        let t = k as f64 * h;
+        torque.push(m(t));
+        angle.push(x);
+        velocity.push(v);
+        let (k1x, k1v) = (v, acc(t, x, v));
+        let (k2x, k2v) = (v + 0.5 * h * k1v, acc(t + 0.5 * h, x + 0.5 * h * k1x, v + 0.5 * h * k1v));
+        let (k3x, k3v) = (v + 0.5 * h * k2v, acc(t + 0.5 * h, x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+        let (k4x, k4v) = (v + h * k3v, acc(t + h, x + h * k3x, v + h * k3v));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+    let rms = |s: &[f64]| (s.iter().map(|v| v * v).sum::<f64>() / s.len() as f64).sqrt();
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    let (ra, rv) = (rms(&angle), rms(&velocity));
+    // Uniform noise in ±a has the RMS a/√3.
+    for a in &mut angle {
+        *a += noise * ra * 3f64.sqrt() * rng.random_range(-1.0..1.0);
+    }
+    for w in &mut velocity {
+        *w += noise * rv * 3f64.sqrt() * rng.random_range(-1.0..1.0);
+    }
+    Log { source: "one_dof.csv".into(), t0: 0.0, dt: h, torque, angle: Some(angle), velocity: Some(velocity) }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The round trip: with 2 % measurement noise the parameters come
+/// back within 2 % and the eigenfrequency within 1 %.
+#[test]
+fn a_known_inertia_spring_damper_comes_back() {
+    let opts = FitOptions::default();
+    for (p, seed) in [([0.076, 0.285, 7.26], 1), ([0.206, 3.1, 67.3], 2), ([0.05, 0.5, 20.0], 3)] {
+        let log = one_dof_log(p, 0.02, seed);
+        let id = identify::identify(&log, &WelchOptions::default(), &opts).unwrap();
+        let f = id.fit;
+        let f_n = (p[2] / (p[0] + opts.j_str)).sqrt() / std::f64::consts::TAU;
+        assert!(rel(f.j_arm, p[0]) < 0.02 && rel(f.b_arm, p[1]) < 0.02 && rel(f.c_arm, p[2]) < 0.02, "{p:?}: {f:?}");
+        assert!(rel(f.f_n, f_n) < 0.01, "{p:?}: f_n {} vs {f_n}", f.f_n);
+        // The stated uncertainty is of the size of the error, not orders below it.
+        for (k, (got, want)) in [(f.j_arm, p[0]), (f.b_arm, p[1]), (f.c_arm, p[2])].into_iter().enumerate() {
+            assert!((got - want).abs() < 10.0 * f.sigma[k] + 1e-3 * want, "{p:?}: parameter {k}: error {} vs σ {}", got - want, f.sigma[k]);
+        }
+    }
+}
+
+/// Noise-free, the angle alone (H_adm = jω · torque → angle) gives the same answer as the velocity.
+#[test]
+fn the_angle_alone_is_enough() {
+    let p = [0.076, 0.285, 7.26];
+    let mut log = one_dof_log(p, 0.0, 0);
+    let with_velocity = identify::identify(&log, &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
+    log.velocity = None;
+    let from_angle = identify::identify(&log, &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
+    for (a, b) in
+        [(with_velocity.c_arm, from_angle.c_arm), (with_velocity.j_arm, from_angle.j_arm), (with_velocity.b_arm, from_angle.b_arm)]
+    {
+        assert!(rel(a, b) < 0.01, "{a} vs {b}");
+    }
+    assert!(rel(from_angle.c_arm, p[2]) < 0.01);
+}
+
+/// The rig's log of the 3-D arm against the linearisation of the same arm
+/// (`driver-arm stiffness`), at SWA 0°, 45° and 90°: at 0.1 N·m, where the arm
+/// stays in its linear range, within 2 % (measured: at most 0.9 %, b_arm at
+/// 0°); at the thesis's 1 N·m, where the resonance swings the wheel by about
+/// ±0.3 rad, within 3 % (measured: at most 2.2 %, b_arm at 0°).
+#[test]
+fn the_rig_simulation_gives_the_linearised_arm_back() {
+    let arm = Arm::new(Params::default());
+    for swa in [0.0, 45.0, 90.0] {
+        let rig = Rig { swa_deg: swa, ..Rig::default() };
+        let lin = rig.admittance(&arm).unwrap();
+        for (amplitude, tol) in [(0.1, 0.02), (1.0, 0.03)] {
+            let excitation = Excitation::Chirp { amplitude, f_start: 0.1, f_end: 20.0, duration: 20.0 };
+            let (sys, z0) = rig.system(&arm, excitation).unwrap();
+            let (mut torque, mut angle, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+            rig::run(&sys, &z0, 20.0, solver::dynamics::Integrator::Rk4 { h: 1e-3 }, |s: &RigSample| {
+                torque.push(s.m_dist);
+                angle.push(s.theta);
+                velocity.push(s.omega);
+                Ok::<(), ()>(())
+            })
+            .unwrap()
+            .unwrap();
+            let log = Log { source: format!("rig_{swa}.csv"), t0: 0.0, dt: 1e-3, torque, angle: Some(angle), velocity: Some(velocity) };
+            let f = identify::identify(&log, &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
+            let errors = [rel(f.j_arm, lin.j_arm), rel(f.b_arm, lin.b_arm), rel(f.c_arm, lin.c_arm), rel(f.f_n, lin.f_n)];
+            eprintln!(
+                "SWA {swa}°, {amplitude} N·m: J {:.4}/{:.4} b {:.4}/{:.4} c {:.3}/{:.3} f_n {:.4}/{:.4} errors {errors:.4?}",
+                f.j_arm, lin.j_arm, f.b_arm, lin.b_arm, f.c_arm, lin.c_arm, f.f_n, lin.f_n
+            );
+            assert!(errors.iter().all(|&e| e < tol), "SWA {swa}°, {amplitude} N·m: fit {f:?} against {lin:?}");
+        }
+    }
+}
+
+/// A log written to a file reads back and identifies as the one in memory.
+#[test]
+fn a_log_file_round_trips() {
+    let log = one_dof_log([0.076, 0.285, 7.26], 0.01, 9);
+    let dir = std::env::temp_dir().join(format!("identify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("rig_log.csv");
+    let mut text = String::from("t,m_dist,m_driver,theta,omega\n");
+    for i in 0..log.len() {
+        text.push_str(&format!(
+            "{},{},0,{},{}\n",
+            i as f64 * 1e-3,
+            log.torque[i],
+            log.angle.as_ref().unwrap()[i],
+            log.velocity.as_ref().unwrap()[i]
+        ));
+    }
+    std::fs::write(&path, text).unwrap();
+    let read = log::read(&path, &Columns::default()).unwrap();
+    let a: Identification = identify::identify(&read, &WelchOptions::default(), &FitOptions::default()).unwrap();
+    let b = identify::identify(&log, &WelchOptions::default(), &FitOptions::default()).unwrap();
+    assert!(rel(a.fit.c_arm, b.fit.c_arm) < 1e-9, "{} vs {}", a.fit.c_arm, b.fit.c_arm);
+    let _ = std::fs::remove_dir_all(&dir);
+}
