@@ -60,6 +60,13 @@ fn a_known_inertia_spring_damper_comes_back() {
         let id = identify::identify(&log, &WelchOptions::default(), &opts).unwrap();
         let f = id.fit;
         let f_n = (p[2] / (p[0] + opts.j_str)).sqrt() / std::f64::consts::TAU;
+        eprintln!(
+            "{p:?}: errors J {:.4} b {:.4} c {:.4} f_n {:.4}",
+            rel(f.j_arm, p[0]),
+            rel(f.b_arm, p[1]),
+            rel(f.c_arm, p[2]),
+            rel(f.f_n, f_n)
+        );
         assert!(rel(f.j_arm, p[0]) < 0.02 && rel(f.b_arm, p[1]) < 0.02 && rel(f.c_arm, p[2]) < 0.02, "{p:?}: {f:?}");
         assert!(rel(f.f_n, f_n) < 0.01, "{p:?}: f_n {} vs {f_n}", f.f_n);
         // The stated uncertainty is of the size of the error, not orders below it.
