@@ -292,3 +292,37 @@ fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
     }
     assert!(!bad.join("o").join("short_frf.csv").exists());
 }
+
+/// Every figure: written as PNG and SVG, a valid PNG of a sensible size, not
+/// blank; `--only` draws one; an unknown name lists the figures.
+#[test]
+fn figures_draws_the_whole_set() {
+    let dir = scratch("figures");
+    let out = run(&["figures", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    for name in arm_dynamics::figures::NAMES {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            assert!(path.exists() && text.contains(&path.display().to_string()), "{name}.{ext} missing from\n{text}");
+        }
+        let img = image::open(dir.join(format!("{name}.png"))).unwrap_or_else(|e| panic!("{name}.png: {e}")).to_rgb8();
+        let (w, h) = img.dimensions();
+        assert!(w >= 800 && h >= 500, "{name}: {w} × {h}");
+        // Not blank: a good share of the pixels are neither white nor near it.
+        let inked = img.pixels().filter(|p| p.0.iter().any(|&c| c < 200)).count();
+        assert!(inked > (w * h) as usize / 100, "{name}: only {inked} drawn pixels");
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{name}.svg");
+    }
+    assert!(!std::fs::read_dir(&dir).unwrap().any(|e| e.unwrap().file_name().to_string_lossy().contains("partial")));
+
+    let one = scratch("figures-one");
+    let out = run(&["figures", "--only", "stiffness", "--out", one.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(std::fs::read_dir(&one).unwrap().count(), 2);
+
+    let out = run(&["figures", "--only", "nope", "--out", one.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("no figure `nope`") && stderr(&out).contains("joint_angles"), "{}", stderr(&out));
+}

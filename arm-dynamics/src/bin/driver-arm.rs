@@ -146,6 +146,26 @@ enum Command {
         #[arg(long, default_value = "frf")]
         out: PathBuf,
     },
+    /// The thesis's figures and a picture of the arm, as PNG and SVG: joint angles, reactions, torques, the arm on the wheel, the rig, the stiffness, the Bode plots.
+    Figures {
+        /// The folder for the figures.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Draw only this figure (one of the names `figures` prints).
+        #[arg(long)]
+        only: Option<String>,
+        /// First SWA of the sweeps [deg].
+        #[arg(long, default_value_t = -60.0, allow_negative_numbers = true)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 60.0, allow_negative_numbers = true)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        #[command(flatten)]
+        arm: ArmArgs,
+    },
     /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
     Stiffness {
         /// First SWA [deg].
@@ -363,6 +383,17 @@ fn run(command: Command) -> Result<(), String> {
             );
             if let Some(path) = out {
                 eprintln!("wrote {} rows to {}", report.steps + 1, path.display());
+            }
+            Ok(())
+        }
+        Command::Figures { out, only, from, to, step, arm } => {
+            let p = arm.params()?;
+            let start = std::time::Instant::now();
+            let range = arm_dynamics::figures::SweepRange { from, to, step };
+            let written = arm_dynamics::figures::run(&p, &range, only.as_deref(), &out).map_err(|e| e.to_string())?;
+            println!("wrote {} files in {:.2} s:", written.len(), start.elapsed().as_secs_f64());
+            for f in written {
+                println!("  {}", f.display());
             }
             Ok(())
         }

@@ -19,21 +19,18 @@
 //! temporary name and renamed only when both are complete, so a failed plot never leaves a
 //! file that looks finished.
 
-use std::ffi::OsString;
-use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::BodeSeries;
-use crate::output::AtomicFile;
+use crate::plotting::{Axis, Drawing, FAMILY, PALETTE, Ticked, format_tick, write_png_svg};
+pub use crate::plotting::{PlotError, register_font};
 
 /// The figure size [px] that [`bode`] draws; the text, margins and lines are sized for it and
 /// scale with [`bode_sized`]'s size.
@@ -42,73 +39,12 @@ pub const DEFAULT_SIZE: (u32, u32) = (1000, 900);
 /// The smallest figure [`bode_sized`] accepts [px]: below it the labels no longer fit.
 pub const MIN_SIZE: (u32, u32) = (500, 450);
 
-/// DejaVu Sans (licence in `assets/DejaVuSans.LICENSE`).
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-
-/// The font family the figure's text asks for; [`register_font`] puts DejaVu Sans behind it.
-const FAMILY: &str = "sans-serif";
-
 /// The share of the figure below the legend that each panel gets: gain, phase, coherence.
 const PANEL_SHARES: [f64; 3] = [0.38, 0.35, 0.27];
 
 /// The shade of a fitted band (light, so that coinciding bands of several series stay readable;
 /// each series marks its band's edges with thin lines of its colour).
 const BAND_SHADE: RGBAColor = RGBAColor(0, 0, 0, 0.05);
-
-/// Series colours (the Tableau 10 palette), repeated when there are more series.
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-/// Why a plot could not be drawn.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    /// The series cannot be drawn: there are none, one has no finite point, one's vectors differ
-    /// in length; or the figure is smaller than [`MIN_SIZE`].
-    #[error("cannot draw {path}: {reason}")]
-    Data {
-        /// The file that was to be drawn.
-        path: PathBuf,
-        /// What is wrong.
-        reason: String,
-    },
-    /// plotters failed while drawing or encoding the image.
-    #[error("cannot draw {path}: {message}")]
-    Draw {
-        /// The file that was being drawn.
-        path: PathBuf,
-        /// plotters' error.
-        message: String,
-    },
-    /// Writing or renaming a file failed.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        #[source]
-        source: std::io::Error,
-    },
-}
-
-/// Registers the embedded DejaVu Sans as "sans-serif" once (std::sync::Once); every drawing function calls it.
-pub fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The embedded file is a valid TrueType font (the tests draw text with it). Were it not,
-        // drawing would fail with plotters' `FontUnavailable`, reported as `PlotError::Draw`.
-        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
-    });
-}
 
 /// Draws `series` (one or more FRFs, see `super::BodeSeries`) into `<stem>.png` and `<stem>.svg`
 /// and returns the two paths. `title` is the figure's title.
@@ -124,53 +60,8 @@ pub fn bode(stem: &Path, title: &str, series: &[BodeSeries]) -> Result<[PathBuf;
 /// (plotters' encoder picks the format from the extension, so that name has to end in `.png`).
 /// Each is renamed to its final name once both are drawn, and removed on error.
 pub fn bode_sized(stem: &Path, title: &str, series: &[BodeSeries], size: (u32, u32)) -> Result<[PathBuf; 2], PlotError> {
-    register_font();
-    let png = with_suffix(stem, ".png");
-    let svg = with_suffix(stem, ".svg");
-    let figure = Figure::new(title, series, size).map_err(|reason| PlotError::Data { path: png.clone(), reason })?;
-    let partial_png = with_suffix(stem, ".partial.png");
-    let written = (|| {
-        draw_png(&figure, &partial_png).map_err(|message| PlotError::Draw { path: png.clone(), message })?;
-        let svg_file = write_svg(&figure, &svg)?;
-        std::fs::rename(&partial_png, &png).map_err(|source| PlotError::Io { path: png.clone(), source })?;
-        svg_file.commit().map_err(|source| PlotError::Io { path: svg.clone(), source })
-    })();
-    if written.is_err() {
-        // Best effort (the files may not exist): the error being reported is the one that matters.
-        let _ = std::fs::remove_file(&partial_png);
-        let _ = std::fs::remove_file(with_suffix(stem, ".svg.partial"));
-    }
-    written.map(|()| [png, svg])
-}
-
-/// `stem` with `suffix` appended (not `with_extension`, which would eat a dot in the stem).
-fn with_suffix(stem: &Path, suffix: &str) -> PathBuf {
-    let mut name = OsString::from(stem.as_os_str());
-    name.push(suffix);
-    PathBuf::from(name)
-}
-
-/// Draws the figure into a PNG file at `path`. (On error plotters still saves what it has when
-/// the backend is dropped; the caller removes that file.)
-fn draw_png(figure: &Figure, path: &Path) -> Result<(), String> {
-    let root = BitMapBackend::new(path, figure.size).into_drawing_area();
-    figure.draw(&root).and_then(|()| root.present()).map_err(|e| e.to_string())
-}
-
-/// Draws the figure as SVG and writes it to `<path>.partial`, to be committed by the caller.
-fn write_svg(figure: &Figure, path: &Path) -> Result<AtomicFile, PlotError> {
-    let mut text = String::new();
-    {
-        let root = SVGBackend::with_string(&mut text, figure.size).into_drawing_area();
-        figure
-            .draw(&root)
-            .and_then(|()| root.present())
-            .map_err(|e| PlotError::Draw { path: path.to_path_buf(), message: e.to_string() })?;
-    }
-    let io = |source| PlotError::Io { path: path.to_path_buf(), source };
-    let mut file = AtomicFile::create(path).map_err(io)?;
-    file.write_all(text.as_bytes()).map_err(io)?;
-    Ok(file)
+    let figure = Figure::new(title, series, size).map_err(|reason| PlotError::data(stem, reason))?;
+    write_png_svg(stem, &figure)
 }
 
 /// Sizes [px] at [`DEFAULT_SIZE`], scaled with the figure.
@@ -224,49 +115,6 @@ impl Layout {
     /// The thin line at either edge of a series' fitted band.
     fn band_edge(self, colour: RGBColor) -> ShapeStyle {
         colour.mix(0.7).stroke_width(self.px(1.0))
-    }
-}
-
-/// A chart axis: its range and the values that get a tick label and a grid line.
-#[derive(Clone, Debug, PartialEq)]
-struct Axis {
-    range: Range<f64>,
-    ticks: Vec<f64>,
-    /// Grid lines without a label (the 2…9 of each decade on the frequency axis).
-    minor: Vec<f64>,
-}
-
-impl Axis {
-    fn log(&self) -> Ticked<LogCoord<f64>> {
-        Ticked { inner: self.range.clone().log_scale().into(), axis: self.clone() }
-    }
-
-    fn linear(&self) -> Ticked<RangedCoordf64> {
-        Ticked { inner: self.range.clone().into(), axis: self.clone() }
-    }
-}
-
-/// A plotters coordinate with the ticks of an [`Axis`]. (plotters' own `WithKeyPoints` has no
-/// label formatter over an `f64` range, so the mesh could not be drawn with it.)
-struct Ticked<R> {
-    inner: R,
-    axis: Axis,
-}
-
-impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        self.inner.map(value, limit)
-    }
-
-    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() { self.axis.minor.clone() } else { self.axis.ticks.clone() }
-    }
-
-    fn range(&self) -> Range<f64> {
-        self.inner.range()
     }
 }
 
@@ -339,6 +187,12 @@ impl<'a> Figure<'a> {
         let bands = band_union(series, &freq.range);
         Ok(Figure { title, series, size, layout: Layout::of(size), freq, y: [gain, phase, coherence], bands })
     }
+}
+
+impl Drawing for Figure<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
 
     /// Draws title, legend and the three panels onto `root`.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
@@ -360,7 +214,9 @@ impl<'a> Figure<'a> {
         }
         Ok(())
     }
+}
 
+impl Figure<'_> {
     /// One panel: the grid, the fitted bands, then every series' curves of one quantity.
     fn draw_panel<DB: DrawingBackend>(
         &self,
@@ -555,13 +411,6 @@ fn linear_axis((lo, hi): (f64, f64), steps: &[f64], min_span: f64) -> Axis {
     let (lo, hi) = (((centre - half) / step).floor() * step, ((centre + half) / step).ceil() * step);
     let n = ((hi - lo) / step).round() as usize;
     Axis { range: lo..hi, ticks: (0..=n).map(|i| lo + i as f64 * step).collect(), minor: vec![] }
-}
-
-/// A tick label: as few digits as the value needs ("0.5", "2", "−135", "0.25").
-fn format_tick(v: f64) -> String {
-    let v = if v.abs() < 1e-9 { 0.0 } else { v };
-    let text = format!("{v:.3}");
-    text.trim_end_matches('0').trim_end_matches('.').replace('-', "−")
 }
 
 /// `v` to two significant digits, for the band in the legend ("0.49", "7.8", "12").

@@ -1,0 +1,216 @@
+//! `driver-arm figures`: the thesis's plots and a picture of the arm, from the
+//! model, as PNG and SVG (pure Rust: plotters with an embedded font).
+//!
+//! Every figure is drawn from data computed once here — the sweeps of the
+//! three shoulder settings as [`Row`]s, the very rows `driver-arm sweep`
+//! writes — so a curve is the same number as the CSV's, never a
+//! recomputation of its own.
+//!
+//! - [`chart`]: multi-panel line charts (title, axis labels with units, legend).
+//! - [`sweep`]: the figures of the static study, one function per figure,
+//!   each a [`chart::Figure`] built from the rows.
+//! - [`arm3d`]: the arms on the wheel in an oblique projection.
+//! - [`dynamics`]: the rig in time, the linearised arm against SWA, the Bode
+//!   plots of simulated rig logs.
+
+pub mod arm3d;
+pub mod chart;
+pub mod dynamics;
+pub mod sweep;
+
+use std::path::{Path, PathBuf};
+
+use solver::model::StaticsData;
+
+use crate::params::Params;
+use crate::posture::{Arm, PostureError};
+use crate::row::Row;
+use crate::statics::statics;
+use crate::study::SETTINGS;
+
+/// The rows of one shoulder setting's sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingSweep {
+    /// Locked (α1, α4) [deg].
+    pub setting: (f64, f64),
+    /// The solved angles, ascending in SWA.
+    pub rows: Vec<Row>,
+}
+
+/// What the figures are drawn from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FigureData {
+    /// The parameters (their own shoulder setting is `sweeps[main]`).
+    pub params: Params,
+    /// The sweeps of the shoulder settings 0°/0°, −10°/10°, −20°/20°, in that order.
+    pub sweeps: Vec<SettingSweep>,
+    /// The index in `sweeps` of the setting the single-setting figures show.
+    pub main: usize,
+}
+
+/// Every figure, in the order they are drawn (the `--only` names).
+pub const NAMES: [&str; 11] = [
+    "joint_angles",
+    "reaction_forces",
+    "reaction_moments_swa",
+    "reaction_moments_torque",
+    "torque_joint_angle",
+    "normalised",
+    "steering_torque",
+    "arm_3d",
+    "rig_time",
+    "stiffness",
+    "bode",
+];
+
+/// Why the figures could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// `--only` names no figure.
+    #[error("there is no figure `{0}`; the figures are: {names}", names = NAMES.join(", "))]
+    Unknown(String),
+    /// A bad sweep range.
+    #[error("{0}")]
+    Range(String),
+    /// A setting has no posture at the start.
+    #[error("shoulders ({}°, {}°): {error}", setting.0, setting.1)]
+    Posture {
+        /// The setting.
+        setting: (f64, f64),
+        /// Why.
+        error: PostureError,
+    },
+    /// Too few angles reachable to draw.
+    #[error("shoulders ({}°, {}°): only {rows} angles of the sweep are reachable; a figure needs 2", setting.0, setting.1)]
+    TooFew {
+        /// The setting.
+        setting: (f64, f64),
+        /// Reachable angles.
+        rows: usize,
+    },
+    /// Drawing.
+    #[error(transparent)]
+    Plot(#[from] crate::identify::plot::PlotError),
+    /// The rig.
+    #[error(transparent)]
+    Rig(#[from] crate::rig::RigError),
+    /// The identification.
+    #[error(transparent)]
+    Identify(#[from] crate::identify::IdentifyError),
+    /// The arm picture.
+    #[error("the arm picture: {0}")]
+    Arm3d(String),
+    /// The output folder.
+    #[error("cannot create `{path}`: {error}")]
+    Io {
+        /// The folder.
+        path: String,
+        /// Why.
+        error: std::io::Error,
+    },
+}
+
+/// The sweep every figure is drawn over.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepRange {
+    /// First SWA [deg].
+    pub from: f64,
+    /// Last SWA [deg].
+    pub to: f64,
+    /// Step [deg].
+    pub step: f64,
+}
+
+impl Default for SweepRange {
+    /// −60°…60° in 1° steps, the study's range.
+    fn default() -> Self {
+        SweepRange { from: -60.0, to: 60.0, step: 1.0 }
+    }
+}
+
+/// The sweeps of the three shoulder settings (and of the parameters' own, if it
+/// is none of them), with their unreachable angles left out.
+pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, FigureError> {
+    let SweepRange { from, to, step } = *range;
+    if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && from <= to && (to - from) / step <= 1e6) {
+        return Err(FigureError::Range(format!(
+            "--from {from} --to {to} --step {step}: a finite range with from ≤ to and a positive step"
+        )));
+    }
+    let grid = solver::sweep::grid(from, to, step);
+    let own_deg = (params.alpha1_deg, params.alpha4_deg);
+    let mut settings: Vec<(f64, f64)> = SETTINGS.to_vec();
+    let main = match settings.iter().position(|s| (s.0 - own_deg.0).abs() < 1e-9 && (s.1 - own_deg.1).abs() < 1e-9) {
+        Some(i) => i,
+        None => {
+            settings.push((params.alpha1_deg, params.alpha4_deg));
+            settings.len() - 1
+        }
+    };
+    let mut sweeps = Vec::new();
+    for setting in settings {
+        let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
+        let mut data = StaticsData::default();
+        let mut rows = Vec::new();
+        let result = arm.sweep(&grid, |swa, r| -> Result<(), std::convert::Infallible> {
+            if let Ok(q) = r {
+                rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) });
+            }
+            Ok(())
+        });
+        match result {
+            Ok(Ok(_)) => {}
+            Ok(Err(error)) => return Err(FigureError::Posture { setting, error }),
+            Err(never) => match never {},
+        }
+        if rows.len() < 2 {
+            return Err(FigureError::TooFew { setting, rows: rows.len() });
+        }
+        sweeps.push(SettingSweep { setting, rows });
+    }
+    Ok(FigureData { params: params.clone(), sweeps, main })
+}
+
+/// Draws every figure (or only `only`) into `dir`, returning the files written in order.
+pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    if let Some(name) = only {
+        if !NAMES.contains(&name) {
+            return Err(FigureError::Unknown(name.to_owned()));
+        }
+    }
+    let wanted = |name: &str| only.is_none_or(|o| o == name);
+    std::fs::create_dir_all(dir).map_err(|error| FigureError::Io { path: dir.display().to_string(), error })?;
+    let data = collect(params, range)?;
+    let sweep_figures = sweep::all(&data);
+    let setting = data.sweeps[data.main].setting;
+    // The rig runs at the thesis's SWAs, simulated once for `rig_time` and `bode`.
+    let mut runs: Option<Vec<dynamics::RigRun>> = None;
+    let mut written = Vec::new();
+    for name in NAMES.into_iter().filter(|n| wanted(n)) {
+        match name {
+            "arm_3d" => {
+                let picture = arm3d::arm_3d(&data).map_err(|e| FigureError::Arm3d(e.to_string()))?;
+                written.extend(arm3d::draw(dir, &picture)?);
+            }
+            "rig_time" | "bode" => {
+                if runs.is_none() {
+                    runs = Some(dynamics::RIG_ANGLES.iter().map(|&a| dynamics::rig_run(&data, a)).collect::<Result<_, _>>()?);
+                }
+                let runs = runs.as_deref().unwrap_or_default();
+                if name == "rig_time" {
+                    // SWA 45°, the middle of the thesis's three.
+                    written.extend(chart::draw(dir, &dynamics::rig_time(&runs[1], setting))?);
+                } else {
+                    written.extend(dynamics::bode(dir, &dynamics::identifications(runs)?)?);
+                }
+            }
+            "stiffness" => written.extend(chart::draw(dir, &dynamics::stiffness(&data, -90.0, 90.0, 5.0))?),
+            _ => {
+                if let Some(fig) = sweep_figures.iter().find(|f| f.name == name) {
+                    written.extend(chart::draw(dir, fig)?);
+                }
+            }
+        }
+    }
+    Ok(written)
+}

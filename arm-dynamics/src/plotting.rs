@@ -1,0 +1,226 @@
+//! What every figure of the crate shares: the embedded font, the error type, the palette, tick
+//! labels and axes with chosen ticks, and the writing of a figure as PNG and SVG, whole or not
+//! at all.
+//!
+//! Everything is pure Rust (plotters): the text is drawn with the DejaVu Sans embedded in the
+//! crate ([`register_font`], licence in `assets/DejaVuSans.LICENSE`), so no system font or
+//! library is needed. A figure is anything that can draw itself onto a plotters drawing area
+//! ([`Drawing`]); [`write_png_svg`] draws it twice, into `<stem>.png` and `<stem>.svg`, each under
+//! a temporary name renamed only when both are complete, so a failed plot never leaves a file
+//! that looks finished.
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use crate::output::AtomicFile;
+
+/// DejaVu Sans (licence in `assets/DejaVuSans.LICENSE`).
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// The font family every figure's text asks for; [`register_font`] puts DejaVu Sans behind it.
+pub const FAMILY: &str = "sans-serif";
+
+/// Series colours (the Tableau 10 palette), repeated when there are more series ([`colour`]).
+pub const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// The `i`-th colour of [`PALETTE`], cyclically.
+pub fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Why a plot could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The data cannot be drawn: there is nothing to draw, a series has no finite point or
+    /// vectors that differ in length, or the figure is too small for its labels.
+    #[error("cannot draw {path}: {reason}")]
+    Data {
+        /// The file that was to be drawn.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// plotters failed while drawing or encoding the image.
+    #[error("cannot draw {path}: {message}")]
+    Draw {
+        /// The file that was being drawn.
+        path: PathBuf,
+        /// plotters' error.
+        message: String,
+    },
+    /// Writing or renaming a file failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl PlotError {
+    /// A [`PlotError::Data`] for the figure of `stem` (named by its PNG, `<stem>.png`).
+    pub fn data(stem: &Path, reason: impl Into<String>) -> Self {
+        PlotError::Data { path: with_suffix(stem, ".png"), reason: reason.into() }
+    }
+}
+
+/// Registers the embedded DejaVu Sans as [`FAMILY`] once (std::sync::Once); every drawing
+/// function calls it ([`write_png_svg`] does).
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded file is a valid TrueType font (the tests draw text with it). Were it not,
+        // drawing would fail with plotters' `FontUnavailable`, reported as `PlotError::Draw`.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// `stem` with `suffix` appended (not `with_extension`, which would eat a dot in the stem).
+pub fn with_suffix(stem: &Path, suffix: &str) -> PathBuf {
+    let mut name = OsString::from(stem.as_os_str());
+    name.push(suffix);
+    PathBuf::from(name)
+}
+
+/// A tick label: as few digits as the value needs, with a true minus ("0.5", "2", "−135", "0.25").
+pub fn format_tick(v: f64) -> String {
+    let v = if v.abs() < 1e-9 { 0.0 } else { v };
+    let text = format!("{v:.3}");
+    text.trim_end_matches('0').trim_end_matches('.').replace('-', "−")
+}
+
+/// A figure that can be drawn on any plotters backend (the PNG's and the SVG's).
+pub trait Drawing {
+    /// The figure's size [px].
+    fn size(&self) -> (u32, u32);
+
+    /// Draws the whole figure onto `root` (which has [`size`](Drawing::size)).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>;
+}
+
+/// Draws `drawing` into `<stem>.png` and `<stem>.svg` and returns the two paths.
+///
+/// The SVG is written through `<stem>.svg.partial`; the PNG through `<stem>.partial.png`
+/// (plotters' encoder picks the format from the extension, so that name has to end in `.png`).
+/// Each is renamed to its final name once both are drawn, and removed on error.
+pub fn write_png_svg(stem: &Path, drawing: &impl Drawing) -> Result<[PathBuf; 2], PlotError> {
+    register_font();
+    let png = with_suffix(stem, ".png");
+    let svg = with_suffix(stem, ".svg");
+    let partial_png = with_suffix(stem, ".partial.png");
+    let written = (|| {
+        draw_png(drawing, &partial_png).map_err(|message| PlotError::Draw { path: png.clone(), message })?;
+        let svg_file = write_svg(drawing, &svg)?;
+        std::fs::rename(&partial_png, &png).map_err(|source| PlotError::Io { path: png.clone(), source })?;
+        svg_file.commit().map_err(|source| PlotError::Io { path: svg.clone(), source })
+    })();
+    if written.is_err() {
+        // Best effort (the files may not exist): the error being reported is the one that matters.
+        let _ = std::fs::remove_file(&partial_png);
+        let _ = std::fs::remove_file(with_suffix(stem, ".svg.partial"));
+    }
+    written.map(|()| [png, svg])
+}
+
+/// Draws the figure into a PNG file at `path`. (On error plotters still saves what it has when
+/// the backend is dropped; the caller removes that file.)
+fn draw_png(drawing: &impl Drawing, path: &Path) -> Result<(), String> {
+    let root = BitMapBackend::new(path, drawing.size()).into_drawing_area();
+    drawing.draw(&root).and_then(|()| root.present()).map_err(|e| e.to_string())
+}
+
+/// Draws the figure as SVG and writes it to `<path>.partial`, to be committed by the caller.
+fn write_svg(drawing: &impl Drawing, path: &Path) -> Result<AtomicFile, PlotError> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, drawing.size()).into_drawing_area();
+        drawing
+            .draw(&root)
+            .and_then(|()| root.present())
+            .map_err(|e| PlotError::Draw { path: path.to_path_buf(), message: e.to_string() })?;
+    }
+    let io = |source| PlotError::Io { path: path.to_path_buf(), source };
+    let mut file = AtomicFile::create(path).map_err(io)?;
+    file.write_all(text.as_bytes()).map_err(io)?;
+    Ok(file)
+}
+
+/// A chart axis: its range and the values that get a tick label and a grid line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The range shown.
+    pub range: Range<f64>,
+    /// The values with a tick label and a grid line.
+    pub ticks: Vec<f64>,
+    /// Grid lines without a label (for example the 2…9 of each decade on a log axis).
+    pub minor: Vec<f64>,
+}
+
+impl Axis {
+    /// The axis as a logarithmic plotters coordinate with these ticks.
+    pub fn log(&self) -> Ticked<LogCoord<f64>> {
+        Ticked { inner: self.range.clone().log_scale().into(), axis: self.clone() }
+    }
+
+    /// The axis as a linear plotters coordinate with these ticks.
+    pub fn linear(&self) -> Ticked<RangedCoordf64> {
+        Ticked { inner: self.range.clone().into(), axis: self.clone() }
+    }
+}
+
+/// A plotters coordinate with the ticks of an [`Axis`]. (plotters' own `WithKeyPoints` has no
+/// label formatter over an `f64` range, so the mesh could not be drawn with it.)
+pub struct Ticked<R> {
+    inner: R,
+    axis: Axis,
+}
+
+impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() { self.axis.minor.clone() } else { self.axis.ticks.clone() }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.inner.range()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_are_short_with_a_true_minus() {
+        assert_eq!([format_tick(0.5), format_tick(20.0), format_tick(-135.0), format_tick(1e-17)], ["0.5", "20", "−135", "0"]);
+        assert_eq!(with_suffix(Path::new("/tmp/run.v2"), ".png"), Path::new("/tmp/run.v2.png"));
+        assert_eq!(colour(12), PALETTE[2]);
+    }
+}
