@@ -12,3 +12,4 @@ pub mod newton;
 pub mod posture;
 pub mod statics;
 pub mod sweep;
+pub mod trig;

@@ -5,6 +5,13 @@
 //! that it reports its pivots, from which the Newton solver detects rank loss
 //! (a stretched arm). `P A = L U` (Golub & Van Loan, alg. 3.4.1); `L` has a unit
 //! diagonal and both factors share the storage of `A`.
+//!
+//! Entries that are exactly zero are skipped: a zero multiplier updates
+//! nothing, so skipping it changes no bit of the result. Generated Jacobians
+//! write their structural zeros as exact zeros, so a block-diagonal matrix
+//! (the arm's two hands: each constraint row depends on its own arm's three
+//! coordinates only) costs the factorisations of its blocks — for the arm two
+//! 3 × 3 instead of one 6 × 6 — with no structure passed in.
 
 /// The factors of `P A = L U` and the row permutation.
 #[derive(Clone, Copy, Debug)]
@@ -32,10 +39,15 @@ impl<const N: usize> Lu<N> {
             }
             let pivot_row = a[k];
             for row in a.iter_mut().skip(k + 1) {
+                if row[k] == 0.0 {
+                    continue;
+                }
                 let f = row[k] / pivot;
                 row[k] = f;
                 for (x, p) in row.iter_mut().zip(&pivot_row).skip(k + 1) {
-                    *x -= f * p;
+                    if *p != 0.0 {
+                        *x -= f * p;
+                    }
                 }
             }
         }

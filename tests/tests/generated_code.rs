@@ -62,19 +62,35 @@ fn the_code_is_formatted_and_parses() {
 }
 
 /// Kernels have no loops, branches, allocation, indexing by data or panics:
-/// straight-line arithmetic on fixed arrays.
+/// straight-line arithmetic on fixed arrays. A kernel with vectorised sines
+/// and cosines is a body (`<name>_with`, straight-line) behind a dispatcher
+/// whose only branch picks the AVX2 build of that same body.
 #[test]
 fn kernels_are_straight_line_code() {
     let fixture = std::fs::read_to_string(FIXTURE).unwrap();
-    let mut kernels = 0;
-    for f in fixture.split("\npub fn ").skip(1) {
+    let body_of = |signature: &str| -> Option<&str> {
+        let start = fixture.find(signature)?;
+        let f = &fixture[start..];
         // The body ends at the first closing brace in column 0 (or is `{}` for an empty output).
-        let body = &f[..f.find("\n}\n").or_else(|| f.find("{}\n")).expect("function end")];
+        let end = [f.find("\n}\n"), f.find("{}\n")].into_iter().flatten().min().expect("function end");
+        Some(&f[..end])
+    };
+    let mut kernels = 0;
+    for k in arm_dynamics::generated::Model::DESCRIPTION.kernels {
+        let name = k.name;
+        let body = match body_of(&format!("\nfn {name}_with(")) {
+            Some(body) => {
+                let dispatch = body_of(&format!("\npub fn {name}(")).expect("the dispatcher");
+                assert!(dispatch.contains("::solver::trig::Avx2::detect()") && dispatch.matches("if ").count() == 1, "{dispatch}");
+                body
+            }
+            None => body_of(&format!("\npub fn {name}(")).unwrap_or_else(|| panic!("kernel `{name}` not found")),
+        };
         kernels += 1;
         for banned in
             ["if ", "match ", "for ", "while ", "loop ", "Vec", "Box", "vec!", "unwrap", "expect(", "panic!", "unsafe", "as usize"]
         {
-            assert!(!body.contains(banned), "`{banned}` in generated kernel `{}`", &f[..f.find('(').unwrap()]);
+            assert!(!body.contains(banned), "`{banned}` in generated kernel `{name}`");
         }
     }
     assert_eq!(kernels, arm_dynamics::generated::Model::DESCRIPTION.kernels.len());

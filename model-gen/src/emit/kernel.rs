@@ -55,6 +55,41 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     }
 
     let mut done = HashSet::new();
+    // The sines and cosines of coordinates and inputs, all in one vectorised
+    // call of the runtime (`trig::sin_cos`), in the order they are first needed.
+    let mut angles: Vec<(ExprId, Option<ExprId>, Option<ExprId>)> = Vec::new();
+    for &e in &plan.bound {
+        let (x, is_sin) = match *arena.node(e) {
+            Node::Sin(x) => (x, true),
+            Node::Cos(x) => (x, false),
+            _ => continue,
+        };
+        if !matches!(arena.node(x), Node::Sym(_)) {
+            continue;
+        }
+        let k = angles.iter().position(|a| a.0 == x).unwrap_or_else(|| {
+            angles.push((x, None, None));
+            angles.len() - 1
+        });
+        if is_sin { angles[k].1 = Some(e) } else { angles[k].2 = Some(e) }
+    }
+    if !angles.is_empty() {
+        let pattern = |part: Option<ExprId>| match part {
+            Some(e) => {
+                let n = format_ident!("{}", plan.names[&e]);
+                quote!(#n)
+            }
+            None => quote!(_),
+        };
+        let sins: Vec<TokenStream> = angles.iter().map(|a| pattern(a.1)).collect();
+        let coss: Vec<TokenStream> = angles.iter().map(|a| pattern(a.2)).collect();
+        let xs: Vec<TokenStream> = angles.iter().map(|a| r.expr(a.0).ts).collect();
+        r.ops.trig += 2 * angles.len() as u32;
+        body.extend(quote!(let ([#(#sins),*], [#(#coss),*]) = trig.sin_cos([#(#xs),*]);));
+        for a in &angles {
+            done.extend(a.1.into_iter().chain(a.2));
+        }
+    }
     for &e in &plan.bound {
         if !done.insert(e) {
             continue;
@@ -76,6 +111,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
 
     // Outputs.
     let mut params = Vec::new();
+    let mut param_names = Vec::new();
     for o in &kernel.outputs {
         let place = if kernel.data.is_some() {
             let f = format_ident!("{}", o.name);
@@ -85,6 +121,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             let f = format_ident!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name);
             let ty = array_type(&o.dims);
             params.push(quote!(#f: &mut #ty));
+            param_names.push(f.clone());
             quote!(#f)
         };
         if o.exprs.is_empty() {
@@ -117,25 +154,65 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     let fname = format_ident!("{}", kernel.name);
     let m = if model_used { quote!(m) } else { quote!(_m) };
     let mut args = vec![quote!(#m: &Model)];
+    let mut names = vec![m.clone()];
     for a in &kernel.args {
         let used = used_args[*a as usize];
         let n = format_ident!("{}{}", if used { "" } else { "_" }, a.name());
         let size = if matches!(a, Arg::Q | Arg::Qd) { quote!(NQ) } else { quote!(NU) };
         args.push(quote!(#n: &[f64; #size]));
+        names.push(quote!(#n));
     }
     match kernel.data {
         Some(ty) => {
             let ty: TokenStream = ty.parse().unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
             args.push(quote!(data: &mut #runtime::model::#ty));
+            names.push(quote!(data));
         }
-        None => args.extend(params),
+        None => {
+            args.extend(params);
+            names.extend(param_names.iter().map(|n| quote!(#n)));
+        }
     }
     let doc = doc_attrs(&kernel.doc);
-    let tokens = quote! {
-        #doc
-        #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::unreadable_literal, clippy::similar_names)]
-        pub fn #fname(#(#args),*) {
-            #body
+    let allow = quote!(#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::unreadable_literal, clippy::similar_names)]);
+    let tokens = if !angles.is_empty() {
+        // Written once, compiled twice: inside a function compiled for AVX2 (where the
+        // vector sines and cosines inline) and portably; the choice is made at run time.
+        let avx2 = format_ident!("{}_avx2", kernel.name);
+        let body_fn = format_ident!("{}_with", kernel.name);
+        let avx2_doc = format!(" [`{}`] compiled for AVX2, so that the vector sines and cosines inline.", kernel.name);
+        let body_doc = format!(" The body of [`{}`], for either way of computing the sines and cosines.", kernel.name);
+        quote! {
+            #doc
+            #[inline]
+            pub fn #fname(#(#args),*) {
+                #[cfg(target_arch = "x86_64")]
+                if let Some(trig) = #runtime::trig::Avx2::detect() {
+                    // SAFETY: `trig` proves the CPU has AVX2.
+                    return unsafe { #avx2(trig, #(#names),*) };
+                }
+                #body_fn(#runtime::trig::Portable, #(#names),*)
+            }
+            #[doc = #avx2_doc]
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            unsafe fn #avx2(trig: #runtime::trig::Avx2, #(#args),*) {
+                #body_fn(trig, #(#names),*)
+            }
+            #[doc = #body_doc]
+            #[inline(always)]
+            #allow
+            fn #body_fn(trig: impl #runtime::trig::SinCos, #(#args),*) {
+                #body
+            }
+        }
+    } else {
+        quote! {
+            #doc
+            #allow
+            pub fn #fname(#(#args),*) {
+                #body
+            }
         }
     };
     EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }
@@ -203,26 +280,31 @@ com = [0, 0, "-l"]
 mass = "m"
 "#;
 
-    /// The text of the generated function `name`, from its signature to its closing brace.
-    fn function(code: &str, name: &str) -> String {
-        let start = code.find(&format!("pub fn {name}(")).unwrap_or_else(|| panic!("no `{name}` in\n{code}"));
-        let len = code[start..].find("\n}\n").expect("the end of the function") + 2;
-        code[start..start + len].to_owned()
+    /// The body of kernel `name` (of `<name>_with` for a kernel with sines and
+    /// cosines), the lines between its signature and its closing brace.
+    fn body(code: &str, name: &str) -> String {
+        let start = code
+            .find(&format!("fn {name}_with("))
+            .or_else(|| code.find(&format!("pub fn {name}(")))
+            .unwrap_or_else(|| panic!("no `{name}` in\n{code}"));
+        let open = start + code[start..].find("{\n").expect("the body") + 2;
+        let len = code[open..].find("\n}\n").expect("the end of the function");
+        code[open..open + len].to_owned()
     }
 
     #[test]
     fn a_scalar_output_is_a_mut_f64_written_through_the_reference() {
         let code = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap().content;
-        let v = function(&code, "potential_energy");
-        assert!(v.starts_with("pub fn potential_energy(m: &Model, q: &[f64; NQ], out: &mut f64) {"), "{v}");
-        // V = −m (−g) (−l cos φ) = −g l m cos φ: one assignment, no indexing.
-        let body: Vec<&str> = v.lines().skip(1).map(str::trim).filter(|l| !l.starts_with("let ") && *l != "}").collect();
-        assert_eq!(body.len(), 1, "{v}");
-        assert!(body[0].starts_with("*out = ") && body[0].ends_with(';') && !body[0].contains('['), "{v}");
+        assert!(code.contains("pub fn potential_energy(m: &Model, q: &[f64; NQ], out: &mut f64) {"), "{code}");
+        // V = −m (−g) (−l cos φ) = −g l m cos φ: one assignment, no indexing
+        // (after the bindings and the sines and cosines).
+        let v = body(&code, "potential_energy");
+        let statements: Vec<&str> = v.lines().map(str::trim).filter(|l| l.starts_with("*out") || l.starts_with("out")).collect();
+        assert_eq!(statements.len(), 1, "{v}");
+        assert!(statements[0].starts_with("*out = ") && statements[0].ends_with(';') && !statements[0].contains('['), "{v}");
         // The matrix K_g keeps the indexed form.
-        let k = function(&code, "gravity_stiffness");
-        assert!(k.starts_with("pub fn gravity_stiffness(m: &Model, q: &[f64; NQ], out: &mut [[f64; NQ]; NQ]) {"), "{k}");
-        assert!(k.contains("out[0][0] = "), "{k}");
+        assert!(code.contains("pub fn gravity_stiffness(m: &Model, q: &[f64; NQ], out: &mut [[f64; NQ]; NQ]) {"), "{code}");
+        assert!(body(&code, "gravity_stiffness").contains("out[0][0] = "));
         assert!(code.contains("impl ::solver::model::Potential<NQ> for Model {"));
     }
 
@@ -233,10 +315,8 @@ mass = "m"
             generate("sideways.toml", &PENDULUM.replace(r#"gravity = [0, 0, "-g"]"#, r#"gravity = [0, "-g", 0]"#), &Options::default())
                 .unwrap()
                 .content;
-        let v = function(&code, "potential_energy");
-        assert!(v.starts_with("pub fn potential_energy(_m: &Model, _q: &[f64; NQ], out: &mut f64) {"), "{v}");
-        assert!(v.contains("*out = 0.0;"), "{v}");
-        let k = function(&code, "gravity_stiffness");
-        assert!(k.contains("*out = [[0.0; NQ]; NQ];"), "{k}");
+        assert!(code.contains("pub fn potential_energy(_m: &Model, _q: &[f64; NQ], out: &mut f64) {"), "{code}");
+        assert!(body(&code, "potential_energy").contains("*out = 0.0;"));
+        assert!(body(&code, "gravity_stiffness").contains("*out = [[0.0; NQ]; NQ];"));
     }
 }
