@@ -8,7 +8,8 @@
 //! - `posture/warm+statics`: both, what a sweep pays per angle.
 //! - `sweep/thesis`: the three shoulder settings over −60°…60° in 0.1° steps
 //!   (3 × 1201 postures with τ and reactions), on one core; `sweep/thesis-2-cores`
-//!   the same three sweeps in parallel.
+//!   the same three sweeps in parallel; `sweep/thesis-posture-only` the
+//!   postures alone, on one core.
 //! - `sweep/16-parameter-sets`: 16 independent sweeps (drivers of 60…100 kg)
 //!   of 121 angles each, sequentially and on both cores.
 
@@ -31,6 +32,20 @@ fn thesis_sweep(arm: &Arm, angles: &[f64]) -> f64 {
     arm.sweep(angles, |swa, r| -> Result<(), ()> {
         if let Ok(q) = r {
             sum += statics(&arm.params, &arm.model, q, swa, &mut data).tau[2];
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|()| unreachable!())
+    .expect("the default driver reaches −60°…60°");
+    sum
+}
+
+/// Every posture of a sweep, without the statics; returns a checksum.
+fn posture_sweep(arm: &Arm, angles: &[f64]) -> f64 {
+    let mut sum = 0.0;
+    arm.sweep(angles, |_, r| -> Result<(), ()> {
+        if let Ok(q) = r {
+            sum += q[2];
         }
         Ok(())
     })
@@ -96,6 +111,7 @@ fn bench(c: &mut Criterion) {
     let arms: Vec<Arm> = SETTINGS.iter().map(|&(a1, a4)| Arm::new(Params::default().with_shoulders(a1, a4))).collect();
     g.bench_function("thesis", |b| b.iter(|| black_box(arms.iter().map(|a| thesis_sweep(a, &angles)).sum::<f64>())));
     g.bench_function("thesis-2-cores", |b| b.iter(|| black_box(sweep_many(&arms, |a| thesis_sweep(a, &angles)))));
+    g.bench_function("thesis-posture-only", |b| b.iter(|| black_box(arms.iter().map(|a| posture_sweep(a, &angles)).sum::<f64>())));
     let coarse = grid(-60.0, 60.0, 1.0);
     let drivers: Vec<Arm> = (0..16).map(|k| Arm::new(Params::anthropometric(60.0 + 2.5 * k as f64, 1.77))).collect();
     g.bench_function("16-parameter-sets", |b| b.iter(|| black_box(drivers.iter().map(|a| thesis_sweep(a, &coarse)).sum::<f64>())));

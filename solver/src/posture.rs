@@ -114,10 +114,10 @@ where
     let mut j = [[0.0; NC]; NC];
     sys.residual_and_jacobian(&sys.unknowns(q), &mut r, &mut j);
     let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    tangent_from_jacobian(model, &j, q, u, input, residual, opts)
+    tangent_from_jacobian(model, &j, q, u, input, residual, opts).map(|(t, _)| t)
 }
 
-/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand.
+/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand, and J's factors.
 fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
     model: &M,
     j: &[[f64; NC]; NC],
@@ -126,7 +126,7 @@ fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
     input: usize,
     residual: f64,
     opts: &NewtonOptions,
-) -> Result<[f64; NC], NewtonError>
+) -> Result<([f64; NC], Lu<NC>), NewtonError>
 where
     M: Constraints<NQ, NU, NC>,
 {
@@ -139,7 +139,7 @@ where
     model.constraint_input_jacobian(q, u, &mut c_u);
     let mut t: [f64; NC] = std::array::from_fn(|row| -c_u[row][input]);
     lu.solve(&mut t);
-    Ok(t)
+    Ok((t, lu))
 }
 
 /// A solved posture: the configuration and the inputs it satisfies the constraints for.
@@ -293,14 +293,28 @@ where
     }
 
     /// One predictor–corrector step from `state` to `next`; `state` changes only on success.
+    ///
+    /// The corrector first tries chord iterations with the factors of the
+    /// Jacobian at `state` (which the tangent needed anyway): from a predicted
+    /// posture within O(Δu²) of the branch they converge as fast as Newton's
+    /// and save a factorisation per iteration. If they stop contracting
+    /// (halving the residual each time), Newton with line search takes over
+    /// from the prediction.
     fn try_step(&self, state: &mut State<NQ, NU>, next: f64) -> Result<usize, Failure> {
         let du = next - state.u[self.input];
-        let tangent = match self.last.get() {
+        let (tangent, lu) = match self.last.get() {
             // The Jacobian at `state` is the one the corrector converged with: the same numbers.
             Some((s, j, residual)) if s == *state => {
                 tangent_from_jacobian(self.model, &j, &state.q, &state.u, self.input, residual, &self.newton)
             }
-            _ => posture_tangent(self.model, &self.free, &state.q, &state.u, self.input, &self.newton),
+            _ => {
+                let sys = PostureSystem { model: self.model, free: self.free, q: state.q, u: state.u };
+                let mut r = [0.0; NC];
+                let mut j = [[0.0; NC]; NC];
+                sys.residual_and_jacobian(&sys.unknowns(&state.q), &mut r, &mut j);
+                let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                tangent_from_jacobian(self.model, &j, &state.q, &state.u, self.input, residual, &self.newton)
+            }
         }
         .map_err(Failure::Newton)?;
         let mut trial = *state;
@@ -312,15 +326,51 @@ where
         }
         let predicted = trial.q;
         let mut j = [[0.0; NC]; NC];
-        let info =
-            solve_posture_with_jacobian(self.model, &self.free, &mut trial.q, &trial.u, &self.newton, &mut j).map_err(Failure::Newton)?;
+        let (iterations, residual) = match self.chord(&mut trial, &lu, &mut j) {
+            Some(done) => done,
+            None => {
+                trial.q = predicted;
+                let info = solve_posture_with_jacobian(self.model, &self.free, &mut trial.q, &trial.u, &self.newton, &mut j)
+                    .map_err(Failure::Newton)?;
+                (info.iterations, info.residual)
+            }
+        };
         let correction = self.free.iter().fold(0.0f64, |a, &i| a.max((trial.q[i] - predicted[i]).abs()));
         if correction > self.jump + predicted_step || !self.on_branch(&trial.q) {
             return Err(Failure::OffBranch);
         }
         *state = trial;
-        self.last.set(Some((trial, j, info.residual)));
-        Ok(info.iterations)
+        self.last.set(Some((trial, j, residual)));
+        Ok(iterations)
+    }
+
+    /// Chord iterations x ← x − J₀⁻¹ C(x) with the factors `lu` of an earlier
+    /// Jacobian, leaving in `j` the Jacobian at the solution. `None` (and
+    /// `trial` unspecified) when they do not converge, contracting by half at
+    /// least at every step, within eight iterations.
+    fn chord(&self, trial: &mut State<NQ, NU>, lu: &Lu<NC>, j: &mut [[f64; NC]; NC]) -> Option<(usize, f64)> {
+        let sys = PostureSystem { model: self.model, free: self.free, q: trial.q, u: trial.u };
+        let mut x = sys.unknowns(&trial.q);
+        let mut r = [0.0; NC];
+        let mut last = f64::INFINITY;
+        for iteration in 0..8 {
+            sys.residual_and_jacobian(&x, &mut r, j);
+            let residual = r.iter().fold(0.0f64, |a, v| if v.is_nan() { f64::NAN } else { a.max(v.abs()) });
+            if !residual.is_finite() || residual > 0.5 * last {
+                return None;
+            }
+            if residual <= self.newton.tolerance {
+                trial.q = sys.configuration(&x);
+                return Some((iteration, residual));
+            }
+            last = residual;
+            let mut d = r.map(|v| -v);
+            lu.solve(&mut d);
+            for (xk, dk) in x.iter_mut().zip(&d) {
+                *xk += dk;
+            }
+        }
+        None
     }
 }
 
