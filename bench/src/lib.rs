@@ -12,6 +12,9 @@
 //! `src/bin/codegen-report.rs`; see the crate's `README.md`.
 #![warn(missing_docs)]
 
+#[cfg(feature = "peers")]
+pub mod peers;
+
 use arm_dynamics::generated::Model;
 use nalgebra::{Rotation3, SMatrix, SVector, Vector3};
 

@@ -102,6 +102,12 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             vec![out("out", &[nx, nq], &d.com_jacobian)],
         ),
         k(
+            "com_positions_and_jacobian",
+            "x and T in one pass, sharing their subexpressions (the sines and cosines above all).",
+            &[Q],
+            vec![out("x", &[nx], &d.com), out("t", &[nx, nq], &d.com_jacobian)],
+        ),
+        k(
             "com_convective",
             "g = (∂(T q̇)/∂q) q̇, the convective CoM acceleration: ẍ = T q̈ + g.\n\n\
              Computed as the second directional derivative of x along q̇ (no third-order tensor); spec §6.",
@@ -153,6 +159,16 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             "C and C_q in one pass, sharing their subexpressions: what a Newton step needs.",
             &[Q, U],
             vec![out("c", &[nc], &d.constraints), out("c_q", &[nc, nq], &d.constraint_jacobian)],
+        ),
+        k(
+            "constraints_jacobian_and_convective",
+            "C, C_q and (∂(C_q q̇)/∂q) q̇ in one pass: the constraint terms of a dynamics step with the inputs held.",
+            &[Q, Qd, U],
+            vec![
+                out("c", &[nc], &d.constraints),
+                out("c_q", &[nc, nq], &d.constraint_jacobian),
+                out("conv", &[nc], &d.constraint_convective),
+            ],
         ),
         k(
             "constraint_convective",

@@ -27,6 +27,11 @@ pub trait Kinematics<const NQ: usize, const NX: usize> {
     fn com_positions(&self, q: &[f64; NQ], x: &mut [f64; NX]);
     /// T = ∂x/∂q, the TMT transformation matrix (NX × NQ).
     fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]);
+    /// x and T in one pass (generated models fuse the two; by default, the two kernels).
+    fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) {
+        self.com_positions(q, x);
+        self.com_jacobian(q, t);
+    }
     /// g = (∂(T q̇)/∂q) q̇, so that ẍ = T q̈ + g.
     fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]);
 }
@@ -68,6 +73,20 @@ pub trait Constraints<const NQ: usize, const NU: usize, const NC: usize> {
     fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]);
     /// (∂(C_q q̇)/∂q) q̇ with the inputs held.
     fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]);
+    /// C, C_q and (∂(C_q q̇)/∂q) q̇ in one pass (generated models fuse them; by default, the two kernels).
+    #[allow(clippy::too_many_arguments)]
+    fn constraints_jacobian_and_convective(
+        &self,
+        q: &[f64; NQ],
+        qd: &[f64; NQ],
+        u: &[f64; NU],
+        c: &mut [f64; NC],
+        c_q: &mut [[f64; NQ]; NC],
+        conv: &mut [f64; NC],
+    ) {
+        self.constraints_and_jacobian(q, u, c, c_q);
+        self.constraint_convective(q, qd, u, conv);
+    }
     /// C_u = ∂C/∂u (NC × NU).
     fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]);
     /// d²C/dt² at q̈ = 0 and ü = 0, with q and u both moving: the right-hand

@@ -266,7 +266,13 @@ pub fn check_model<
         let qd_norm = qd.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         assert_close_floor("h", &h, &want, FD_TOL, m_norm * qd_norm * qd_norm);
 
-        // The combined kernel, bit for bit.
+        // The kernels that combine others, bit for bit.
+        let (mut x2, mut t2) = ([0.0; NX], [[0.0; NQ]; NX]);
+        model.com_positions_and_jacobian(&q, &mut x2, &mut t2);
+        assert_eq!((x2, t2), (x, t), "com_positions_and_jacobian equals com_positions and com_jacobian");
+        let (mut c3, mut c_q3, mut cc3) = ([0.0; NC], [[0.0; NQ]; NC], [0.0; NC]);
+        model.constraints_jacobian_and_convective(&q, &qd, &u, &mut c3, &mut c_q3, &mut cc3);
+        assert_eq!((c3, c_q3, cc3), (c, c_q, cc), "constraints_jacobian_and_convective equals the separate kernels");
         let mut data = KernelData::default();
         model.evaluate(&q, &qd, &u, &ud, &mut data);
         let separate = KernelData { x, t, g, c, c_q, c_conv: cc, c_u, c_bias: cb, mass: mm, gravity: qg, bias: h };

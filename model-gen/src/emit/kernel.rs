@@ -174,7 +174,13 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         }
     }
     let doc = doc_attrs(&kernel.doc);
-    let allow = quote!(#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::unreadable_literal, clippy::similar_names)]);
+    let allow = quote!(#[allow(
+        clippy::approx_constant,
+        clippy::too_many_lines,
+        clippy::unreadable_literal,
+        clippy::similar_names,
+        clippy::too_many_arguments
+    )]);
     let tokens = if !angles.is_empty() {
         // Written once, compiled twice: inside a function compiled for AVX2 (where the
         // vector sines and cosines inline) and portably; the choice is made at run time.
@@ -185,6 +191,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         quote! {
             #doc
             #[inline]
+            #allow
             pub fn #fname(#(#args),*) {
                 #[cfg(target_arch = "x86_64")]
                 if let Some(trig) = #runtime::trig::Avx2::detect() {
@@ -196,6 +203,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             #[doc = #avx2_doc]
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = "avx2")]
+            #allow
             unsafe fn #avx2(trig: #runtime::trig::Avx2, #(#args),*) {
                 #body_fn(trig, #(#names),*)
             }

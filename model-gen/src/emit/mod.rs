@@ -244,6 +244,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]) { com_jacobian(self, q, t) }
             #[inline]
             fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]) { com_convective(self, q, qd, g) }
+            #[inline]
+            fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) { com_positions_and_jacobian(self, q, x, t) }
         }
         impl #rt::model::PointKinematics<NQ, NPX> for Model {
             #[inline]
@@ -274,6 +276,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
             #[inline]
             fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
+            #[inline]
+            fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
             #[inline]
             fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
             #[inline]

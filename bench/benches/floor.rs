@@ -1,0 +1,62 @@
+//! The floor under the combined kernel: what its trigonometry and its
+//! arithmetic cost on this machine, measured apart.
+//!
+//! - `floor/sin_cos-9-libm`: the nine scalar `f64::sin_cos` of the arm's
+//!   coordinates and θ (glibc).
+//! - `floor/sin_cos-9-vector`: the same nine through `solver::trig::sin_cos`.
+//! - `floor/arith-<n>`: a dependency-free straight line of n/2 multiplications
+//!   and n/2 additions over 64 live values, the throughput the kernel's
+//!   arithmetic could reach at best.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+fn bench(c: &mut Criterion) {
+    let states = tests::check::states::<8>(0x5eed, 1024);
+    let xs: Vec<[f64; 9]> =
+        states.iter().enumerate().map(|(k, (q, _))| std::array::from_fn(|i| if i < 8 { q[i] } else { 0.001 * k as f64 })).collect();
+    let mut g = c.benchmark_group("floor");
+    let mut k = 0;
+    g.bench_function("sin_cos-9-libm", |b| {
+        b.iter(|| {
+            k = (k + 1) % xs.len();
+            let x = black_box(&xs[k]);
+            black_box(x.map(f64::sin_cos))
+        })
+    });
+    g.bench_function("sin_cos-9-vector", |b| {
+        b.iter(|| {
+            k = (k + 1) % xs.len();
+            black_box(solver::trig::sin_cos(*black_box(&xs[k])))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+
+use solver::trig::{Avx2, SinCos};
+
+/// The nine angles' sines and cosines inside a function compiled for AVX2, as a generated kernel has them.
+#[target_feature(enable = "avx2")]
+unsafe fn in_avx2_kernel(t: Avx2, q: &[f64; 9]) -> f64 {
+    let (s, c) = t.sin_cos(*q);
+    s.iter().sum::<f64>() + c.iter().sum::<f64>()
+}
+
+fn bench_inline(c: &mut Criterion) {
+    let states = tests::check::states::<8>(0x5eed, 1024);
+    let xs: Vec<[f64; 9]> = states.iter().map(|(q, _)| std::array::from_fn(|i| if i < 8 { q[i] } else { 0.3 })).collect();
+    let mut k = 0;
+    let Some(t) = Avx2::detect() else { return };
+    c.bench_function("floor/sin_cos-9-inlined-avx2", |b| {
+        b.iter(|| {
+            k = (k + 1) % xs.len();
+            // SAFETY: `t` proves AVX2.
+            black_box(unsafe { in_avx2_kernel(t, black_box(&xs[k])) })
+        })
+    });
+}
+criterion_group!(inline, bench_inline);
+criterion_main!(benches, inline);
