@@ -224,3 +224,34 @@ mod tests {
         assert_eq!(colour(12), PALETTE[2]);
     }
 }
+
+/// What the drawing modules' tests share: a scratch folder per test, its
+/// cleaning, and the names in it.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use std::path::{Path, PathBuf};
+
+    /// A fresh folder `arm-dynamics-<module>-<test>-<pid>` under the system's temp dir. Removed by
+    /// [`clean`] when the test passes, unless `ARM_DYNAMICS_KEEP_PLOTS` is set (to look at the figures).
+    pub(crate) fn scratch(module: &str, test: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("arm-dynamics-{module}-{test}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    /// Removes `dir` unless `ARM_DYNAMICS_KEEP_PLOTS` is set.
+    pub(crate) fn clean(dir: &Path) {
+        if std::env::var_os("ARM_DYNAMICS_KEEP_PLOTS").is_none() {
+            std::fs::remove_dir_all(dir).unwrap();
+        }
+    }
+
+    /// The names of the files in `dir`, sorted.
+    pub(crate) fn files_in(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> =
+            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        names.sort();
+        names
+    }
+}

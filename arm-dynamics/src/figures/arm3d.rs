@@ -838,57 +838,17 @@ impl Drawing for Scene<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::SettingSweep;
     use crate::params::Params;
-    use crate::posture::Arm;
-    use crate::row::Row;
-    use crate::statics::statics;
-    use solver::model::StaticsData;
-
-    /// The figure data of the three shoulder settings over −60…60° in 5° steps, made as
-    /// `output::write_sweep` makes its rows.
+    /// The figure data of the three shoulder settings over −60…60° in 5° steps, as
+    /// `driver-arm figures` collects them.
     fn figure_data() -> FigureData {
-        let params = Params::default();
-        let grid: Vec<f64> = (-12..=12).map(|k| 5.0 * f64::from(k)).collect();
-        let sweeps = [(0.0, 0.0), (-10.0, 10.0), (-20.0, 20.0)]
-            .iter()
-            .map(|&(a1, a4)| {
-                let arm = Arm::new(params.clone().with_shoulders(a1, a4));
-                let mut data = StaticsData::default();
-                let mut rows = Vec::new();
-                arm.sweep(&grid, |swa, r| -> Result<(), ()> {
-                    let q = r.unwrap();
-                    rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) });
-                    Ok(())
-                })
-                .unwrap()
-                .unwrap();
-                SettingSweep { setting: (a1, a4), rows }
-            })
-            .collect();
-        FigureData { params, sweeps, main: 2 }
+        crate::figures::collect(&Params::default(), &crate::figures::SweepRange { from: -60.0, to: 60.0, step: 5.0 }).unwrap()
     }
 
-    /// A fresh folder for one test under the system's temp dir, removed when the test passes
-    /// unless `ARM_DYNAMICS_KEEP_PLOTS` is set (to look at the figure).
+    use crate::plotting::test_support::{clean, files_in};
+
     fn scratch(test: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("arm-dynamics-arm3d-{test}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
-
-    fn clean(dir: &Path) {
-        if std::env::var_os("ARM_DYNAMICS_KEEP_PLOTS").is_none() {
-            std::fs::remove_dir_all(dir).unwrap();
-        }
-    }
-
-    fn files_in(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> =
-            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-        names.sort();
-        names
+        crate::plotting::test_support::scratch("arm3d", test)
     }
 
     fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {

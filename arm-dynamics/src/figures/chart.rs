@@ -541,26 +541,10 @@ mod tests {
     use super::*;
     use crate::plotting::PALETTE;
 
-    /// A fresh folder for one test under the system's temp dir. Removed when the test passes,
-    /// unless `ARM_DYNAMICS_KEEP_PLOTS` is set (to look at the figures).
+    use crate::plotting::test_support::{clean, files_in};
+
     fn scratch(test: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("arm-dynamics-chart-{test}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
-    }
-
-    fn clean(dir: &Path) {
-        if std::env::var_os("ARM_DYNAMICS_KEEP_PLOTS").is_none() {
-            std::fs::remove_dir_all(dir).unwrap();
-        }
-    }
-
-    fn files_in(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> =
-            std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-        names.sort();
-        names
+        crate::plotting::test_support::scratch("chart", test)
     }
 
     fn wave(label: &str, f: impl Fn(f64) -> f64) -> Series {

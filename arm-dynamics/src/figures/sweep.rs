@@ -320,37 +320,13 @@ fn normalise(values: &[f64], origin: f64) -> Vec<f64> {
 mod tests {
     use std::path::PathBuf;
 
-    use solver::model::StaticsData;
-
     use super::super::chart::{self, plot_areas};
     use super::*;
     use crate::params::Params;
-    use crate::posture::Arm;
-    use crate::statics::statics;
-    use crate::study::SETTINGS;
-
-    /// The sweeps of the three settings over −60°…60° in 5° steps, as `output::write_sweep`
-    /// makes its rows; the default parameters' own setting (−20°/20°) is the main one.
+    /// The figure data of the three shoulder settings over −60…60° in 5° steps, as
+    /// `driver-arm figures` collects them.
     fn figure_data() -> FigureData {
-        let grid: Vec<f64> = (-12..=12).map(|k| 5.0 * f64::from(k)).collect();
-        let params = Params::default();
-        let sweeps = SETTINGS
-            .iter()
-            .map(|&setting| {
-                let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
-                let mut scratch = StaticsData::default();
-                let mut rows = Vec::new();
-                let result = arm.sweep(&grid, |swa, r| -> Result<(), ()> {
-                    let q = r.unwrap();
-                    rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut scratch) });
-                    Ok(())
-                });
-                result.unwrap().unwrap();
-                assert_eq!(rows.len(), grid.len());
-                SettingSweep { setting, rows }
-            })
-            .collect();
-        FigureData { params, sweeps, main: 2 }
+        crate::figures::collect(&Params::default(), &crate::figures::SweepRange { from: -60.0, to: 60.0, step: 5.0 }).unwrap()
     }
 
     fn series<'a>(fig: &'a Figure, panel: usize, label: &str) -> &'a Series {
