@@ -3,10 +3,10 @@
 //!
 //! - `floor/sin_cos-9-libm`: the nine scalar `f64::sin_cos` of the arm's
 //!   coordinates and θ (glibc).
-//! - `floor/sin_cos-9-vector`: the same nine through `solver::trig::sin_cos`.
-//! - `floor/arith-<n>`: a dependency-free straight line of n/2 multiplications
-//!   and n/2 additions over 64 live values, the throughput the kernel's
-//!   arithmetic could reach at best.
+//! - `floor/sin_cos-9-vector`: the same nine through `solver::trig::sin_cos`
+//!   called from ordinary code (the run-time dispatch, the angles through memory).
+//! - `floor/sin_cos-9-inlined-avx2`: the same inside a function compiled for
+//!   AVX2, as a generated kernel has them.
 
 use std::hint::black_box;
 
