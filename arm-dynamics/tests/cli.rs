@@ -326,3 +326,13 @@ fn figures_draws_the_whole_set() {
     assert!(!out.status.success());
     assert!(stderr(&out).contains("no figure `nope`") && stderr(&out).contains("joint_angles"), "{}", stderr(&out));
 }
+
+#[test]
+fn figures_say_which_angles_are_left_out() {
+    let dir = scratch("figures-reach");
+    let out = run(&["figures", "--only", "joint_angles", "--from", "-120", "--to", "120", "--step", "10", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    // α = ∓20° reaches ±98.5°: ±100°…±120° have no posture.
+    assert!(err.contains("shoulders (-20°, 20°): unreachable") && err.contains("100°"), "{err}");
+}

@@ -390,10 +390,18 @@ fn run(command: Command) -> Result<(), String> {
             let p = arm.params()?;
             let start = std::time::Instant::now();
             let range = arm_dynamics::figures::SweepRange { from, to, step };
-            let written = arm_dynamics::figures::run(&p, &range, only.as_deref(), &out).map_err(|e| e.to_string())?;
-            println!("wrote {} files in {:.2} s:", written.len(), start.elapsed().as_secs_f64());
-            for f in written {
+            let drawn = arm_dynamics::figures::run(&p, &range, only.as_deref(), &out).map_err(|e| e.to_string())?;
+            println!("wrote {} files in {:.2} s:", drawn.files.len(), start.elapsed().as_secs_f64());
+            for f in &drawn.files {
                 println!("  {}", f.display());
+            }
+            for (setting, angles) in &drawn.unreachable {
+                eprintln!(
+                    "shoulders ({}°, {}°): unreachable, left out of the curves: {}",
+                    setting.0,
+                    setting.1,
+                    angle_ranges(angles, step)
+                );
             }
             Ok(())
         }

@@ -35,6 +35,8 @@ pub struct SettingSweep {
     pub setting: (f64, f64),
     /// The solved angles, ascending in SWA.
     pub rows: Vec<Row>,
+    /// The angles of the grid the hands cannot reach [deg]: no row, and said by the command.
+    pub unreachable: Vec<f64>,
 }
 
 /// What the figures are drawn from.
@@ -152,9 +154,11 @@ pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, Figure
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
         let mut data = StaticsData::default();
         let mut rows = Vec::new();
+        let mut unreachable = Vec::new();
         let result = arm.sweep(&grid, |swa, r| -> Result<(), std::convert::Infallible> {
-            if let Ok(q) = r {
-                rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) });
+            match r {
+                Ok(q) => rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) }),
+                Err(_) => unreachable.push(swa),
             }
             Ok(())
         });
@@ -166,13 +170,22 @@ pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, Figure
         if rows.len() < 2 {
             return Err(FigureError::TooFew { setting, rows: rows.len() });
         }
-        sweeps.push(SettingSweep { setting, rows });
+        sweeps.push(SettingSweep { setting, rows, unreachable });
     }
     Ok(FigureData { params: params.clone(), sweeps, main })
 }
 
-/// Draws every figure (or only `only`) into `dir`, returning the files written in order.
-pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+/// What [`run`] drew.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Drawn {
+    /// The files written, in order.
+    pub files: Vec<PathBuf>,
+    /// Per shoulder setting, the angles of the sweep with no posture (left out of every curve).
+    pub unreachable: Vec<((f64, f64), Vec<f64>)>,
+}
+
+/// Draws every figure (or only `only`) into `dir`.
+pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) -> Result<Drawn, FigureError> {
     if let Some(name) = only {
         if !NAMES.contains(&name) {
             return Err(FigureError::Unknown(name.to_owned()));
@@ -212,5 +225,6 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
             }
         }
     }
-    Ok(written)
+    let unreachable = data.sweeps.iter().filter(|s| !s.unreachable.is_empty()).map(|s| (s.setting, s.unreachable.clone())).collect();
+    Ok(Drawn { files: written, unreachable })
 }
