@@ -151,3 +151,28 @@ fn a_log_file_round_trips() {
     assert!(rel(a.fit.c_arm, b.fit.c_arm) < 1e-9, "{} vs {}", a.fit.c_arm, b.fit.c_arm);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Torque → angle is estimated too, and it is H_adm / jω (the two outputs of one rig).
+#[test]
+fn the_angle_response_is_h_adm_over_j_omega() {
+    let log = one_dof_log([0.076, 0.285, 7.26], 0.0, 0);
+    let id = identify::identify(&log, &WelchOptions::default(), &FitOptions::default()).unwrap();
+    let angle = id.angle.as_ref().expect("the log has the angle");
+    let mut worst = 0.0f64;
+    for i in 0..id.adm.freq.len() {
+        let f = id.adm.freq[i];
+        if (1.0..15.0).contains(&f) {
+            // |H_θ| ω = |H_adm| and arg H_θ + 90° = arg H_adm.
+            let w = std::f64::consts::TAU * f;
+            let gain = (angle.h[i].norm() * w / id.adm.h[i].norm() - 1.0).abs();
+            let mut phase = angle.h[i].arg() + std::f64::consts::FRAC_PI_2 - id.adm.h[i].arg();
+            phase = (phase + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            worst = worst.max(gain).max(phase.abs());
+        }
+    }
+    // ω is θ̇, but the windowed transforms are not: d(w θ)/dt = w θ̇ + w' θ, and the
+    // window's slope term is the same estimator bias the defaults keep small
+    // (measured: 0.74 % worst over 1–15 Hz).
+    assert!(worst < 0.02, "H_θ jω against H_adm: worst relative gain or phase (rad) error {worst}");
+    assert!(id.frf_csv().lines().next().unwrap().ends_with(",used,angle_gain_db,angle_phase_deg,angle_coherence"));
+}

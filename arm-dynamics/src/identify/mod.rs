@@ -58,6 +58,8 @@ pub struct Identification {
     pub swa_deg: Option<f64>,
     /// The measured H_adm, torque → angular velocity [rad/(N·m·s)].
     pub adm: Frf,
+    /// The measured torque → angle response [rad/(N·m)], when the log has the angle.
+    pub angle: Option<Frf>,
     /// The fitted arm.
     pub fit: Fit,
     /// The fit's options.
@@ -111,9 +113,20 @@ pub fn identify(log: &Log, welch: &WelchOptions, options: &FitOptions) -> Result
         (None, Some(a)) => a,
         (None, None) => return Err(LogError::NoResponse(source_name).into()),
     };
-    let s = welch::spectra(&log.torque, &[response], log.fs(), welch)
+    // Torque → velocity (or angle) for H_adm, and torque → angle as well when both are logged.
+    let mut outputs = vec![response];
+    if let (Some(_), Some(a)) = (&log.velocity, &log.angle) {
+        outputs.push(a);
+    }
+    let s = welch::spectra(&log.torque, &outputs, log.fs(), welch)
         .map_err(|error| IdentifyError::Welch { source_name: source_name.clone(), error })?;
     let mut adm = s.frf(0);
+    let angle = if outputs.len() == 2 {
+        Some(s.frf(1))
+    } else {
+        // Only the angle was logged: torque → angle is what was measured (H_adm is jω times it, below).
+        log.velocity.is_none().then(|| adm.clone())
+    };
     if log.velocity.is_none() {
         for (h, f) in adm.h.iter_mut().zip(&adm.freq) {
             *h *= Complex64::new(0.0, std::f64::consts::TAU * f);
@@ -124,6 +137,7 @@ pub fn identify(log: &Log, welch: &WelchOptions, options: &FitOptions) -> Result
         source: source_name,
         swa_deg: log.mean_angle_deg(),
         adm,
+        angle,
         fit,
         options: *options,
         welch: *welch,
@@ -167,13 +181,19 @@ impl Identification {
     }
 
     /// The FRF as CSV: `freq_hz, gain_db, phase_deg, coherence, model_gain_db, model_phase_deg, used`
-    /// (gain of H_adm in dB re 1 rad/(N·m·s), phases in degrees, `used` 1 where the fit used the frequency).
+    /// (gain of H_adm in dB re 1 rad/(N·m·s), phases in degrees, `used` 1 where the fit used the
+    /// frequency), then, when the log has the angle, `angle_gain_db, angle_phase_deg, angle_coherence`
+    /// of torque → angle (dB re 1 rad/(N·m)).
     pub fn frf_csv(&self) -> String {
         let model = self.model();
-        let mut s = String::from("freq_hz,gain_db,phase_deg,coherence,model_gain_db,model_phase_deg,used\n");
+        let mut s = String::from("freq_hz,gain_db,phase_deg,coherence,model_gain_db,model_phase_deg,used");
+        if self.angle.is_some() {
+            s.push_str(",angle_gain_db,angle_phase_deg,angle_coherence");
+        }
+        s.push('\n');
         for (i, (h, m)) in self.adm.h.iter().zip(&model).enumerate() {
             s.push_str(&format!(
-                "{},{},{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{}",
                 self.adm.freq[i],
                 db(*h),
                 h.arg().to_degrees(),
@@ -182,6 +202,10 @@ impl Identification {
                 m.arg().to_degrees(),
                 u8::from(self.used(i))
             ));
+            if let Some(a) = &self.angle {
+                s.push_str(&format!(",{},{},{}", db(a.h[i]), a.h[i].arg().to_degrees(), a.coherence[i]));
+            }
+            s.push('\n');
         }
         s
     }
