@@ -269,7 +269,9 @@ fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
     let table = std::fs::read_to_string(results.join("fits.csv")).unwrap();
     assert_eq!(table.lines().count(), 3, "header and one row per log:\n{table}");
     let frf = std::fs::read_to_string(results.join("rig_0_frf.csv")).unwrap();
-    assert!(frf.starts_with("freq_hz,gain_db,phase_deg,coherence,model_gain_db,model_phase_deg,used,angle_gain_db,angle_phase_deg,angle_coherence\n"));
+    assert!(frf.starts_with(
+        "freq_hz,gain_db,phase_deg,coherence,model_gain_db,model_phase_deg,used,angle_gain_db,angle_phase_deg,angle_coherence\n"
+    ));
     let png = std::fs::read(results.join("bode_all.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 
