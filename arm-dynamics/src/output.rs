@@ -78,15 +78,22 @@ pub fn write_sweep(
     mut each: impl FnMut(&Row),
 ) -> io::Result<Result<SweepReport, PostureError>> {
     writeln!(out, "{HEADER}")?;
+    sweep_rows(arm, grid, |row| {
+        writeln!(out, "{}", row.csv())?;
+        each(row);
+        Ok(())
+    })
+}
+
+/// The rows of a sweep (posture, τ and reactions at every reachable angle of
+/// `grid`, degrees), each passed to `sink` in order as it is solved: what
+/// [`write_sweep`] writes and the figures draw. A sink error stops the sweep.
+pub fn sweep_rows<E>(arm: &Arm, grid: &[f64], mut sink: impl FnMut(&Row) -> Result<(), E>) -> Result<Result<SweepReport, PostureError>, E> {
     let mut data = StaticsData::default();
     let mut unreachable = Vec::new();
-    let result = arm.sweep(grid, |swa, r| -> io::Result<()> {
+    let result = arm.sweep(grid, |swa, r| -> Result<(), E> {
         match r {
-            Ok(q) => {
-                let row = Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) };
-                writeln!(out, "{}", row.csv())?;
-                each(&row);
-            }
+            Ok(q) => sink(&Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) })?,
             Err(e) => unreachable.push((swa, e)),
         }
         Ok(())

@@ -135,7 +135,7 @@ fn preload_stiffness_matches_the_path_derivative() {
     let rig = Rig { swa_deg: swa, preload: Preload::Profile, ..Rig::default() };
     let a = rig.admittance(&arm).unwrap();
     assert!(a.c_preload.abs() > 1e-3, "{a:?}");
-    let (sys, z0) = rig.system(&arm, Excitation::None).unwrap();
+    let (sys, _) = rig.system(&arm, Excitation::None).unwrap();
     // F(θ) = vᵀ f at the posture solved at θ (τ and the motor's bias as at θ0).
     let force_at = |deg: f64| -> f64 {
         let q = arm.posture(deg).unwrap();
@@ -150,7 +150,6 @@ fn preload_stiffness_matches_the_path_derivative() {
     let h = 1e-3;
     let c_path = -(force_at(swa + h) - force_at(swa - h)) / (2.0 * h.to_radians());
     assert!((a.c_arm - c_path).abs() < 1e-5 * a.c_arm, "{} vs {c_path}", a.c_arm);
-    let _ = z0;
 }
 
 /// The implicit midpoint and RK4 integrate the same rig run alike, and both
@@ -299,12 +298,24 @@ fn a_manoeuvre_out_of_reach_is_an_error_at_its_time() {
     }
 }
 
-/// The energy of the Multibody adapter is the generated potential plus the loads'.
+/// The energy of the Multibody adapter is the generated potential plus the
+/// loads': at a displaced state, ½ Σ K (q − q₀)² − τ₀ · (q − q₀) − bias θ on top of gravity's V.
 #[test]
 fn rig_potential_is_gravity_plus_springs() {
     let arm = arm();
-    let (sys, z0) = Rig::default().system(&arm, Excitation::None).unwrap();
-    let q = arm.posture(0.0).unwrap();
-    let v = sys.potential(0.0, &z0).unwrap();
-    assert!((v - arm.model.potential_energy(&q)).abs() < 1e-12, "the springs are relaxed at q0");
+    let rig = Rig { swa_deg: 30.0, preload: Preload::Profile, ..Rig::default() };
+    let (sys, z0) = rig.system(&arm, Excitation::None).unwrap();
+    let z: [f64; 7] = std::array::from_fn(|k| z0[k] + 0.01 * (k as f64 + 1.0));
+    let c = sys.configuration(0.0, &z, &[0.0; 7]);
+    let l = &sys.loads;
+    let springs: f64 = (0..NQ)
+        .map(|i| {
+            let d = c.q[i] - l.q0[i];
+            0.5 * l.impedance.stiffness[i] * d * d - l.tau0[i] * d
+        })
+        .sum();
+    assert!(l.bias != 0.0 && springs != 0.0, "both parts are exercised");
+    let want = arm.model.potential_energy(&c.q) + springs - l.bias * c.u[0];
+    let v = sys.potential(0.0, &z).unwrap();
+    assert!((v - want).abs() < 1e-12 * want.abs().max(1.0), "{v} vs {want}");
 }

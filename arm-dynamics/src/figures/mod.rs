@@ -20,12 +20,10 @@ pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
-use solver::model::StaticsData;
-
+use crate::output::sweep_rows;
 use crate::params::Params;
 use crate::posture::{Arm, PostureError};
 use crate::row::Row;
-use crate::statics::statics;
 use crate::study::SETTINGS;
 
 /// The rows of one shoulder setting's sweep.
@@ -152,21 +150,16 @@ pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, Figure
     let mut sweeps = Vec::new();
     for setting in settings {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
-        let mut data = StaticsData::default();
         let mut rows = Vec::new();
-        let mut unreachable = Vec::new();
-        let result = arm.sweep(&grid, |swa, r| -> Result<(), std::convert::Infallible> {
-            match r {
-                Ok(q) => rows.push(Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) }),
-                Err(_) => unreachable.push(swa),
-            }
+        let result = sweep_rows(&arm, &grid, |row| -> Result<(), std::convert::Infallible> {
+            rows.push(*row);
             Ok(())
         });
-        match result {
-            Ok(Ok(_)) => {}
+        let unreachable = match result {
+            Ok(Ok(report)) => report.unreachable.into_iter().map(|(swa, _)| swa).collect(),
             Ok(Err(error)) => return Err(FigureError::Posture { setting, error }),
             Err(never) => match never {},
-        }
+        };
         if rows.len() < 2 {
             return Err(FigureError::TooFew { setting, rows: rows.len() });
         }

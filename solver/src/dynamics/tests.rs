@@ -99,7 +99,7 @@ fn dopri5_period_with_error_control() {
 #[test]
 fn multipliers_are_the_rod_force() {
     // At the bottom with speed v the rod pulls m (g + v²/L) upwards: λ Φ_zᵀ = −(rod force on the mass).
-    let (mut z, mut zd) = start(0.0);
+    let (z, mut zd) = start(0.0);
     zd[0] = 1.5;
     let mut terms = Terms::default();
     Pendulum { damping: 0.0 }.terms(0.0, &z, &zd, &mut terms);
@@ -108,7 +108,6 @@ fn multipliers_are_the_rod_force() {
     // Φ_z = (0, −L), so the rod force on the mass, −Φ_zᵀ λ, is (0, L λ).
     assert!((L * m.lambda[0] - tension).abs() < 1e-12 * tension, "{m:?}");
     assert!((m.zdd[1] - 1.5 * 1.5 / L).abs() < 1e-12);
-    let _ = &mut z;
 }
 
 #[test]
