@@ -161,6 +161,17 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             vec![out("c", &[nc], &d.constraints), out("c_q", &[nc, nq], &d.constraint_jacobian)],
         ),
         k(
+            "constraints_and_jacobians",
+            "C, C_q and C_u in one pass: a posture step, whose Newton correction needs C and C_q and whose \
+             tangent predictor dq/du = −C_q⁻¹ C_u needs C_u at the same point.",
+            &[Q, U],
+            vec![
+                out("c", &[nc], &d.constraints),
+                out("c_q", &[nc, nq], &d.constraint_jacobian),
+                out("c_u", &[nc, nu], &d.constraint_input_jacobian),
+            ],
+        ),
+        k(
             "constraints_jacobian_and_convective",
             "C, C_q and (∂(C_q q̇)/∂q) q̇ in one pass: the constraint terms of a dynamics step with the inputs held.",
             &[Q, Qd, U],

@@ -90,7 +90,7 @@ where
     let (q, uu) = (state.q, state.u);
     let mut data = crate::model::KernelData::<NQ, NU, NX, NC>::default();
     model.evaluate(&q, &[0.0; NQ], &uu, ud, &mut data);
-    let j: [[f64; NC]; NC] = std::array::from_fn(|r| cont.free.map(|i| data.c_q[r][i]));
+    let j: [[f64; NC]; NC] = std::array::from_fn(|r| cont.free().map(|i| data.c_q[r][i]));
     let lu = Lu::new(j);
     if lu.pivot_ratio() < cont.newton.rank_tolerance {
         return Err(InverseError::Singular { t, pivot_ratio: lu.pivot_ratio() });
@@ -98,14 +98,14 @@ where
     let mut v: [f64; NC] = std::array::from_fn(|r| -(0..NU).map(|k| data.c_u[r][k] * ud[k]).sum::<f64>());
     lu.solve(&mut v);
     let mut qd = [0.0; NQ];
-    for (k, &i) in cont.free.iter().enumerate() {
+    for (k, &i) in cont.free().iter().enumerate() {
         qd[i] = v[k];
     }
     model.evaluate(&q, &qd, &uu, ud, &mut data);
     let mut a: [f64; NC] = std::array::from_fn(|r| -(0..NU).map(|k| data.c_u[r][k] * udd[k]).sum::<f64>() - data.c_bias[r]);
     lu.solve(&mut a);
     let mut qdd = [0.0; NQ];
-    for (k, &i) in cont.free.iter().enumerate() {
+    for (k, &i) in cont.free().iter().enumerate() {
         qdd[i] = a[k];
     }
     let inertial: [f64; NQ] = std::array::from_fn(|i| (0..NQ).map(|j| data.mass[i][j] * qdd[j]).sum::<f64>() + data.bias[i]);

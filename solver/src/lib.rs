@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod blocks;
 pub mod cholesky;
 pub mod dynamics;
 pub mod inverse;
@@ -10,6 +11,7 @@ pub mod model;
 pub mod multibody;
 pub mod newton;
 pub mod posture;
+pub mod predictor;
 pub mod statics;
 pub mod sweep;
 pub mod trig;

@@ -71,6 +71,18 @@ pub trait Constraints<const NQ: usize, const NU: usize, const NC: usize> {
     fn constraint_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_q: &mut [[f64; NQ]; NC]);
     /// C and C_q in one pass: what a Newton step needs.
     fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]);
+    /// C, C_q and C_u in one pass: a posture step (generated models fuse them; by default, the two kernels).
+    fn constraints_and_jacobians(
+        &self,
+        q: &[f64; NQ],
+        u: &[f64; NU],
+        c: &mut [f64; NC],
+        c_q: &mut [[f64; NQ]; NC],
+        c_u: &mut [[f64; NU]; NC],
+    ) {
+        self.constraints_and_jacobian(q, u, c, c_q);
+        self.constraint_input_jacobian(q, u, c_u);
+    }
     /// (∂(C_q q̇)/∂q) q̇ with the inputs held.
     fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]);
     /// C, C_q and (∂(C_q q̇)/∂q) q̇ in one pass (generated models fuse them; by default, the two kernels).
@@ -89,6 +101,12 @@ pub trait Constraints<const NQ: usize, const NU: usize, const NC: usize> {
     }
     /// C_u = ∂C/∂u (NC × NU).
     fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]);
+    /// The structural nonzeros (row, column) of C_q, when the model knows them
+    /// (generated models list them in `CONSTRAINT_JACOBIAN_NONZEROS`); `None`
+    /// for a dense C_q. The posture solver splits C_q into decoupled blocks by them.
+    fn constraint_jacobian_nonzeros(&self) -> Option<&'static [(usize, usize)]> {
+        None
+    }
     /// d²C/dt² at q̈ = 0 and ü = 0, with q and u both moving: the right-hand
     /// side of the acceleration-level constraint C_q q̈ + C_u ü = −bias.
     fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]);

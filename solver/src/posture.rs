@@ -13,9 +13,11 @@
 //! a step that fails, leaves the branch or jumps is halved, and an input value
 //! no halving reaches is reported with the reason.
 
+use crate::blocks::{BlockLu, Blocks};
 use crate::lu::Lu;
 use crate::model::Constraints;
-use std::cell::Cell;
+use crate::predictor::{History, Node};
+use std::cell::RefCell;
 
 use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton_with_jacobian};
 
@@ -114,10 +116,10 @@ where
     let mut j = [[0.0; NC]; NC];
     sys.residual_and_jacobian(&sys.unknowns(q), &mut r, &mut j);
     let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    tangent_from_jacobian(model, &j, q, u, input, residual, opts).map(|(t, _)| t)
+    tangent_from_jacobian(model, &j, q, u, input, residual, opts)
 }
 
-/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand, and J's factors.
+/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand.
 fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
     model: &M,
     j: &[[f64; NC]; NC],
@@ -126,7 +128,7 @@ fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
     input: usize,
     residual: f64,
     opts: &NewtonOptions,
-) -> Result<([f64; NC], Lu<NC>), NewtonError>
+) -> Result<[f64; NC], NewtonError>
 where
     M: Constraints<NQ, NU, NC>,
 {
@@ -139,7 +141,7 @@ where
     model.constraint_input_jacobian(q, u, &mut c_u);
     let mut t: [f64; NC] = std::array::from_fn(|row| -c_u[row][input]);
     lu.solve(&mut t);
-    Ok((t, lu))
+    Ok(t)
 }
 
 /// A solved posture: the configuration and the inputs it satisfies the constraints for.
@@ -206,16 +208,22 @@ pub struct StepInfo {
 /// the shoulder–hand line, β2 and β3 within ±π/2, γ within (−π, π]).
 pub type BranchTest<'a, const NQ: usize> = &'a (dyn Fn(&[f64; NQ]) -> bool + Sync);
 
-/// A solved posture with the Jacobian C_q[:, free] and residual it converged with.
-type Solved<const NQ: usize, const NU: usize, const NC: usize> = (State<NQ, NU>, [[f64; NC]; NC], f64);
+/// What a continuation keeps of the last posture it solved, so that the next
+/// step starts without evaluating anything: the state, and the predictor's
+/// history of solved postures with their tangents, newest (this state) first.
+#[derive(Clone, Copy, Debug)]
+struct Memory<const NQ: usize, const NU: usize, const NC: usize> {
+    state: State<NQ, NU>,
+    history: History<NC>,
+}
 
 /// Follows the posture branch as one input moves.
 #[derive(Clone)]
 pub struct Continuation<'m, M, const NQ: usize, const NU: usize, const NC: usize> {
     /// The model.
     pub model: &'m M,
-    /// The coordinates the solve moves.
-    pub free: [usize; NC],
+    /// The coordinates the solve moves (fixed at [`Continuation::new`], which splits C_q's columns into blocks by them).
+    free: [usize; NC],
     /// The input that moves.
     pub input: usize,
     /// Settings of each Newton correction.
@@ -227,9 +235,11 @@ pub struct Continuation<'m, M, const NQ: usize, const NU: usize, const NC: usize
     pub jump: f64,
     /// The branch test, if any.
     pub branch: Option<BranchTest<'m, NQ>>,
-    /// The last posture this continuation solved, its Jacobian C_q[:, free] and residual,
-    /// so that the next step's tangent does not evaluate it again.
-    last: Cell<Option<Solved<NQ, NU, NC>>>,
+    /// The decoupled blocks of C_q[:, free], from the model's structural nonzeros.
+    blocks: Blocks<NC>,
+    /// The last posture this continuation solved and its tangent, so that the
+    /// next step's predictor evaluates nothing.
+    last: RefCell<Option<Memory<NQ, NU, NC>>>,
 }
 
 impl<'m, M, const NQ: usize, const NU: usize, const NC: usize> Continuation<'m, M, NQ, NU, NC>
@@ -247,8 +257,19 @@ where
             max_halvings: 10,
             jump: 0.2,
             branch: None,
-            last: Cell::new(None),
+            blocks: free_blocks(model, &free),
+            last: RefCell::new(None),
         }
+    }
+
+    /// The coordinates the solve moves, one per constraint row.
+    pub fn free(&self) -> &[usize; NC] {
+        &self.free
+    }
+
+    /// The decoupled blocks of C_q[:, free] the corrector solves one by one.
+    pub fn blocks(&self) -> &Blocks<NC> {
+        &self.blocks
     }
 
     /// With a branch test.
@@ -294,45 +315,51 @@ where
 
     /// One predictor–corrector step from `state` to `next`; `state` changes only on success.
     ///
-    /// The corrector first tries chord iterations with the factors of the
-    /// Jacobian at `state` (which the tangent needed anyway): from a predicted
-    /// posture within O(Δu²) of the branch they converge as fast as Newton's
-    /// and save a factorisation per iteration. If they stop contracting
-    /// (halving the residual each time), Newton with line search takes over
-    /// from the prediction.
+    /// The predictor extrapolates the last solved postures and their tangents
+    /// ([`History::predict`]: of order 2m − 1 from m postures), so that at a
+    /// sweep's small steps the predicted posture often meets the tolerance as
+    /// it is, or after one Newton correction. Each correction evaluates C, C_q
+    /// and C_u in one kernel call; at the solution, C_q's factors and C_u give
+    /// the tangent for the next step at no further evaluation. If the
+    /// corrections stop contracting (halving the residual each time), Newton
+    /// with line search takes over from the prediction.
     fn try_step(&self, state: &mut State<NQ, NU>, next: f64) -> Result<usize, Failure> {
-        let du = next - state.u[self.input];
-        let (tangent, lu) = match self.last.get() {
-            // The Jacobian at `state` is the one the corrector converged with: the same numbers.
-            Some((s, j, residual)) if s == *state => {
-                tangent_from_jacobian(self.model, &j, &state.q, &state.u, self.input, residual, &self.newton)
-            }
-            _ => {
-                let sys = PostureSystem { model: self.model, free: self.free, q: state.q, u: state.u };
+        let mut slot = self.last.borrow_mut();
+        let memory = match &mut *slot {
+            Some(m) if m.state == *state => m,
+            empty => {
                 let mut r = [0.0; NC];
-                let mut j = [[0.0; NC]; NC];
-                sys.residual_and_jacobian(&sys.unknowns(&state.q), &mut r, &mut j);
+                let (mut j, mut c_u) = ([[0.0; NC]; NC], [0.0; NC]);
+                self.terms(&state.q, &state.u, &mut r, &mut j, &mut c_u);
                 let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                tangent_from_jacobian(self.model, &j, &state.q, &state.u, self.input, residual, &self.newton)
+                let t = self.tangent(&j, &c_u, residual).map_err(Failure::Newton)?;
+                let history = History::new(Node { u: state.u[self.input], x: self.free.map(|i| state.q[i]), t });
+                empty.insert(Memory { state: *state, history })
             }
-        }
-        .map_err(Failure::Newton)?;
+        };
         let mut trial = *state;
         trial.u[self.input] = next;
+        let x = memory.history.predict(next);
         let mut predicted_step = 0.0f64;
-        for (k, &i) in self.free.iter().enumerate() {
-            trial.q[i] += tangent[k] * du;
-            predicted_step = predicted_step.max((tangent[k] * du).abs());
+        for (&i, &xk) in self.free.iter().zip(&x) {
+            predicted_step = predicted_step.max((xk - trial.q[i]).abs());
+            trial.q[i] = xk;
         }
         let predicted = trial.q;
+        let mut r = [0.0; NC];
         let mut j = [[0.0; NC]; NC];
-        let (iterations, residual) = match self.chord(&mut trial, &lu, &mut j) {
-            Some(done) => done,
+        let mut c_u = [0.0; NC];
+        let iterations = match self.correct(&mut trial, &mut r, &mut j, &mut c_u) {
+            Some(iterations) => iterations,
             None => {
                 trial.q = predicted;
                 let info = solve_posture_with_jacobian(self.model, &self.free, &mut trial.q, &trial.u, &self.newton, &mut j)
                     .map_err(Failure::Newton)?;
-                (info.iterations, info.residual)
+                let mut full = [[0.0; NU]; NC];
+                self.model.constraint_input_jacobian(&trial.q, &trial.u, &mut full);
+                c_u = full.map(|row| row[self.input]);
+                r = [0.0; NC];
+                info.iterations
             }
         };
         let correction = self.free.iter().fold(0.0f64, |a, &i| a.max((trial.q[i] - predicted[i]).abs()));
@@ -340,37 +367,96 @@ where
             return Err(Failure::OffBranch);
         }
         *state = trial;
-        self.last.set(Some((trial, j, residual)));
+        // The next step's predictor needs the tangent here, −J⁻¹ C_u, from the
+        // factors of the J the corrector ended with. The same factors refine the
+        // node it extrapolates from by one more Newton step, x − J⁻¹ C: only the
+        // predictor sees that node (its error is the square of the state's), the
+        // state returned is the one whose residual was checked. A Jacobian
+        // singular here is not kept: the next step evaluates it again and
+        // reports the rank loss there.
+        let lu = BlockLu::new(&j, &self.blocks);
+        if lu.pivot_ratio() < self.newton.rank_tolerance {
+            *slot = None;
+        } else {
+            let mut t = c_u.map(|v| -v);
+            lu.solve(&mut t);
+            let mut d = r.map(|v| -v);
+            lu.solve(&mut d);
+            let x = std::array::from_fn(|k| trial.q[self.free[k]] + d[k]);
+            memory.history.push(Node { u: next, x, t });
+            memory.state = trial;
+        }
         Ok(iterations)
     }
 
-    /// Chord iterations x ← x − J₀⁻¹ C(x) with the factors `lu` of an earlier
-    /// Jacobian, leaving in `j` the Jacobian at the solution. `None` (and
-    /// `trial` unspecified) when they do not converge, contracting by half at
-    /// least at every step, within eight iterations.
-    fn chord(&self, trial: &mut State<NQ, NU>, lu: &Lu<NC>, j: &mut [[f64; NC]; NC]) -> Option<(usize, f64)> {
-        let sys = PostureSystem { model: self.model, free: self.free, q: trial.q, u: trial.u };
-        let mut x = sys.unknowns(&trial.q);
-        let mut r = [0.0; NC];
+    /// C, J = C_q[:, free] and C_u[:, input] at (q, u), from one kernel call.
+    fn terms(&self, q: &[f64; NQ], u: &[f64; NU], r: &mut [f64; NC], j: &mut [[f64; NC]; NC], c_u: &mut [f64; NC]) {
+        let mut c_q = [[0.0; NQ]; NC];
+        let mut full_u = [[0.0; NU]; NC];
+        self.model.constraints_and_jacobians(q, u, r, &mut c_q, &mut full_u);
+        for (row, full) in j.iter_mut().zip(&c_q) {
+            for (k, &i) in self.free.iter().enumerate() {
+                row[k] = full[i];
+            }
+        }
+        for (v, row) in c_u.iter_mut().zip(&full_u) {
+            *v = row[self.input];
+        }
+    }
+
+    /// The tangent −J⁻¹ C_u[:, input], or the rank loss of J.
+    fn tangent(&self, j: &[[f64; NC]; NC], c_u: &[f64; NC], residual: f64) -> Result<[f64; NC], NewtonError> {
+        let lu = BlockLu::new(j, &self.blocks);
+        let pivot_ratio = lu.pivot_ratio();
+        if pivot_ratio < self.newton.rank_tolerance {
+            return Err(NewtonError::Singular { iteration: 0, residual, pivot_ratio });
+        }
+        let mut t = c_u.map(|v| -v);
+        lu.solve(&mut t);
+        Ok(t)
+    }
+
+    /// Newton corrections x ← x − J(x)⁻¹ C(x) from the prediction in `trial`,
+    /// leaving in `r`, `j` and `c_u` the residual, the posture Jacobian and
+    /// C_u[:, input] at the solution; the iterations. `None` (and `trial`
+    /// unspecified) when they do not converge, contracting by half at least at
+    /// every step, within eight iterations, or meet a singular Jacobian.
+    fn correct(&self, trial: &mut State<NQ, NU>, r: &mut [f64; NC], j: &mut [[f64; NC]; NC], c_u: &mut [f64; NC]) -> Option<usize> {
         let mut last = f64::INFINITY;
         for iteration in 0..8 {
-            sys.residual_and_jacobian(&x, &mut r, j);
+            self.terms(&trial.q, &trial.u, r, j, c_u);
             let residual = r.iter().fold(0.0f64, |a, v| if v.is_nan() { f64::NAN } else { a.max(v.abs()) });
             if !residual.is_finite() || residual > 0.5 * last {
                 return None;
             }
             if residual <= self.newton.tolerance {
-                trial.q = sys.configuration(&x);
-                return Some((iteration, residual));
+                return Some(iteration);
             }
             last = residual;
+            let lu = BlockLu::new(j, &self.blocks);
+            if lu.pivot_ratio() < self.newton.rank_tolerance {
+                return None;
+            }
             let mut d = r.map(|v| -v);
             lu.solve(&mut d);
-            for (xk, dk) in x.iter_mut().zip(&d) {
-                *xk += dk;
+            for (&i, dk) in self.free.iter().zip(&d) {
+                trial.q[i] += dk;
             }
         }
         None
+    }
+}
+
+/// The blocks of C_q[:, free]: the model's structural nonzeros in the free columns.
+fn free_blocks<M, const NQ: usize, const NU: usize, const NC: usize>(model: &M, free: &[usize; NC]) -> Blocks<NC>
+where
+    M: Constraints<NQ, NU, NC>,
+{
+    match model.constraint_jacobian_nonzeros() {
+        Some(nonzeros) => {
+            Blocks::from_pattern(nonzeros.iter().filter_map(|&(row, col)| free.iter().position(|&f| f == col).map(|k| (row, k))))
+        }
+        None => Blocks::dense(),
     }
 }
 

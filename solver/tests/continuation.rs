@@ -118,3 +118,28 @@ fn a_stretched_arm_loses_rank() {
     let err = solve_posture(&TwoLink, &FREE, &mut q, &[1.7], &NewtonOptions::default()).unwrap_err();
     assert!(matches!(err, NewtonError::Singular { iteration: 1, .. }), "{err}");
 }
+
+/// A fine sweep up and back down again: every posture, whether the predictor
+/// hit it or Newton corrected it, has its residual within the tolerance
+/// (evaluated here, independently of the solver) and is the closed form; and
+/// the extrapolation through the last postures is good enough that most steps
+/// need no correction. Coming back over the same values exercises the history
+/// dropping a node at an input it meets again.
+#[test]
+fn a_fine_sweep_there_and_back_is_exact_and_mostly_needs_no_correction() {
+    let cont = Continuation::new(&TwoLink, FREE, 0);
+    let mut state = State { q: closed_form(0.5), u: [0.5] };
+    let up = grid(0.5, 1.2, 0.001);
+    let path: Vec<f64> = up.iter().chain(up.iter().rev().skip(1)).copied().collect();
+    let mut iterations = 0;
+    for &u in &path {
+        iterations += cont.advance(&mut state, u).unwrap().iterations;
+        let mut c = [0.0; 2];
+        TwoLink.constraints(&state.q, &state.u, &mut c);
+        assert!(c.iter().all(|v| v.abs() <= 1e-12), "u = {u}: residual {c:?}");
+        let want = closed_form(u);
+        assert!((state.q[0] - want[0]).abs() < 1e-11 && (state.q[1] - want[1]).abs() < 1e-11, "u = {u}: {:?} vs {want:?}", state.q);
+    }
+    let per_step = iterations as f64 / path.len() as f64;
+    assert!(per_step < 0.1, "{per_step} Newton corrections per step");
+}

@@ -273,6 +273,9 @@ pub fn check_model<
         let (mut c3, mut c_q3, mut cc3) = ([0.0; NC], [[0.0; NQ]; NC], [0.0; NC]);
         model.constraints_jacobian_and_convective(&q, &qd, &u, &mut c3, &mut c_q3, &mut cc3);
         assert_eq!((c3, c_q3, cc3), (c, c_q, cc), "constraints_jacobian_and_convective equals the separate kernels");
+        let (mut c4, mut c_q4, mut c_u4) = ([0.0; NC], [[0.0; NQ]; NC], [[0.0; NU]; NC]);
+        model.constraints_and_jacobians(&q, &u, &mut c4, &mut c_q4, &mut c_u4);
+        assert_eq!((c4, c_q4, c_u4), (c, c_q, c_u), "constraints_and_jacobians equals the separate kernels");
         let mut data = KernelData::default();
         model.evaluate(&q, &qd, &u, &ud, &mut data);
         let separate = KernelData { x, t, g, c, c_q, c_conv: cc, c_u, c_bias: cb, mass: mm, gravity: qg, bias: h };

@@ -275,11 +275,15 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             #[inline]
             fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
             #[inline]
+            fn constraints_and_jacobians(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], c_u: &mut [[f64; NU]; NC]) { constraints_and_jacobians(self, q, u, c, c_q, c_u) }
+            #[inline]
             fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
             #[inline]
             fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
             #[inline]
             fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
+            #[inline]
+            fn constraint_jacobian_nonzeros(&self) -> Option<&'static [(usize, usize)]> { Some(&CONSTRAINT_JACOBIAN_NONZEROS) }
             #[inline]
             fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]) { constraint_bias(self, q, qd, u, ud, out) }
         }
