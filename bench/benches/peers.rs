@@ -8,8 +8,8 @@
 //! ‖b‖∞ the size of the whole output, as `tests::check::assert_close`); a
 //! difference beyond that panics with the kernel, the tool, the output, the
 //! state and the entry. The worst differences are printed. The C Newton sweep
-//! is checked against the Rust continuation the same way (every posture
-//! converged, the postures equal to 1e-10 rad).
+//! is checked against the Rust continuation and against the same loop on the
+//! Rust kernel the same way (every posture converged, the postures equal to 1e-10 rad).
 //!
 //! Then one criterion group per kernel, `peers/<kernel>/{rust,casadi,sympy}`:
 //!
@@ -19,22 +19,25 @@
 //! | `com_convective` | `com_convective` | `*_com_convective` |
 //! | `constraints` | `constraints_jacobian_and_convective` | `*_constraints` |
 //! | `mass_matrix` | `mass_matrix` | `*_mass_matrix` |
-//! | `evaluate` | `evaluate` (also fills C_u, the constraint bias, Q_g and h, which the C does not) | `*_evaluate` |
+//! | `evaluate` | `tmt_terms` (the same outputs; the full `evaluate`, which also fills C_u, the constraint bias, Q_g and h, is in `--bench kernels`) | `*_evaluate` |
 //! | `newton_kernel` | `constraints_and_jacobian`, the six free columns copied into a 6 × 6 | `*_newton_kernel` |
 //!
 //! Inputs as in `benches/kernels.rs`: `tests::worked::arm_params()`, 1024
-//! states of `tests::check::states::<8>(0x5eed, 1024)`, θ in ±π/3 and θ̇ in ±1
-//! rad/s from `tests::check::rng(0xbe4c)`, cycled; parameters, inputs and
+//! states of `tests::check::states::<8>(0x5eed, 1024)`, θ in ±π/3 from
+//! `tests::check::rng(0xbe4c)` (as there), cycled; parameters, inputs and
 //! outputs through `black_box`, buffers allocated before the timed loop.
 //!
-//! And the posture, `peers/posture/{rust,casadi}`: the 1201 postures at
+//! And the posture, `peers/posture/{rust,casadi,rust-newton}`: the 1201 postures at
 //! 0…60° and 0…−60° in 0.1° steps for α = ∓20° (each leg from the solved
 //! posture at 0°), each from the previous one, to ‖C‖∞ ≤ 1e-12. `rust` is the
 //! solver's continuation (`Arm::with_continuation`, `Continuation::advance`:
-//! tangent predictor, then its corrector — chord iterations with the tangent's
-//! LU factors, Newton with line search if they stall — and the branch test; no statics);
+//! the Hermite predictor through the last three postures and tangents, Newton
+//! corrections on the hands' 3 × 3 blocks with the fused C/C_q/C_u kernel,
+//! Newton with line search if they stall, and the branch test; no statics);
 //! `casadi` is `newton.c` on the CasADi kernel (f) (no predictor, as the issue's
-//! reference loop). `rust-arm-sweep` is `Arm::sweep` over −60…60° (the way a
+//! reference loop); `rust-newton` is the same loop as `newton.c` on the Rust
+//! kernel (dense 6 × 6 LU), which separates the kernels' share of the ratio
+//! from the algorithm's. `rust-arm-sweep` is `Arm::sweep` over −60…60° (the way a
 //! user calls it: the start solved cold, the downward pass in strides, then
 //! every angle ascending). Each figure is for the whole sweep; the table
 //! divides by 1201.
@@ -52,7 +55,7 @@ use arm_dynamics::posture::{Arm, FREE};
 use bench::peers::{self, Evaluate, casadi, sympy};
 use criterion::Criterion;
 use rand::Rng;
-use solver::model::KernelData;
+use solver::model::TmtData;
 use solver::posture::{Continuation, State as Posture};
 use solver::sweep::grid;
 
@@ -70,7 +73,6 @@ struct State {
     q: [f64; 8],
     qd: [f64; 8],
     u: [f64; 1],
-    ud: [f64; 1],
 }
 
 /// The states of `benches/kernels.rs`.
@@ -78,7 +80,12 @@ fn states() -> Vec<State> {
     let mut rng = tests::check::rng(0xbe4c);
     tests::check::states::<8>(0x5eed, STATES)
         .into_iter()
-        .map(|(q, qd)| State { q, qd, u: [rng.random_range(-FRAC_PI_3..FRAC_PI_3)], ud: [rng.random_range(-1.0..1.0)] })
+        .map(|(q, qd)| {
+            let u = [rng.random_range(-FRAC_PI_3..FRAC_PI_3)];
+            // θ̇, unused here, drawn as `benches/kernels.rs` draws it so that θ matches its states one for one.
+            rng.random_range(-1.0..1.0);
+            State { q, qd, u }
+        })
         .collect()
 }
 
@@ -122,8 +129,8 @@ fn rust_outputs(kernel: &str, m: &Model, s: &State) -> Outputs {
             vec![("M", flat(&mm))]
         }
         "evaluate" => {
-            let mut d = KernelData::<8, 1, 15, 6>::default();
-            arm::evaluate(m, &s.q, &s.qd, &s.u, &s.ud, &mut d);
+            let mut d = TmtData::<8, 15, 6>::default();
+            arm::tmt_terms(m, &s.q, &s.qd, &s.u, &mut d);
             vec![
                 ("x", d.x.to_vec()),
                 ("T", flat(&d.t)),
@@ -324,6 +331,39 @@ fn rust_sweep(
     iterations
 }
 
+/// `newton.c`'s algorithm on the generated Rust kernel: at each angle Newton
+/// from the previous posture, no predictor, no line search, the dense LU
+/// ([`solver::lu::Lu`]) of the 6 × 6 free columns, until ‖C‖∞ ≤ [`TOL`]; over
+/// both legs from `start`, the iterations (postures into `out` when given).
+fn rust_newton_sweep(m: &Model, start: &[f64; 8], legs: &(Vec<f64>, Vec<f64>), mut out: Option<&mut Vec<[f64; 8]>>) -> usize {
+    let mut iterations = 0;
+    let (mut c, mut c_q, mut j) = ([0.0; 6], [[0.0; 8]; 6], [[0.0; 6]; 6]);
+    for leg in [&legs.0, &legs.1] {
+        let mut q = *start;
+        for &theta in leg {
+            for it in 0.. {
+                arm::constraints_and_jacobian(m, &q, &[theta], &mut c, &mut c_q);
+                let r = c.iter().fold(0.0f64, |a, v| if v.is_nan() { f64::NAN } else { a.max(v.abs()) });
+                if r <= TOL {
+                    break;
+                }
+                assert!(r.is_finite() && it < 30, "Newton on the Rust kernel did not converge at SWA {:.1}°", theta.to_degrees());
+                pick_free(&c_q, &mut j);
+                let mut d = c.map(|v| -v);
+                solver::lu::Lu::new(j).solve(&mut d);
+                for (&i, dk) in FREE.iter().zip(&d) {
+                    q[i] += dk;
+                }
+                iterations += 1;
+            }
+            if let Some(o) = out.as_deref_mut() {
+                o.push(q);
+            }
+        }
+    }
+    iterations
+}
+
 /// `newton.c` over both legs from `start`; the Newton iterations (postures into `out` when given).
 fn c_sweep(p: &[f64; 21], start: &[f64; 8], legs: &(Vec<f64>, Vec<f64>), out: Option<&mut Vec<[f64; 8]>>) -> usize {
     let mut rows = out;
@@ -372,8 +412,14 @@ fn main() {
         let (mut ours, mut theirs) = (Vec::new(), Vec::new());
         let rust_iterations = rust_sweep(cont, &start, &legs, Some(&mut ours));
         let c_iterations = c_sweep(&p, &start.q, &legs, Some(&mut theirs));
+        let mut same_algorithm = Vec::new();
+        let newton_iterations = rust_newton_sweep(&m, &start.q, &legs, Some(&mut same_algorithm));
         let mut worst = 0.0f64;
-        for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+        for (k, ((a, b), n)) in ours.iter().zip(&theirs).zip(&same_algorithm).enumerate() {
+            for i in 0..8 {
+                let d = (n[i] - b[i]).abs();
+                assert!(d <= POSTURE_AGREE, "posture {k}: q[{i}] {} (Rust Newton) against {} (newton.c), difference {d:e}", n[i], b[i]);
+            }
             for i in 0..8 {
                 let d = (a[i] - b[i]).abs();
                 assert!(d <= POSTURE_AGREE, "posture {k}: q[{i}] {} (Rust) against {} (newton.c), difference {d:e}", a[i], b[i]);
@@ -383,10 +429,11 @@ fn main() {
         let n = peers::SWEEP_POSTURES as f64;
         println!(
             "Posture sweep ({} postures): corrector iterations per posture {:.2} (Rust continuation, tangent predictor) and {:.2} (newton.c, \
-             previous posture as the start); the postures agree to {worst:.1e} rad",
+             previous posture as the start) and {:.2} (the same loop on the Rust kernel); the postures agree to {worst:.1e} rad",
             peers::SWEEP_POSTURES,
             rust_iterations as f64 / n,
-            c_iterations as f64 / n
+            c_iterations as f64 / n,
+            newton_iterations as f64 / n
         );
         println!();
 
@@ -395,6 +442,7 @@ fn main() {
         let mut g = c.benchmark_group("peers/posture");
         g.bench_function("rust", |b| b.iter(|| black_box(rust_sweep(cont, black_box(&start), &legs, None))));
         g.bench_function("casadi", |b| b.iter(|| black_box(c_sweep(black_box(&p), black_box(&start.q), &legs, None))));
+        g.bench_function("rust-newton", |b| b.iter(|| black_box(rust_newton_sweep(black_box(&m), black_box(&start.q), &legs, None))));
         let all = grid(-60.0, 60.0, 0.1);
         g.bench_function("rust-arm-sweep", |b| {
             b.iter(|| {
@@ -524,14 +572,14 @@ fn kernels(c: &mut Criterion, m: &Model, p: &[f64; 21], s: &[State]) {
         },
     );
 
-    let mut data = KernelData::<8, 1, 15, 6>::default();
+    let mut data = TmtData::<8, 15, 6>::default();
     let (mut ce, mut se) = (Evaluate::default(), Evaluate::default());
     three(
         c,
         "evaluate",
         s,
         |s| {
-            arm::evaluate(black_box(m), &s.q, &s.qd, &s.u, &s.ud, &mut data);
+            arm::tmt_terms(black_box(m), &s.q, &s.qd, &s.u, &mut data);
             black_box(&mut data);
         },
         |s| {

@@ -311,6 +311,14 @@ pub fn report(dir: &Path, since: Option<std::time::SystemTime>) -> String {
         cell(c),
         ratio(c, r)
     ));
+    if let Some(n) = per(median_ns(dir, "peers/posture", "rust-newton", since)) {
+        out.push_str(&format!(
+            "| the C loop's algorithm on the generated Rust (previous posture as the start, dense 6 × 6 LU) | {} | {} | | {} | |\n",
+            time(n),
+            cell(c),
+            ratio(c, Some(n))
+        ));
+    }
     if let Some(a) = per(median_ns(dir, "peers/posture", "rust-arm-sweep", since)) {
         out.push_str(&format!(
             "| the same through `Arm::sweep` (−60…60° ascending, start solve and downward pass included) | {} | | | | |\n",

@@ -254,6 +254,24 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         data: Some("StaticsData<NQ, NU, NX, NPX, NC, NB>"),
     });
     list.push(Kernel {
+        name: "tmt_terms",
+        doc: "Every field of `TmtData` in one pass: x, T, g, C, C_q, (∂(C_q q̇)/∂q) q̇ and M̄, the kinematic and mass terms \
+              of a TMT step without the forces.\n\n\
+              The combined kernel of the peer comparison (bench/peers: CasADi's and SymPy's `evaluate` have these outputs)."
+            .to_owned(),
+        args: vec![Q, Qd, U],
+        outputs: vec![
+            out("x", &[nx], &d.com),
+            out("t", &[nx, nq], &d.com_jacobian),
+            out("g", &[nx], &d.com_convective),
+            out("c", &[nc], &d.constraints),
+            out("c_q", &[nc, nq], &d.constraint_jacobian),
+            out("c_conv", &[nc], &d.constraint_convective),
+            out("mass", &[nq, nq], &d.mass_matrix),
+        ],
+        data: Some("TmtData<NQ, NX, NC>"),
+    });
+    list.push(Kernel {
         name: "evaluate",
         doc: "Every field of `KernelData` in one pass: x, T, g, C, C_q, (∂(C_q q̇)/∂q) q̇, C_u, the constraint bias, M̄, Q_g and h.\n\n\
               Subexpressions shared between the quantities are computed once."

@@ -135,6 +135,43 @@ pub trait Potential<const NQ: usize> {
 pub trait Combined<const NQ: usize, const NU: usize, const NX: usize, const NC: usize> {
     /// Fills every field of `data`.
     fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut KernelData<NQ, NU, NX, NC>);
+    /// Fills every field of `data`: the kinematic and mass terms of a TMT step, without the forces.
+    fn tmt_terms(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], data: &mut TmtData<NQ, NX, NC>);
+}
+
+/// The outputs of [`Combined::tmt_terms`]: x, T, g, C, C_q, the constraints'
+/// convective term and M̄ — the TMT method's kinematic and mass terms (thesis
+/// eq. 10–22), without C_u, the input bias, Q_g and h of [`KernelData`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TmtData<const NQ: usize, const NX: usize, const NC: usize> {
+    /// x, the CoM positions.
+    pub x: [f64; NX],
+    /// T = ∂x/∂q.
+    pub t: [[f64; NQ]; NX],
+    /// g = (∂(T q̇)/∂q) q̇.
+    pub g: [f64; NX],
+    /// C(q, u).
+    pub c: [f64; NC],
+    /// C_q.
+    pub c_q: [[f64; NQ]; NC],
+    /// (∂(C_q q̇)/∂q) q̇.
+    pub c_conv: [f64; NC],
+    /// M̄.
+    pub mass: [[f64; NQ]; NQ],
+}
+
+impl<const NQ: usize, const NX: usize, const NC: usize> Default for TmtData<NQ, NX, NC> {
+    fn default() -> Self {
+        TmtData {
+            x: [0.0; NX],
+            t: [[0.0; NQ]; NX],
+            g: [0.0; NX],
+            c: [0.0; NC],
+            c_q: [[0.0; NQ]; NC],
+            c_conv: [0.0; NC],
+            mass: [[0.0; NQ]; NQ],
+        }
+    }
 }
 
 /// The outputs of [`Combined::evaluate`]; the solver reads them in place.

@@ -9,10 +9,11 @@
 //! lanes at a time, elsewhere two (SSE2) or one.
 //!
 //! The algorithm is Cephes' `sin`/`cos` (S. L. Moshier, *Methods and Programs
-//! for Mathematical Functions*, 1989): reduction by π/4 with a three-part
-//! Cody–Waite constant, then the minimax polynomials of degree 13 (sine) and
-//! 14 (cosine) on |z| ≤ π/4, both evaluated and the right one selected per
-//! lane, so there is no branch. Its distance from the standard library's
+//! for Mathematical Functions*, 1989): reduction to |z| ≤ π/4 by the nearest
+//! multiple of π/2 with a three-part Cody–Waite constant, then the minimax
+//! polynomials of degree 13 (sine) and 14 (cosine), both evaluated by Estrin's
+//! scheme (for latency: a kernel waits on its sines) and the right one
+//! selected per lane, so there is no branch. Its distance from the standard library's
 //! result, measured in this module's tests over 2·10⁶ points of ±4π, is under
 //! 2 units in the last place of the result (1.41 measured; relative to
 //! max(|f|, 2⁻²⁰), so absolute near the zeros), and out to ±10⁶ it stays
@@ -32,6 +33,11 @@ const DP1: f64 = 7.853_981_256_484_985_351_56e-1;
 const DP2: f64 = 3.774_894_707_930_798_176_68e-8;
 const DP3: f64 = 2.695_151_429_079_059_526_45e-15;
 const FOUR_OVER_PI: f64 = 1.273_239_544_735_162_686_15;
+// The same, scaled by two (exactly): the reduction by π/2 and the quadrant.
+const TWO_OVER_PI: f64 = 0.5 * FOUR_OVER_PI;
+const PIO2_1: f64 = 2.0 * DP1;
+const PIO2_2: f64 = 2.0 * DP2;
+const PIO2_3: f64 = 2.0 * DP3;
 
 // sin z ≈ z + z³ (S0 + S1 z² + …), cos z ≈ 1 − z²/2 + z⁴ (C0 + C1 z² + …), |z| ≤ π/4.
 const SIN: [f64; 6] = [
@@ -128,6 +134,13 @@ fn sin_cos_portable<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     (s, c)
 }
 
+/// p₅ + p₄ w + … + p₀ w⁵ at w = zz by Estrin's scheme, (p₅ + p₄ w) + w² (p₃ + p₂ w) + w⁴ (p₁ + p₀ w):
+/// three independent pairs instead of Horner's chain of five, which halves the latency.
+#[inline(always)]
+fn estrin(p: &[f64; 6], zz: f64, w2: f64, w4: f64) -> f64 {
+    ((p[5] + p[4] * zz) + w2 * (p[3] + p[2] * zz)) + w4 * (p[1] + p[0] * zz)
+}
+
 /// One angle.
 #[inline(always)]
 fn lane(x: f64) -> (f64, f64) {
@@ -136,15 +149,16 @@ fn lane(x: f64) -> (f64, f64) {
     if a.is_nan() || a > REDUCTION_LIMIT {
         return x.sin_cos();
     }
-    // y = the octant rounded up to even, so that z = |x| − y π/4 lies in [−π/4, π/4].
-    let mut y = (a * FOUR_OVER_PI).floor();
-    let odd = y - 2.0 * (0.5 * y).floor();
-    y += odd;
-    let j = y - 8.0 * (0.125 * y).floor(); // 0, 2, 4 or 6
-    let z = ((a - y * DP1) - y * DP2) - y * DP3;
+    // r = the nearest quadrant, so that z = |x| − r π/2 lies in [−π/4, π/4]; j = 2 (r mod 4),
+    // the octant of Cephes (which rounds the octant up to even: the same but at exact ties).
+    let r = (a * TWO_OVER_PI).round_ties_even();
+    let j = 2.0 * (r - 4.0 * (0.25 * r).floor()); // 0, 2, 4 or 6
+    let z = ((a - r * PIO2_1) - r * PIO2_2) - r * PIO2_3;
     let zz = z * z;
-    let ps = z + z * zz * (((((SIN[0] * zz + SIN[1]) * zz + SIN[2]) * zz + SIN[3]) * zz + SIN[4]) * zz + SIN[5]);
-    let pc = (1.0 - 0.5 * zz) + zz * zz * (((((COS[0] * zz + COS[1]) * zz + COS[2]) * zz + COS[3]) * zz + COS[4]) * zz + COS[5]);
+    let w2 = zz * zz;
+    let w4 = w2 * w2;
+    let ps = z + z * zz * estrin(&SIN, zz, w2, w4);
+    let pc = (1.0 - 0.5 * zz) + w2 * estrin(&COS, zz, w2, w4);
     // Octant 0: (ps, pc); 2: (pc, −ps); 4: (−ps, −pc); 6: (−pc, ps). sin is odd in x, cos even.
     let swap = j == 2.0 || j == 6.0;
     let (sv, cv) = if swap { (pc, ps) } else { (ps, pc) };
@@ -214,6 +228,18 @@ mod avx2 {
         }
     }
 
+    /// [`super::estrin`] on four lanes, operation for operation. (A function
+    /// rather than a closure: a closure's intrinsics were not inlined.)
+    #[inline(always)]
+    unsafe fn estrin(p: &[f64; 6], zz: __m256d, w2: __m256d, w4: __m256d) -> __m256d {
+        // SAFETY: the caller runs on a CPU with AVX2 (this function's contract).
+        unsafe {
+            let pair = |hi: f64, lo: f64| _mm256_add_pd(_mm256_set1_pd(lo), _mm256_mul_pd(_mm256_set1_pd(hi), zz));
+            let (a, b, c) = (pair(p[4], p[5]), pair(p[2], p[3]), pair(p[0], p[1]));
+            _mm256_add_pd(_mm256_add_pd(a, _mm256_mul_pd(w2, b)), _mm256_mul_pd(w4, c))
+        }
+    }
+
     #[inline(always)]
     unsafe fn four(x: __m256d) -> (__m256d, __m256d) {
         // SAFETY: the caller runs on a CPU with AVX2 (this function's contract).
@@ -222,24 +248,17 @@ mod avx2 {
             let a = _mm256_andnot_pd(sign, x);
             let exceptional = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(a, _mm256_set1_pd(REDUCTION_LIMIT)));
             let k = |v: f64| _mm256_set1_pd(v);
-            let mut y = _mm256_floor_pd(_mm256_mul_pd(a, k(FOUR_OVER_PI)));
-            let odd = _mm256_sub_pd(y, _mm256_mul_pd(k(2.0), _mm256_floor_pd(_mm256_mul_pd(k(0.5), y))));
-            y = _mm256_add_pd(y, odd);
-            let j = _mm256_sub_pd(y, _mm256_mul_pd(k(8.0), _mm256_floor_pd(_mm256_mul_pd(k(0.125), y))));
+            let r = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(_mm256_mul_pd(a, k(TWO_OVER_PI)));
+            let j = _mm256_mul_pd(k(2.0), _mm256_sub_pd(r, _mm256_mul_pd(k(4.0), _mm256_floor_pd(_mm256_mul_pd(k(0.25), r)))));
             let z = _mm256_sub_pd(
-                _mm256_sub_pd(_mm256_sub_pd(a, _mm256_mul_pd(y, k(DP1))), _mm256_mul_pd(y, k(DP2))),
-                _mm256_mul_pd(y, k(DP3)),
+                _mm256_sub_pd(_mm256_sub_pd(a, _mm256_mul_pd(r, k(PIO2_1))), _mm256_mul_pd(r, k(PIO2_2))),
+                _mm256_mul_pd(r, k(PIO2_3)),
             );
             let zz = _mm256_mul_pd(z, z);
-            let horner = |p: &[f64; 6]| {
-                let mut h = k(p[0]);
-                for &cf in &p[1..] {
-                    h = _mm256_add_pd(_mm256_mul_pd(h, zz), k(cf));
-                }
-                h
-            };
-            let ps = _mm256_add_pd(z, _mm256_mul_pd(_mm256_mul_pd(z, zz), horner(&SIN)));
-            let pc = _mm256_add_pd(_mm256_sub_pd(k(1.0), _mm256_mul_pd(k(0.5), zz)), _mm256_mul_pd(_mm256_mul_pd(zz, zz), horner(&COS)));
+            let w2 = _mm256_mul_pd(zz, zz);
+            let w4 = _mm256_mul_pd(w2, w2);
+            let ps = _mm256_add_pd(z, _mm256_mul_pd(_mm256_mul_pd(z, zz), estrin(&SIN, zz, w2, w4)));
+            let pc = _mm256_add_pd(_mm256_sub_pd(k(1.0), _mm256_mul_pd(k(0.5), zz)), _mm256_mul_pd(w2, estrin(&COS, zz, w2, w4)));
             let is2 = _mm256_cmp_pd::<_CMP_EQ_OQ>(j, k(2.0));
             let is4 = _mm256_cmp_pd::<_CMP_EQ_OQ>(j, k(4.0));
             let is6 = _mm256_cmp_pd::<_CMP_EQ_OQ>(j, k(6.0));

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use solver::model::{
     AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, Potential, StaticsData,
-    StaticsKernel,
+    StaticsKernel, TmtData,
 };
 
 use crate::check::{self, assert_close, assert_close_floor, flat};
@@ -280,6 +280,10 @@ pub fn check_model<
         model.evaluate(&q, &qd, &u, &ud, &mut data);
         let separate = KernelData { x, t, g, c, c_q, c_conv: cc, c_u, c_bias: cb, mass: mm, gravity: qg, bias: h };
         assert_eq!(data, separate, "the combined kernel equals the separate kernels");
+        let mut tmt = TmtData::default();
+        model.tmt_terms(&q, &qd, &u, &mut tmt);
+        let separate = TmtData { x, t, g, c, c_q, c_conv: cc, mass: mm };
+        assert_eq!(tmt, separate, "tmt_terms equals the separate kernels");
         let mut st = StaticsData::default();
         model.statics(&q, &u, &mut st);
         let separate = StaticsData { x, points: p, point_jacobians: jp, rotations: rot, origins: org, gravity: qg, c_u };

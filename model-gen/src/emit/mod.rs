@@ -13,7 +13,7 @@
 //! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraint_convective`, `constraint_input_jacobian`, `constraint_bias` |
 //! | `MassProperties` | `mass_matrix`, `generalized_gravity`, `inertial_bias` |
 //! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
-//! | `Combined` | `evaluate` |
+//! | `Combined` | `evaluate`, `tmt_terms` |
 //! | `StaticsKernel` | `statics` |
 //!
 //! The kernels themselves are listed in `kernels::kernels`; the matrix kernels
@@ -308,6 +308,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
             #[inline]
             fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
+            #[inline]
+            fn tmt_terms(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::TmtData<NQ, NX, NC>) { tmt_terms(self, q, qd, u, data) }
         }
         impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
             #[inline]
