@@ -10,15 +10,19 @@ use std::collections::HashSet;
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+use syn::{Expr, Stmt};
 
+use super::ast;
 use super::expr::{Prec, Renderer};
 use super::{EmittedKernel, Ops, doc_attrs};
 use crate::expr::{Arena, ExprId, Node, SymbolKind};
 use crate::kernels::{Arg, Kernel};
 use crate::schedule::{Schedule, schedule};
 
-/// Emits one kernel's function.
-pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> EmittedKernel {
+/// Emits one kernel: its statistics, and its functions as syntax trees (the
+/// function itself and, for a kernel with sines and cosines, the two it
+/// dispatches to).
+pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> (EmittedKernel, Vec<syn::Item>) {
     let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
     let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data"];
     for o in &kernel.outputs {
@@ -26,7 +30,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     }
     let plan: Schedule = schedule(arena, &roots, &reserved);
     let mut r = Renderer { arena, names: &plan.names, ops: Ops::default() };
-    let mut body = TokenStream::new();
+    let mut body: Vec<Stmt> = Vec::new();
 
     // Arguments actually read.
     let mut used_args = [false; 4];
@@ -34,12 +38,11 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     for &s in &plan.symbols {
         let info = arena.symbol_info(s);
         let e = arena.lookup(&Node::Sym(s)).unwrap_or_else(|| unreachable!("used symbols are nodes"));
-        let name = format_ident!("{}", plan.names[&e]);
+        let name = ast::pat(&plan.names[&e]);
         let (src, idx) = match info.kind {
             SymbolKind::Parameter(_) => {
                 model_used = true;
-                let field = format_ident!("{}", info.name);
-                body.extend(quote!(let #name = m.#field;));
+                body.push(ast::local(name, ast::field(ast::name("m"), &info.name)));
                 continue;
             }
             SymbolKind::Coordinate(i) => (Arg::Q, i),
@@ -49,9 +52,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             SymbolKind::Free => unreachable!("models have no free symbols"),
         };
         used_args[src as usize] = true;
-        let arg = format_ident!("{}", src.name());
-        let idx = Literal::usize_unsuffixed(idx);
-        body.extend(quote!(let #name = #arg[#idx];));
+        body.push(ast::local(name, ast::index(ast::name(src.name()), idx)));
     }
 
     let mut done = HashSet::new();
@@ -74,18 +75,12 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         if is_sin { angles[k].1 = Some(e) } else { angles[k].2 = Some(e) }
     }
     if !angles.is_empty() {
-        let pattern = |part: Option<ExprId>| match part {
-            Some(e) => {
-                let n = format_ident!("{}", plan.names[&e]);
-                quote!(#n)
-            }
-            None => quote!(_),
-        };
-        let sins: Vec<TokenStream> = angles.iter().map(|a| pattern(a.1)).collect();
-        let coss: Vec<TokenStream> = angles.iter().map(|a| pattern(a.2)).collect();
-        let xs: Vec<TokenStream> = angles.iter().map(|a| r.expr(a.0).ts).collect();
+        let pattern = |part: Option<ExprId>| part.map_or_else(ast::wild, |e| ast::pat(&plan.names[&e]));
+        let sins = ast::pat_slice(angles.iter().map(|a| pattern(a.1)));
+        let coss = ast::pat_slice(angles.iter().map(|a| pattern(a.2)));
+        let xs: Vec<Expr> = angles.iter().map(|a| r.expr(a.0).expr).collect();
         r.ops.trig += 2 * angles.len() as u32;
-        body.extend(quote!(let ([#(#sins),*], [#(#coss),*]) = trig.sin_cos([#(#xs),*]);));
+        body.push(ast::local(ast::pat_tuple([sins, coss]), ast::method(ast::name("trig"), "sin_cos", [ast::array(xs)])));
         for a in &angles {
             done.extend(a.1.into_iter().chain(a.2));
         }
@@ -98,55 +93,47 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             // The first of sin x and cos x in dependency order brings both.
             done.insert(if e == sin { cos } else { sin });
             let Node::Sin(x) = *arena.node(sin) else { unreachable!("a sin_cos pair starts with a sine") };
-            let (s, c) = (format_ident!("{}", plan.names[&sin]), format_ident!("{}", plan.names[&cos]));
+            let pair = ast::pat_tuple([ast::pat(&plan.names[&sin]), ast::pat(&plan.names[&cos])]);
             r.ops.trig += 2;
             let x = r.expr(x).at_least(Prec::Atom);
-            body.extend(quote!(let (#s, #c) = #x.sin_cos();));
+            body.push(ast::local(pair, ast::method(x, "sin_cos", [])));
             continue;
         }
-        let name = format_ident!("{}", plan.names[&e]);
-        let value = r.define(e).ts;
-        body.extend(quote!(let #name = #value;));
+        let value = r.define(e).expr;
+        body.push(ast::local(ast::pat(&plan.names[&e]), value));
     }
 
     // Outputs.
     let mut params = Vec::new();
     let mut param_names = Vec::new();
     for o in &kernel.outputs {
-        let place = if kernel.data.is_some() {
-            let f = format_ident!("{}", o.name);
-            quote!(data.#f)
-        } else {
+        if kernel.data.is_none() {
             // An empty output (no bodies with inertia, say) is an unused argument.
             let f = format_ident!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name);
             let ty = array_type(&o.dims);
             params.push(quote!(#f: &mut #ty));
-            param_names.push(f.clone());
-            quote!(#f)
-        };
+            param_names.push(f);
+        }
         if o.exprs.is_empty() {
             continue;
         }
+        let place = || if kernel.data.is_some() { ast::field(ast::name("data"), o.name) } else { ast::name(o.name) };
         if o.exprs.iter().any(|&e| arena.is_zero(e)) {
             // `[[0.0; C]; R]`, or `0.0` for a scalar.
             let zeros = zero_array(&o.dims);
-            if kernel.data.is_some() {
-                body.extend(quote!(#place = #zeros;));
-            } else {
-                body.extend(quote!(*#place = #zeros;));
-            }
+            let target = if kernel.data.is_some() { place() } else { ast::deref(place()) };
+            body.push(ast::assign(target, zeros));
         }
         for (k, &e) in o.exprs.iter().enumerate() {
             if arena.is_zero(e) {
                 continue;
             }
-            let value = r.expr(e).ts;
+            let value = r.expr(e).expr;
             if o.dims.is_empty() && kernel.data.is_none() {
                 // A scalar argument, `out: &mut f64`.
-                body.extend(quote!(*#place = #value;));
+                body.push(ast::assign(ast::deref(place()), value));
             } else {
-                let index = index_tokens(&o.dims, k);
-                body.extend(quote!(#place #index = #value;));
+                body.push(ast::assign(indexed(place(), &o.dims, k), value));
             }
         }
     }
@@ -210,20 +197,23 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             #[doc = #body_doc]
             #[inline(always)]
             #allow
-            fn #body_fn(trig: impl #runtime::trig::SinCos, #(#args),*) {
-                #body
-            }
+            fn #body_fn(trig: impl #runtime::trig::SinCos, #(#args),*) {}
         }
     } else {
         quote! {
             #doc
             #allow
-            pub fn #fname(#(#args),*) {
-                #body
-            }
+            pub fn #fname(#(#args),*) {}
         }
     };
-    EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }
+    // The functions around the body are few tokens: parsed, then given the body
+    // built as a tree (the last function is the one that computes).
+    let mut items = syn::parse2::<syn::File>(tokens).unwrap_or_else(|e| unreachable!("a kernel's signature is valid Rust: {e}")).items;
+    match items.last_mut() {
+        Some(syn::Item::Fn(f)) => f.block.stmts = body,
+        _ => unreachable!("a kernel ends with the function that computes it"),
+    }
+    (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }, items)
 }
 
 fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
@@ -235,11 +225,14 @@ fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
     ty
 }
 
-fn zero_array(dims: &[(&'static str, usize)]) -> TokenStream {
-    let mut v = quote!(0.0);
+fn zero_array(dims: &[(&'static str, usize)]) -> Expr {
+    let mut v = ast::lit(Literal::f64_unsuffixed(0.0));
     for (name, _) in dims.iter().rev() {
-        let n = size_tokens(name);
-        v = quote!([#v; #n]);
+        let n = match name.parse::<usize>() {
+            Ok(n) => ast::usize_lit(n),
+            Err(_) => ast::name(name),
+        };
+        v = ast::repeat(v, n);
     }
     v
 }
@@ -257,16 +250,15 @@ fn size_tokens(name: &str) -> TokenStream {
     }
 }
 
-fn index_tokens(dims: &[(&'static str, usize)], flat: usize) -> TokenStream {
+/// `place[i][j]…` for the entry `flat` of a row-major output of dimensions `dims`.
+fn indexed(place: Expr, dims: &[(&'static str, usize)], flat: usize) -> Expr {
     let mut idx = Vec::with_capacity(dims.len());
     let mut rest = flat;
     for (_, n) in dims.iter().rev() {
         idx.push(rest % n);
         rest /= n;
     }
-    idx.reverse();
-    let lits = idx.into_iter().map(Literal::usize_unsuffixed);
-    quote!(#([#lits])*)
+    idx.into_iter().rev().fold(place, ast::index)
 }
 
 #[cfg(test)]
