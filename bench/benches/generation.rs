@@ -1,9 +1,20 @@
 //! The time `model_gen::generate` takes (parse, derive, emit, format; no I/O)
-//! for the driver-arm topology and for spatial chains of 2 to 32 links.
+//! for the driver-arm topology, all its kernels and only the six that CasADi
+//! derives in bench/peers, and for spatial chains of 2 to 32 links.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, SamplingMode, criterion_group, criterion_main};
+
+/// The Rust kernels of CasADi's six in bench/peers/README.md, (a) to (f).
+const CASADI_KERNELS: [&str; 6] = [
+    "com_positions_and_jacobian",
+    "com_convective",
+    "constraints_jacobian_and_convective",
+    "mass_matrix",
+    "evaluate",
+    "constraints_and_jacobian",
+];
 
 /// Chain lengths measured.
 const CHAINS: [usize; 5] = [2, 4, 8, 16, 32];
@@ -24,6 +35,11 @@ fn generation(c: &mut Criterion) {
     group.sampling_mode(SamplingMode::Flat).sample_size(10);
     group.bench_function("arm", |b| {
         b.iter(|| model_gen::generate("models/driver_arm.toml", black_box(&arm), &options).expect("the arm topology generates"))
+    });
+    // Only the kernels CasADi derives in bench/peers (its (a) to (f)), for a like-for-like comparison.
+    let six = model_gen::Options { kernels: Some(CASADI_KERNELS.map(str::to_owned).to_vec()), ..model_gen::Options::default() };
+    group.bench_function("arm-six-kernels", |b| {
+        b.iter(|| model_gen::generate("models/driver_arm.toml", black_box(&arm), &six).expect("the arm topology generates"))
     });
     for n in CHAINS {
         let source = tests::chain_source(&template, n);

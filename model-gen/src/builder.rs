@@ -51,6 +51,12 @@ impl Config {
         self
     }
 
+    /// Emits only the named kernels (see [`Options::kernels`]); by default all.
+    pub fn kernels<S: Into<String>>(&mut self, names: impl IntoIterator<Item = S>) -> &mut Self {
+        self.options.kernels = Some(names.into_iter().map(Into::into).collect());
+        self
+    }
+
     /// Whether to print `cargo:rerun-if-changed=<file>` (default yes; turn off outside build scripts).
     pub fn emit_rerun_if_changed(&mut self, on: bool) -> &mut Self {
         self.rerun_if_changed = on;

@@ -22,11 +22,23 @@ pub use topology::Topology;
 pub struct Options {
     /// The path of the crate that defines the model traits, `::solver` by default.
     pub runtime: String,
+    /// The kernels to emit, by function name (`mass_matrix`, …); `None`, the
+    /// default, emits them all.
+    ///
+    /// For a program that calls only a few kernels, and for comparing the
+    /// generation with a tool that derives only those. The kernels keep their
+    /// usual order whatever the order of the names, and the rest of the file
+    /// (sizes, names, `Model`, `DESCRIPTION`, which lists only the emitted
+    /// kernels) stays; a sparsity pattern comes with its kernel, and a
+    /// `solver::model` trait is implemented only when all the kernels of its
+    /// methods are emitted. A name that is no kernel is an [`Error::Config`]
+    /// that lists the kernels.
+    pub kernels: Option<Vec<String>>,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { runtime: "::solver".to_owned() }
+        Options { runtime: "::solver".to_owned(), kernels: None }
     }
 }
 
@@ -69,7 +81,7 @@ pub fn generate(name: &str, source: &str, options: &Options) -> Result<Generated
 /// Derives and emits the code of a validated topology.
 pub fn generate_topology(topo: &Topology, options: &Options) -> Result<GeneratedFile, Error> {
     let derived = kinematics::derive(topo);
-    let kernels = kernels::kernels(topo, &derived);
+    let kernels = select(kernels::kernels(topo, &derived), options.kernels.as_deref())?;
     check_finite(topo, &derived, &kernels)?;
     let (content, emitted) = emit::emit_file(topo, &derived, &kernels, &emit::EmitOptions { runtime: options.runtime.clone() })?;
     let stats = emitted
@@ -87,6 +99,20 @@ pub fn generate_topology(topo: &Topology, options: &Options) -> Result<Generated
         kernels: stats,
         nodes: derived.arena.len(),
     })
+}
+
+/// The kernels named in `names` (all of them for `None`), in emission order.
+fn select(all: Vec<kernels::Kernel>, names: Option<&[String]>) -> Result<Vec<kernels::Kernel>, Error> {
+    let Some(names) = names else { return Ok(all) };
+    let known: Vec<&str> = all.iter().map(|k| k.name).collect();
+    if let Some(unknown) = names.iter().find(|n| !known.contains(&n.as_str())) {
+        let list = known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
+        return Err(Error::Config(format!(
+            "error: no kernel is named `{unknown}`: {}",
+            topology::suggest(unknown, &known, &format!("the kernels are {list}"))
+        )));
+    }
+    Ok(all.into_iter().filter(|k| names.iter().any(|n| n == k.name)).collect())
 }
 
 /// A literal division by zero (`"1/0"`) folds to a non-finite constant; refuse
@@ -110,4 +136,75 @@ fn check_finite(topo: &Topology, d: &kinematics::Derived, kernels: &[kernels::Ke
         stack.extend_from_slice(d.arena.node(e).children());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Error, Options, generate};
+
+    const PENDULUM: &str = r#"name = "pendulum"
+coordinates = ["phi"]
+gravity = [0, 0, "-g"]
+[parameters]
+l = 1.0
+m = 2.0
+g = 9.81
+[[bodies]]
+name = "bob"
+parent = "ground"
+rotations = [["y", "phi"]]
+com = [0, 0, "-l"]
+mass = "m"
+"#;
+
+    fn only(names: &[&str]) -> Options {
+        Options { kernels: Some(names.iter().map(|n| n.to_string()).collect()), ..Options::default() }
+    }
+
+    /// The names of the `pub fn`s of `code`, in order.
+    fn public_functions(code: &str) -> Vec<String> {
+        let file = syn::parse_file(code).expect("the generated code parses");
+        file.items
+            .iter()
+            .filter_map(|i| match i {
+                syn::Item::Fn(f) if matches!(f.vis, syn::Visibility::Public(_)) => Some(f.sig.ident.to_string()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_selection_emits_exactly_its_kernels_in_the_usual_order() {
+        let file = generate("pendulum.toml", PENDULUM, &only(&["mass_matrix", "evaluate", "com_positions"])).unwrap();
+        assert_eq!(public_functions(&file.content), ["com_positions", "mass_matrix", "evaluate"]);
+        let described: Vec<&str> = file.kernels.iter().map(|k| k.name).collect();
+        assert_eq!(described, ["com_positions", "mass_matrix", "evaluate"]);
+        assert!(file.content.contains("3 kernels."), "{}", &file.content[..400]);
+        // `evaluate` alone makes `Combined`; `Kinematics` and `MassProperties` miss kernels.
+        assert!(file.content.contains("impl ::solver::model::Combined<NQ, NU, NX, NC> for Model {"));
+        assert!(file.content.contains("impl ::solver::model::Described for Model {"));
+        assert!(!file.content.contains("impl ::solver::model::Kinematics<"));
+        assert!(!file.content.contains("impl ::solver::model::MassProperties<"));
+        // The sparsity pattern comes with its kernel.
+        assert!(file.content.contains("pub const MASS_MATRIX_NONZEROS"));
+        assert!(!file.content.contains("pub const COM_JACOBIAN_NONZEROS"));
+    }
+
+    #[test]
+    fn selecting_every_kernel_is_the_default() {
+        let all = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap();
+        let names: Vec<&str> = all.kernels.iter().map(|k| k.name).collect();
+        let selected = generate("pendulum.toml", PENDULUM, &only(&names)).unwrap();
+        assert_eq!(selected.content, all.content);
+    }
+
+    #[test]
+    fn an_unknown_kernel_is_named_with_the_valid_ones() {
+        let err = generate("pendulum.toml", PENDULUM, &only(&["mass_matrix", "mass_matrx"])).unwrap_err();
+        let Error::Config(message) = &err else { panic!("not a configuration error: {err}") };
+        assert!(message.contains("no kernel is named `mass_matrx`"), "{message}");
+        assert!(message.contains("did you mean `mass_matrix`?"), "{message}");
+        assert!(message.contains("the kernels are `com_positions`, `com_jacobian`,"), "{message}");
+        assert!(message.contains("`evaluate`"), "{message}");
+    }
 }

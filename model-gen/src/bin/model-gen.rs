@@ -29,6 +29,10 @@ struct Cli {
     /// Print the kernels' sizes and operation counts on standard error.
     #[arg(long)]
     stats: bool,
+    /// Emit only these kernels, comma-separated (default: all); a trait is
+    /// implemented only when all the kernels of its methods are emitted.
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    kernels: Option<Vec<String>>,
 }
 
 fn main() -> ExitCode {
@@ -42,7 +46,8 @@ fn main() -> ExitCode {
         }
     };
     let start = Instant::now();
-    let file = match model_gen::generate(&name, &source, &model_gen::Options { runtime: cli.runtime.clone() }) {
+    let file = match model_gen::generate(&name, &source, &model_gen::Options { runtime: cli.runtime.clone(), kernels: cli.kernels.clone() })
+    {
         Ok(f) => f,
         Err(e) => {
             eprintln!("{e}");

@@ -1,4 +1,4 @@
-//! Rust code for a model: built with `quote!`, parsed with `syn`, printed with `prettyplease`.
+//! Rust code for a model: built as `syn` trees, printed with `prettyplease`.
 //!
 //! [`kernel`] writes one function per kernel; this module assembles the file:
 //! sizes, names, sparsity patterns, the parameter struct, the description,
@@ -19,6 +19,13 @@
 //! The kernels themselves are listed in `kernels::kernels`; the matrix kernels
 //! also get their sparsity pattern (`COM_JACOBIAN_NONZEROS`, …,
 //! `GRAVITY_STIFFNESS_NONZEROS`).
+//!
+//! Given a selection of the kernels ([`crate::Options::kernels`]), the file has
+//! just those functions and their sparsity patterns, and implements a trait
+//! only when all the kernels of the table's row are among them.
+//!
+//! The kernels are built as `syn` trees directly ([`ast`]); the rest, a few
+//! hundred lines, is written with `quote!` and parsed.
 
 mod ast;
 mod expr;
@@ -234,83 +241,145 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
 
         #description
     };
-    let tail = quote! {
-        impl #rt::model::Kinematics<NQ, NX> for Model {
-            #[inline]
-            fn com_positions(&self, q: &[f64; NQ], x: &mut [f64; NX]) { com_positions(self, q, x) }
-            #[inline]
-            fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]) { com_jacobian(self, q, t) }
-            #[inline]
-            fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]) { com_convective(self, q, qd, g) }
-            #[inline]
-            fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) { com_positions_and_jacobian(self, q, x, t) }
-        }
-        impl #rt::model::PointKinematics<NQ, NPX> for Model {
-            #[inline]
-            fn point_positions(&self, q: &[f64; NQ], p: &mut [f64; NPX]) { point_positions(self, q, p) }
-            #[inline]
-            fn point_jacobians(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NPX]) { point_jacobians(self, q, j) }
-            #[inline]
-            fn point_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NPX]) { point_convective(self, q, qd, out) }
-        }
-        impl #rt::model::Frames<NQ, NB> for Model {
-            #[inline]
-            fn body_frames(&self, q: &[f64; NQ], rotations: &mut [[[f64; 3]; 3]; NB], origins: &mut [[f64; 3]; NB]) { body_frames(self, q, rotations, origins) }
-            #[inline]
-            fn joint_axes(&self, q: &[f64; NQ], axes: &mut [[f64; 3]; NQ]) { joint_axes(self, q, axes) }
-        }
-        impl #rt::model::AngularKinematics<NQ, NW> for Model {
-            #[inline]
-            fn angular_velocity_jacobian(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NW]) { angular_velocity_jacobian(self, q, j) }
-            #[inline]
-            fn angular_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NW]) { angular_convective(self, q, qd, out) }
-        }
-        impl #rt::model::Constraints<NQ, NU, NC> for Model {
-            #[inline]
-            fn constraints(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC]) { constraints(self, q, u, c) }
-            #[inline]
-            fn constraint_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_q: &mut [[f64; NQ]; NC]) { constraint_jacobian(self, q, u, c_q) }
-            #[inline]
-            fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
-            #[inline]
-            fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
-            #[inline]
-            fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
-            #[inline]
-            fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
-            #[inline]
-            fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]) { constraint_bias(self, q, qd, u, ud, out) }
-        }
-        impl #rt::model::MassProperties<NQ> for Model {
-            #[inline]
-            fn mass_matrix(&self, q: &[f64; NQ], m: &mut [[f64; NQ]; NQ]) { mass_matrix(self, q, m) }
-            #[inline]
-            fn generalized_gravity(&self, q: &[f64; NQ], out: &mut [f64; NQ]) { generalized_gravity(self, q, out) }
-            #[inline]
-            fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]) { inertial_bias(self, q, qd, out) }
-        }
-        impl #rt::model::Potential<NQ> for Model {
-            #[inline]
-            fn potential_energy(&self, q: &[f64; NQ]) -> f64 {
-                let mut v = 0.0;
-                potential_energy(self, q, &mut v);
-                v
-            }
-            #[inline]
-            fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]) { gravity_stiffness(self, q, k) }
-        }
-        impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
-            #[inline]
-            fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
-        }
-        impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
-            #[inline]
-            fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
-        }
-        impl #rt::model::Described for Model {
-            const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
-        }
-    };
+    // A trait is implemented when all its methods' kernels are emitted (all of
+    // them by default; a selection of kernels may leave some traits out).
+    let impls: [(&[&str], TokenStream); 10] = [
+        (
+            &["com_positions", "com_jacobian", "com_convective", "com_positions_and_jacobian"],
+            quote! {
+                impl #rt::model::Kinematics<NQ, NX> for Model {
+                    #[inline]
+                    fn com_positions(&self, q: &[f64; NQ], x: &mut [f64; NX]) { com_positions(self, q, x) }
+                    #[inline]
+                    fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]) { com_jacobian(self, q, t) }
+                    #[inline]
+                    fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]) { com_convective(self, q, qd, g) }
+                    #[inline]
+                    fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) { com_positions_and_jacobian(self, q, x, t) }
+                }
+            },
+        ),
+        (
+            &["point_positions", "point_jacobians", "point_convective"],
+            quote! {
+                impl #rt::model::PointKinematics<NQ, NPX> for Model {
+                    #[inline]
+                    fn point_positions(&self, q: &[f64; NQ], p: &mut [f64; NPX]) { point_positions(self, q, p) }
+                    #[inline]
+                    fn point_jacobians(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NPX]) { point_jacobians(self, q, j) }
+                    #[inline]
+                    fn point_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NPX]) { point_convective(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &["body_frames", "joint_axes"],
+            quote! {
+                impl #rt::model::Frames<NQ, NB> for Model {
+                    #[inline]
+                    fn body_frames(&self, q: &[f64; NQ], rotations: &mut [[[f64; 3]; 3]; NB], origins: &mut [[f64; 3]; NB]) { body_frames(self, q, rotations, origins) }
+                    #[inline]
+                    fn joint_axes(&self, q: &[f64; NQ], axes: &mut [[f64; 3]; NQ]) { joint_axes(self, q, axes) }
+                }
+            },
+        ),
+        (
+            &["angular_velocity_jacobian", "angular_convective"],
+            quote! {
+                impl #rt::model::AngularKinematics<NQ, NW> for Model {
+                    #[inline]
+                    fn angular_velocity_jacobian(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NW]) { angular_velocity_jacobian(self, q, j) }
+                    #[inline]
+                    fn angular_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NW]) { angular_convective(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &[
+                "constraints",
+                "constraint_jacobian",
+                "constraints_and_jacobian",
+                "constraint_convective",
+                "constraints_jacobian_and_convective",
+                "constraint_input_jacobian",
+                "constraint_bias",
+            ],
+            quote! {
+                impl #rt::model::Constraints<NQ, NU, NC> for Model {
+                    #[inline]
+                    fn constraints(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC]) { constraints(self, q, u, c) }
+                    #[inline]
+                    fn constraint_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_q: &mut [[f64; NQ]; NC]) { constraint_jacobian(self, q, u, c_q) }
+                    #[inline]
+                    fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
+                    #[inline]
+                    fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
+                    #[inline]
+                    fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
+                    #[inline]
+                    fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
+                    #[inline]
+                    fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]) { constraint_bias(self, q, qd, u, ud, out) }
+                }
+            },
+        ),
+        (
+            &["mass_matrix", "generalized_gravity", "inertial_bias"],
+            quote! {
+                impl #rt::model::MassProperties<NQ> for Model {
+                    #[inline]
+                    fn mass_matrix(&self, q: &[f64; NQ], m: &mut [[f64; NQ]; NQ]) { mass_matrix(self, q, m) }
+                    #[inline]
+                    fn generalized_gravity(&self, q: &[f64; NQ], out: &mut [f64; NQ]) { generalized_gravity(self, q, out) }
+                    #[inline]
+                    fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]) { inertial_bias(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &["potential_energy", "gravity_stiffness"],
+            quote! {
+                impl #rt::model::Potential<NQ> for Model {
+                    #[inline]
+                    fn potential_energy(&self, q: &[f64; NQ]) -> f64 {
+                        let mut v = 0.0;
+                        potential_energy(self, q, &mut v);
+                        v
+                    }
+                    #[inline]
+                    fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]) { gravity_stiffness(self, q, k) }
+                }
+            },
+        ),
+        (
+            &["evaluate"],
+            quote! {
+                impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
+                    #[inline]
+                    fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
+                }
+            },
+        ),
+        (
+            &["statics"],
+            quote! {
+                impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
+                    #[inline]
+                    fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
+                }
+            },
+        ),
+        (
+            &[],
+            quote! {
+                impl #rt::model::Described for Model {
+                    const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
+                }
+            },
+        ),
+    ];
+    let tail: TokenStream =
+        impls.into_iter().filter(|(needs, _)| needs.iter().all(|n| emitted.iter().any(|k| k.kernel.name == *n))).map(|(_, t)| t).collect();
     // The kernels are already trees; only the rest of the file goes through the parser.
     let parse = |tokens| syn::parse2::<syn::File>(tokens).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() });
     let mut file = parse(head)?;

@@ -774,7 +774,7 @@ fn zero_vector() -> [Ast; 3] {
 }
 
 /// "did you mean `x`?" when a known name is close, else `otherwise`.
-fn suggest(name: &str, known: &[&str], otherwise: &str) -> String {
+pub(crate) fn suggest(name: &str, known: &[&str], otherwise: &str) -> String {
     let best = known
         .iter()
         .map(|k| (strsim::damerau_levenshtein(name, k), *k))

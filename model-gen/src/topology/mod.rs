@@ -46,6 +46,9 @@
 mod check;
 mod raw;
 
+/// "did you mean …?", for names outside the topology file too (the kernels).
+pub(crate) use check::suggest;
+
 use crate::error::{Diagnostic, Error};
 use crate::formula::Ast;
 
