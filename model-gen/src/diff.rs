@@ -18,9 +18,8 @@
 //! assert!(a.is_zero(dy));
 //! ```
 
-use std::collections::HashMap;
-
 use crate::expr::{Arena, ExprId, Node, SymbolId};
+use crate::hash::FxHashMap;
 
 impl Arena {
     /// ∂e/∂v, simplified, memoized per (node, variable).
@@ -135,14 +134,14 @@ impl Arena {
 /// ```
 #[derive(Clone, Debug)]
 pub struct TimeDerivative {
-    rates: HashMap<SymbolId, ExprId>,
-    memo: HashMap<ExprId, ExprId>,
+    rates: FxHashMap<SymbolId, ExprId>,
+    memo: FxHashMap<ExprId, ExprId>,
 }
 
 impl TimeDerivative {
     /// A derivative in which each listed symbol moves at the given rate.
     pub fn new(rates: impl IntoIterator<Item = (SymbolId, ExprId)>) -> Self {
-        TimeDerivative { rates: rates.into_iter().collect(), memo: HashMap::new() }
+        TimeDerivative { rates: rates.into_iter().collect(), memo: FxHashMap::default() }
     }
 
     /// d/dt of `e`, memoized per node.

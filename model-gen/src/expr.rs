@@ -25,8 +25,9 @@
 //! assert_eq!(p, q);
 //! ```
 
-use std::collections::HashMap;
 use std::fmt;
+
+use crate::hash::FxHashMap;
 
 /// Index of a node in an [`Arena`]. Children have smaller ids than parents.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -144,11 +145,11 @@ impl Node {
 #[derive(Clone, Debug)]
 pub struct Arena {
     nodes: Vec<Node>,
-    memo: HashMap<Node, ExprId>,
+    memo: FxHashMap<Node, ExprId>,
     symbols: Vec<Symbol>,
-    symbol_index: HashMap<String, SymbolId>,
-    pub(crate) diff_memo: HashMap<(ExprId, SymbolId), ExprId>,
-    hints: HashMap<ExprId, String>,
+    symbol_index: FxHashMap<String, SymbolId>,
+    pub(crate) diff_memo: FxHashMap<(ExprId, SymbolId), ExprId>,
+    hints: FxHashMap<ExprId, String>,
     zero: ExprId,
     one: ExprId,
 }
@@ -164,11 +165,11 @@ impl Arena {
     pub fn new() -> Self {
         let mut a = Arena {
             nodes: Vec::new(),
-            memo: HashMap::new(),
+            memo: FxHashMap::default(),
             symbols: Vec::new(),
-            symbol_index: HashMap::new(),
-            diff_memo: HashMap::new(),
-            hints: HashMap::new(),
+            symbol_index: FxHashMap::default(),
+            diff_memo: FxHashMap::default(),
+            hints: FxHashMap::default(),
             zero: ExprId(0),
             one: ExprId(0),
         };
@@ -284,11 +285,11 @@ impl Arena {
     /// Used by tests to check that rewriting preserves values; generated code
     /// never goes through here.
     pub fn eval(&self, id: ExprId, env: &dyn Fn(SymbolId) -> f64) -> f64 {
-        let mut memo: HashMap<ExprId, f64> = HashMap::new();
+        let mut memo: FxHashMap<ExprId, f64> = FxHashMap::default();
         self.eval_memo(id, env, &mut memo)
     }
 
-    fn eval_memo(&self, id: ExprId, env: &dyn Fn(SymbolId) -> f64, memo: &mut HashMap<ExprId, f64>) -> f64 {
+    fn eval_memo(&self, id: ExprId, env: &dyn Fn(SymbolId) -> f64, memo: &mut FxHashMap<ExprId, f64>) -> f64 {
         if let Some(&v) = memo.get(&id) {
             return v;
         }

@@ -37,11 +37,10 @@
 //! The world axis of coordinate i is the column a of the frame in which its
 //! elementary rotation about axis a is applied.
 
-use std::collections::HashMap;
-
 use crate::diff::TimeDerivative;
 use crate::expr::{Arena, ExprId, SymbolId, SymbolKind};
 use crate::formula::{Ast, Func};
+use crate::hash::FxHashMap;
 use crate::topology::{Axis, Target, Topology};
 
 /// The symbols of a model, by role, in declaration order.
@@ -118,7 +117,7 @@ pub struct Derived {
 
 struct Lowering {
     arena: Arena,
-    names: HashMap<String, ExprId>,
+    names: FxHashMap<String, ExprId>,
 }
 
 impl Lowering {
@@ -225,7 +224,7 @@ const XYZ: [&str; 3] = ["x", "y", "z"];
 
 /// Derives every quantity of the module docs for `topo`.
 pub fn derive(topo: &Topology) -> Derived {
-    let mut low = Lowering { arena: Arena::new(), names: HashMap::new() };
+    let mut low = Lowering { arena: Arena::new(), names: FxHashMap::default() };
     let syms = declare_symbols(topo, &mut low);
     let nb = topo.bodies.len();
     let nq = topo.coordinates.len();

@@ -7,6 +7,7 @@ pub mod emit;
 pub mod error;
 pub mod expr;
 pub mod formula;
+pub mod hash;
 pub mod kernels;
 pub mod kinematics;
 pub mod schedule;

@@ -13,9 +13,8 @@
 //! Bindings follow the arena order, in which children precede parents, so the
 //! order is a topological one and the same on every run.
 
-use std::collections::{HashMap, HashSet};
-
 use crate::expr::{Arena, ExprId, Node, SymbolId, SymbolKind};
+use crate::hash::{FxHashMap, FxHashSet};
 
 /// The plan for one kernel.
 #[derive(Clone, Debug)]
@@ -25,30 +24,31 @@ pub struct Schedule {
     /// The nodes bound with `let`, in dependency order.
     pub bound: Vec<ExprId>,
     /// The name of every bound node and every used symbol.
-    pub names: HashMap<ExprId, String>,
+    pub names: FxHashMap<ExprId, String>,
     /// Pairs (sin x, cos x) both bound, emitted as one `sin_cos` where the
     /// first of the two comes: each of the two nodes maps to the pair.
-    pub sin_cos: HashMap<ExprId, (ExprId, ExprId)>,
+    pub sin_cos: FxHashMap<ExprId, (ExprId, ExprId)>,
 }
 
 /// Plans a kernel whose outputs are `roots` (in output order; repeats allowed);
 /// `reserved` are the kernel's argument names, which no local may shadow.
 pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule {
-    let mut uses: HashMap<ExprId, u32> = HashMap::new();
+    // Indexed by node: the arena is small next to the work of a kernel.
+    let mut uses: Vec<u32> = vec![0; arena.len()];
     let mut reached: Vec<ExprId> = Vec::new();
-    let mut seen: HashSet<ExprId> = HashSet::new();
     let mut stack: Vec<ExprId> = Vec::new();
     for &r in roots {
-        *uses.entry(r).or_default() += 1;
+        uses[r.index()] += 1;
         stack.push(r);
     }
+    let mut seen = vec![false; arena.len()];
     while let Some(e) = stack.pop() {
-        if !seen.insert(e) {
+        if std::mem::replace(&mut seen[e.index()], true) {
             continue;
         }
         reached.push(e);
         for &c in arena.node(e).children() {
-            *uses.entry(c).or_default() += 1;
+            uses[c.index()] += 1;
             stack.push(c);
         }
     }
@@ -73,14 +73,14 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
             // (`a / x`, one rounding): binding it would make the product round
             // differently in kernels where it is shared.
             Node::Pow(_, n) if *n < 0 => false,
-            _ => uses.get(&e).copied().unwrap_or(0) >= 2,
+            _ => uses[e.index()] >= 2,
         })
         .collect();
 
     // Names: symbols as declared, trig of a symbol as sin_<name>, hints, else t<n>.
-    let mut names: HashMap<ExprId, String> = HashMap::new();
-    let mut taken: HashSet<String> = reserved.iter().map(|s| s.to_string()).collect();
-    let fresh = |base: String, taken: &mut HashSet<String>| -> String {
+    let mut names: FxHashMap<ExprId, String> = FxHashMap::default();
+    let mut taken: FxHashSet<String> = reserved.iter().map(|s| s.to_string()).collect();
+    let fresh = |base: String, taken: &mut FxHashSet<String>| -> String {
         let mut name = base.clone();
         let mut k = 2;
         while taken.contains(&name) {
@@ -116,8 +116,8 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
     }
 
     // sin x and cos x both bound: one sin_cos, at the first of the two.
-    let bound_set: HashSet<ExprId> = bound.iter().copied().collect();
-    let mut sin_cos = HashMap::new();
+    let bound_set: FxHashSet<ExprId> = bound.iter().copied().collect();
+    let mut sin_cos = FxHashMap::default();
     for &e in &bound {
         if let Node::Sin(x) = arena.node(e) {
             // The cos node exists in the arena iff it was ever built; look it up without building.

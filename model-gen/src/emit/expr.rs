@@ -2,14 +2,13 @@
 //! evaluation order of the node exactly (so a node rounds the same whether it
 //! is written inline or bound to a `let`).
 
-use std::collections::HashMap;
-
 use proc_macro2::Literal;
 use syn::Expr;
 
 use super::Ops;
 use super::ast::{self, Op};
 use crate::expr::{Arena, ExprId, Node};
+use crate::hash::FxHashMap;
 
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
 pub(super) enum Prec {
@@ -53,7 +52,7 @@ fn lit(v: f64) -> R {
 
 pub(super) struct Renderer<'a> {
     pub(super) arena: &'a Arena,
-    pub(super) names: &'a HashMap<ExprId, String>,
+    pub(super) names: &'a FxHashMap<ExprId, String>,
     pub(super) ops: Ops,
 }
 

@@ -6,8 +6,6 @@
 //! `*out = …;` (or `*out = 0.0;`). The outputs of a `data` kernel are fields
 //! of that argument instead (`data.mass[i][j] = …;`).
 
-use std::collections::HashSet;
-
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 use syn::{Expr, Stmt};
@@ -16,6 +14,7 @@ use super::ast;
 use super::expr::{Prec, Renderer};
 use super::{EmittedKernel, Ops, doc_attrs};
 use crate::expr::{Arena, ExprId, Node, SymbolKind};
+use crate::hash::FxHashSet;
 use crate::kernels::{Arg, Kernel};
 use crate::schedule::{Schedule, schedule};
 
@@ -55,7 +54,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> (Em
         body.push(ast::local(name, ast::index(ast::name(src.name()), idx)));
     }
 
-    let mut done = HashSet::new();
+    let mut done = FxHashSet::default();
     // The sines and cosines of coordinates and inputs, all in one vectorised
     // call of the runtime (`trig::sin_cos`), in the order they are first needed.
     let mut angles: Vec<(ExprId, Option<ExprId>, Option<ExprId>)> = Vec::new();
