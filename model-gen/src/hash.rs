@@ -4,19 +4,42 @@
 //! The keys are small and trusted (expression ids, nodes, names from the
 //! topology file), so the DoS resistance of the standard SipHash buys nothing,
 //! and hashing was a visible part of the generation time: hash-consing every
-//! node, the derivative memo tables, and the scheduling of every kernel. No
-//! output depends on the iteration order of a map, whatever the hasher.
+//! node, the derivative memo tables, and the scheduling of every kernel.
+//!
+//! Each map still starts from a random seed, as the standard maps do, so that
+//! no output can come to depend on the iteration order of a map unnoticed:
+//! generating twice must give the same bytes (`tests/tests/generated_code.rs`).
 
 use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::{BuildHasher, Hasher, RandomState};
 
 /// A `HashMap` with [`FxHasher`].
-pub type FxHashMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+pub type FxHashMap<K, V> = HashMap<K, V, FxBuildHasher>;
 /// A `HashSet` with [`FxHasher`].
-pub type FxHashSet<K> = HashSet<K, BuildHasherDefault<FxHasher>>;
+pub type FxHashSet<K> = HashSet<K, FxBuildHasher>;
+
+/// Makes the [`FxHasher`]s of one map, all from the map's random seed.
+#[derive(Clone, Debug)]
+pub struct FxBuildHasher {
+    seed: u64,
+}
+
+impl Default for FxBuildHasher {
+    fn default() -> Self {
+        FxBuildHasher { seed: RandomState::new().hash_one(0u64) }
+    }
+}
+
+impl BuildHasher for FxBuildHasher {
+    type Hasher = FxHasher;
+
+    fn build_hasher(&self) -> FxHasher {
+        FxHasher { hash: self.seed }
+    }
+}
 
 /// The hash of rustc: each word rotated into the state, then multiplied.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct FxHasher {
     hash: u64,
 }
