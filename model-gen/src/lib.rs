@@ -200,6 +200,18 @@ mass = "m"
     }
 
     #[test]
+    fn the_runtime_is_a_plain_crate_path() {
+        let code =
+            generate("pendulum.toml", PENDULUM, &Options { runtime: "crate::traits".to_owned(), ..Options::default() }).unwrap().content;
+        assert!(code.contains("if let Some(trig) = crate::traits::trig::Avx2::detect() {"), "{code}");
+        assert!(code.contains("impl crate::traits::model::Described for Model {"), "{code}");
+        for bad in ["foo bar", "Vec<u8>", "::"] {
+            let err = generate("pendulum.toml", PENDULUM, &Options { runtime: bad.to_owned(), ..Options::default() }).unwrap_err();
+            assert!(matches!(&err, Error::Config(m) if m == &format!("`{bad}` is not a crate path")), "{bad}: {err}");
+        }
+    }
+
+    #[test]
     fn an_unknown_kernel_is_named_with_the_valid_ones() {
         let err = generate("pendulum.toml", PENDULUM, &only(&["mass_matrix", "mass_matrx"])).unwrap_err();
         let Error::Config(message) = &err else { panic!("not a configuration error: {err}") };

@@ -1,16 +1,14 @@
-//! Kernel bodies as `syn` syntax trees, built directly.
+//! The kernels' functions as `syn` syntax trees, built directly.
 //!
 //! Tokens from `quote!` would have to be parsed back by `syn` before
 //! `prettyplease` prints them, and for the thousands of statements of a model
-//! that parse was most of the generation time. So the statements are built as
-//! the trees `syn` would have parsed from those tokens: every constructor here
-//! returns exactly that tree (the printed file stays byte for byte the same).
-//! The one place where tokens and trees differ is operator precedence, which
-//! [`binary`] and [`neg`] apply as the parser does.
+//! that parse was most of the generation time. So they are built as the trees
+//! `syn` would have parsed from those tokens, which print the same, byte for
+//! byte. The one place where tokens and trees differ is operator precedence,
+//! which [`binary`] and [`neg`] apply as the parser does.
 
-use proc_macro2::{Literal, Span};
-use syn::punctuated::Punctuated;
-use syn::{BinOp, Expr, Ident, Lit, Member, Pat, Stmt, Token, UnOp, token};
+use proc_macro2::{Literal, Span, TokenStream};
+use syn::{Attribute, BinOp, Expr, FnArg, Ident, Item, Lit, Member, Meta, Pat, Stmt, Type, UnOp, token};
 
 /// An identifier.
 pub(super) fn ident(name: &str) -> Ident {
@@ -19,15 +17,12 @@ pub(super) fn ident(name: &str) -> Ident {
 
 /// A path of one identifier, `name`.
 pub(super) fn name(name: &str) -> Expr {
-    Expr::Path(syn::ExprPath { attrs: Vec::new(), qself: None, path: ident(name).into() })
+    path_expr(ident(name).into())
 }
 
 /// `::core::f64::consts::<constant>`.
 pub(super) fn f64_const(constant: &str) -> Expr {
-    let segments: Punctuated<syn::PathSegment, Token![::]> =
-        ["core", "f64", "consts", constant].into_iter().map(|s| syn::PathSegment::from(ident(s))).collect();
-    let path = syn::Path { leading_colon: Some(Default::default()), segments };
-    Expr::Path(syn::ExprPath { attrs: Vec::new(), qself: None, path })
+    path_expr(path(true, ["core", "f64", "consts", constant]))
 }
 
 /// A literal token, classified as the parser does.
@@ -203,4 +198,153 @@ pub(super) fn assign(place: Expr, value: Expr) -> Stmt {
     let e =
         Expr::Assign(syn::ExprAssign { attrs: Vec::new(), left: Box::new(place), eq_token: Default::default(), right: Box::new(value) });
     Stmt::Expr(e, Some(Default::default()))
+}
+
+/// A path of plain segments, `::a::b` or `a::b`.
+pub(super) fn path<'s>(leading_colon: bool, segments: impl IntoIterator<Item = &'s str>) -> syn::Path {
+    syn::Path {
+        leading_colon: leading_colon.then(Default::default),
+        segments: segments.into_iter().map(|s| syn::PathSegment::from(ident(s))).collect(),
+    }
+}
+
+/// A path as an expression.
+pub(super) fn path_expr(path: syn::Path) -> Expr {
+    Expr::Path(syn::ExprPath { attrs: Vec::new(), qself: None, path })
+}
+
+/// `func(args)`.
+pub(super) fn call(func: Expr, args: impl IntoIterator<Item = Expr>) -> Expr {
+    Expr::Call(syn::ExprCall {
+        attrs: Vec::new(),
+        func: Box::new(func),
+        paren_token: token::Paren::default(),
+        args: args.into_iter().collect(),
+    })
+}
+
+/// A block of statements.
+pub(super) fn block(stmts: Vec<Stmt>) -> syn::Block {
+    syn::Block { brace_token: token::Brace::default(), stmts }
+}
+
+/// A path as a type.
+pub(super) fn type_path(path: syn::Path) -> Type {
+    Type::Path(syn::TypePath { attrs: Vec::new(), qself: None, path })
+}
+
+/// `&elem` or `&mut elem`.
+pub(super) fn reference(mutable: bool, elem: Type) -> Type {
+    Type::Reference(syn::TypeReference {
+        attrs: Vec::new(),
+        and_token: Default::default(),
+        lifetime: None,
+        mutability: mutable.then(Default::default),
+        elem: Box::new(elem),
+    })
+}
+
+/// `[elem; len]` as a type.
+pub(super) fn array_type(elem: Type, len: Expr) -> Type {
+    Type::Array(syn::TypeArray {
+        attrs: Vec::new(),
+        bracket_token: token::Bracket::default(),
+        elem: Box::new(elem),
+        semi_token: Default::default(),
+        len,
+    })
+}
+
+/// `impl Trait`.
+pub(super) fn impl_trait(path: syn::Path) -> Type {
+    let bound = syn::TraitBound { paren_token: None, lifetimes: None, modifiers: Default::default(), maybe: None, path };
+    Type::ImplTrait(syn::TypeImplTrait {
+        attrs: Vec::new(),
+        impl_token: Default::default(),
+        bounds: [syn::TypeParamBound::Trait(bound)].into_iter().collect(),
+    })
+}
+
+/// The argument `name: ty`.
+pub(super) fn arg(name: &str, ty: Type) -> FnArg {
+    FnArg::Typed(syn::PatType { attrs: Vec::new(), pat: Box::new(pat(name)), colon_token: Default::default(), ty: Box::new(ty) })
+}
+
+fn attribute(meta: Meta) -> Attribute {
+    Attribute { pound_token: Default::default(), style: syn::AttrStyle::Outer, bracket_token: token::Bracket::default(), meta }
+}
+
+/// `#[doc = "text"]`, which prints as `///text`.
+pub(super) fn doc(text: &str) -> Attribute {
+    let value = lit(Literal::string(text));
+    attribute(Meta::NameValue(syn::MetaNameValue { path: path(false, ["doc"]), eq_token: Default::default(), value }))
+}
+
+/// `#[name]`.
+pub(super) fn word_attr(name: &str) -> Attribute {
+    attribute(Meta::Path(path(false, [name])))
+}
+
+/// `#[name(tokens)]`.
+pub(super) fn list_attr(name: &str, tokens: TokenStream) -> Attribute {
+    attribute(Meta::List(syn::MetaList {
+        path: path(false, [name]),
+        delimiter: syn::MacroDelimiter::Paren(token::Paren::default()),
+        tokens,
+    }))
+}
+
+/// A function without generics or return value.
+pub(super) fn function(attrs: Vec<Attribute>, public: bool, unsafety: bool, name: &str, inputs: Vec<FnArg>, stmts: Vec<Stmt>) -> Item {
+    let sig = syn::Signature {
+        constness: None,
+        asyncness: None,
+        safety: if unsafety { syn::Safety::Unsafe(Default::default()) } else { syn::Safety::Default },
+        abi: None,
+        fn_token: Default::default(),
+        ident: ident(name),
+        generics: Default::default(),
+        paren_token: token::Paren::default(),
+        inputs: inputs.into_iter().collect(),
+        variadic: None,
+        output: syn::ReturnType::Default,
+    };
+    Item::Fn(syn::ItemFn {
+        attrs,
+        vis: if public { syn::Visibility::Public(Default::default()) } else { syn::Visibility::Inherited },
+        modifiers: Default::default(),
+        sig,
+        block: Box::new(block(stmts)),
+    })
+}
+
+/// `if let Some(binding) = value { then }`, with attributes.
+pub(super) fn if_let_some(attrs: Vec<Attribute>, binding: &str, value: Expr, then: Vec<Stmt>) -> Stmt {
+    let some = Pat::TupleStruct(syn::PatTupleStruct {
+        attrs: Vec::new(),
+        qself: None,
+        path: path(false, ["Some"]),
+        paren_token: token::Paren::default(),
+        elems: [pat(binding)].into_iter().collect(),
+    });
+    let cond = Expr::Let(syn::ExprLet {
+        attrs: Vec::new(),
+        let_token: Default::default(),
+        pat: Box::new(some),
+        eq_token: Default::default(),
+        expr: Box::new(value),
+    });
+    let e =
+        Expr::If(syn::ExprIf { attrs, if_token: Default::default(), cond: Box::new(cond), then_branch: block(then), else_branch: None });
+    Stmt::Expr(e, None)
+}
+
+/// `return unsafe { value };`.
+pub(super) fn return_unsafe(value: Expr) -> Stmt {
+    let inner =
+        Expr::Unsafe(syn::ExprUnsafe { attrs: Vec::new(), unsafe_token: Default::default(), block: block(vec![Stmt::Expr(value, None)]) });
+    Stmt::Expr(
+        Expr::Return(syn::ExprReturn { attrs: Vec::new(), return_token: Default::default(), expr: Some(Box::new(inner)) }),
+        Some(Default::default()),
+    )
 }

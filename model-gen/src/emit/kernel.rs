@@ -6,13 +6,13 @@
 //! `*out = …;` (or `*out = 0.0;`). The outputs of a `data` kernel are fields
 //! of that argument instead (`data.mass[i][j] = …;`).
 
-use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
-use syn::{Expr, Stmt};
+use proc_macro2::Literal;
+use quote::quote;
+use syn::{Expr, FnArg, Stmt, Type};
 
 use super::ast;
 use super::expr::{Prec, Renderer};
-use super::{EmittedKernel, Ops, doc_attrs};
+use super::{EmittedKernel, Ops, Runtime};
 use crate::expr::{Arena, ExprId, Node, SymbolKind};
 use crate::hash::FxHashSet;
 use crate::kernels::{Arg, Kernel};
@@ -21,7 +21,7 @@ use crate::schedule::{Schedule, schedule};
 /// Emits one kernel: its statistics, and its functions as syntax trees (the
 /// function itself and, for a kernel with sines and cosines, the two it
 /// dispatches to).
-pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> (EmittedKernel, Vec<syn::Item>) {
+pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (EmittedKernel, Vec<syn::Item>) {
     let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
     let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data"];
     for o in &kernel.outputs {
@@ -103,15 +103,12 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> (Em
     }
 
     // Outputs.
-    let mut params = Vec::new();
-    let mut param_names = Vec::new();
+    // The output arguments, (name, dimensions), unless the outputs are fields of `data`.
+    let mut params: Vec<(String, &[(&'static str, usize)])> = Vec::new();
     for o in &kernel.outputs {
         if kernel.data.is_none() {
             // An empty output (no bodies with inertia, say) is an unused argument.
-            let f = format_ident!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name);
-            let ty = array_type(&o.dims);
-            params.push(quote!(#f: &mut #ty));
-            param_names.push(f);
+            params.push((format!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name), &o.dims));
         }
         if o.exprs.is_empty() {
             continue;
@@ -137,115 +134,102 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> (Em
         }
     }
 
-    let fname = format_ident!("{}", kernel.name);
-    let m = if model_used { quote!(m) } else { quote!(_m) };
-    let mut args = vec![quote!(#m: &Model)];
-    let mut names = vec![m.clone()];
+    // The arguments, written out for each function that takes them.
+    let m = if model_used { "m" } else { "_m" };
+    let mut arg_names = vec![m.to_owned()];
     for a in &kernel.args {
-        let used = used_args[*a as usize];
-        let n = format_ident!("{}{}", if used { "" } else { "_" }, a.name());
-        let size = if matches!(a, Arg::Q | Arg::Qd) { quote!(NQ) } else { quote!(NU) };
-        args.push(quote!(#n: &[f64; #size]));
-        names.push(quote!(#n));
+        arg_names.push(format!("{}{}", if used_args[*a as usize] { "" } else { "_" }, a.name()));
     }
     match kernel.data {
-        Some(ty) => {
-            let ty: TokenStream = ty.parse().unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
-            args.push(quote!(data: &mut #runtime::model::#ty));
-            names.push(quote!(data));
-        }
-        None => {
-            args.extend(params);
-            names.extend(param_names.iter().map(|n| quote!(#n)));
-        }
+        Some(_) => arg_names.push("data".to_owned()),
+        None => arg_names.extend(params.iter().map(|p| p.0.clone())),
     }
-    let doc = doc_attrs(&kernel.doc);
-    let allow = quote!(#[allow(
-        clippy::approx_constant,
-        clippy::too_many_lines,
-        clippy::unreadable_literal,
-        clippy::similar_names,
-        clippy::too_many_arguments
-    )]);
-    let tokens = if !angles.is_empty() {
+    let args = || -> Vec<FnArg> {
+        let mut args = vec![ast::arg(m, ast::reference(false, ast::type_path(ast::path(false, ["Model"]))))];
+        for (a, n) in kernel.args.iter().zip(&arg_names[1..]) {
+            let size = if matches!(a, Arg::Q | Arg::Qd) { "NQ" } else { "NU" };
+            args.push(ast::arg(n, ast::reference(false, ast::array_type(ast::type_path(ast::path(false, ["f64"])), ast::name(size)))));
+        }
+        match kernel.data {
+            Some(ty) => {
+                let segment: syn::PathSegment =
+                    syn::parse_str(ty).unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
+                let mut path = runtime.path(&["model"]);
+                path.segments.push(segment);
+                args.push(ast::arg("data", ast::reference(true, ast::type_path(path))));
+            }
+            None => args.extend(params.iter().map(|(n, dims)| ast::arg(n, ast::reference(true, array_type(dims))))),
+        }
+        args
+    };
+    let names = || arg_names.iter().map(|n| ast::name(n));
+    let doc = || kernel.doc.lines().map(|l| ast::doc(&if l.is_empty() { String::new() } else { format!(" {l}") }));
+    let allow = || {
+        ast::list_attr(
+            "allow",
+            quote!(
+                clippy::approx_constant,
+                clippy::too_many_lines,
+                clippy::unreadable_literal,
+                clippy::similar_names,
+                clippy::too_many_arguments
+            ),
+        )
+    };
+    let items = if !angles.is_empty() {
         // Written once, compiled twice: inside a function compiled for AVX2 (where the
         // vector sines and cosines inline) and portably; the choice is made at run time.
-        let avx2 = format_ident!("{}_avx2", kernel.name);
-        let body_fn = format_ident!("{}_with", kernel.name);
+        let avx2 = format!("{}_avx2", kernel.name);
+        let body_fn = format!("{}_with", kernel.name);
+        let x86_64 = || ast::list_attr("cfg", quote!(target_arch = "x86_64"));
+        let detect = ast::call(ast::path_expr(runtime.path(&["trig", "Avx2", "detect"])), []);
+        let to_avx2 = ast::return_unsafe(ast::call(ast::name(&avx2), std::iter::once(ast::name("trig")).chain(names())));
+        let portable = ast::call(ast::name(&body_fn), std::iter::once(ast::path_expr(runtime.path(&["trig", "Portable"]))).chain(names()));
+        let dispatch = vec![ast::if_let_some(vec![x86_64()], "trig", detect, vec![to_avx2]), Stmt::Expr(portable, None)];
         let avx2_doc = format!(" [`{}`] compiled for AVX2, so that the vector sines and cosines inline.", kernel.name);
         let body_doc = format!(" The body of [`{}`], for either way of computing the sines and cosines.", kernel.name);
-        quote! {
-            #doc
-            #[inline]
-            #allow
-            pub fn #fname(#(#args),*) {
-                #[cfg(target_arch = "x86_64")]
-                if let Some(trig) = #runtime::trig::Avx2::detect() {
-                    // SAFETY: `trig` proves the CPU has AVX2.
-                    return unsafe { #avx2(trig, #(#names),*) };
-                }
-                #body_fn(#runtime::trig::Portable, #(#names),*)
-            }
-            #[doc = #avx2_doc]
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            #allow
-            unsafe fn #avx2(trig: #runtime::trig::Avx2, #(#args),*) {
-                #body_fn(trig, #(#names),*)
-            }
-            #[doc = #body_doc]
-            #[inline(always)]
-            #allow
-            fn #body_fn(trig: impl #runtime::trig::SinCos, #(#args),*) {}
-        }
+        let with_trig = |ty: Type| std::iter::once(ast::arg("trig", ty)).chain(args()).collect();
+        let forward = ast::call(ast::name(&body_fn), std::iter::once(ast::name("trig")).chain(names()));
+        vec![
+            ast::function(doc().chain([ast::word_attr("inline"), allow()]).collect(), true, false, kernel.name, args(), dispatch),
+            ast::function(
+                vec![ast::doc(&avx2_doc), x86_64(), ast::list_attr("target_feature", quote!(enable = "avx2")), allow()],
+                false,
+                true,
+                &avx2,
+                with_trig(ast::type_path(runtime.path(&["trig", "Avx2"]))),
+                vec![Stmt::Expr(forward, None)],
+            ),
+            ast::function(
+                vec![ast::doc(&body_doc), ast::list_attr("inline", quote!(always)), allow()],
+                false,
+                false,
+                &body_fn,
+                with_trig(ast::impl_trait(runtime.path(&["trig", "SinCos"]))),
+                body,
+            ),
+        ]
     } else {
-        quote! {
-            #doc
-            #allow
-            pub fn #fname(#(#args),*) {}
-        }
+        vec![ast::function(doc().chain([allow()]).collect(), true, false, kernel.name, args(), body)]
     };
-    // The functions around the body are few tokens: parsed, then given the body
-    // built as a tree (the last function is the one that computes).
-    let mut items = syn::parse2::<syn::File>(tokens).unwrap_or_else(|e| unreachable!("a kernel's signature is valid Rust: {e}")).items;
-    match items.last_mut() {
-        Some(syn::Item::Fn(f)) => f.block.stmts = body,
-        _ => unreachable!("a kernel ends with the function that computes it"),
-    }
     (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }, items)
 }
 
-fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
-    let mut ty = quote!(f64);
-    for (name, _) in dims.iter().rev() {
-        let n = size_tokens(name);
-        ty = quote!([#ty; #n]);
-    }
-    ty
+/// `[[f64; C]; R]` for dimensions `[R, C]`, `f64` for none.
+fn array_type(dims: &[(&'static str, usize)]) -> Type {
+    dims.iter().rev().fold(ast::type_path(ast::path(false, ["f64"])), |ty, (name, _)| ast::array_type(ty, size(name)))
 }
 
+/// `[[0.0; C]; R]` for dimensions `[R, C]`, `0.0` for none.
 fn zero_array(dims: &[(&'static str, usize)]) -> Expr {
-    let mut v = ast::lit(Literal::f64_unsuffixed(0.0));
-    for (name, _) in dims.iter().rev() {
-        let n = match name.parse::<usize>() {
-            Ok(n) => ast::usize_lit(n),
-            Err(_) => ast::name(name),
-        };
-        v = ast::repeat(v, n);
-    }
-    v
+    dims.iter().rev().fold(ast::lit(Literal::f64_unsuffixed(0.0)), |v, (name, _)| ast::repeat(v, size(name)))
 }
 
-fn size_tokens(name: &str) -> TokenStream {
+/// A dimension: its constant (`NQ`), or its number (`3`).
+fn size(name: &str) -> Expr {
     match name.parse::<usize>() {
-        Ok(n) => {
-            let l = Literal::usize_unsuffixed(n);
-            quote!(#l)
-        }
-        Err(_) => {
-            let id = format_ident!("{}", name);
-            quote!(#id)
-        }
+        Ok(n) => ast::usize_lit(n),
+        Err(_) => ast::name(name),
     }
 }
 

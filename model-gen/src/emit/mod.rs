@@ -87,6 +87,35 @@ pub fn nonzeros(arena: &Arena, o: &Output) -> Vec<(usize, usize)> {
     o.exprs.iter().enumerate().filter(|&(_, &e)| !arena.is_zero(e)).map(|(k, _)| (k / cols, k % cols)).collect()
 }
 
+/// The path of the crate that defines the model traits (`::solver`), checked
+/// once: as tokens for the parts written with `quote!`, as segments for the
+/// kernels built as trees.
+#[derive(Clone, Debug)]
+pub struct Runtime {
+    tokens: TokenStream,
+    leading_colon: bool,
+    segments: Vec<String>,
+}
+
+impl Runtime {
+    /// `path`, which must be a plain path (`::solver`, `crate::model_traits`).
+    pub fn parse(path: &str) -> Result<Runtime, Error> {
+        let not_a_path = || Error::Config(format!("`{path}` is not a crate path"));
+        let tokens: TokenStream = path.parse().map_err(|_| not_a_path())?;
+        let parsed: syn::Path = syn::parse2(tokens.clone()).map_err(|_| not_a_path())?;
+        if parsed.segments.iter().any(|s| !s.arguments.is_none()) {
+            return Err(not_a_path());
+        }
+        let segments = parsed.segments.iter().map(|s| s.ident.to_string()).collect();
+        Ok(Runtime { tokens, leading_colon: parsed.leading_colon.is_some(), segments })
+    }
+
+    /// `<runtime>::rest…`.
+    fn path(&self, rest: &[&str]) -> syn::Path {
+        ast::path(self.leading_colon, self.segments.iter().map(String::as_str).chain(rest.iter().copied()))
+    }
+}
+
 /// Options of the emitter.
 #[derive(Clone, Debug)]
 pub struct EmitOptions {
@@ -96,9 +125,10 @@ pub struct EmitOptions {
 
 /// The whole generated file, formatted, with its header.
 pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOptions) -> Result<(String, Vec<EmittedKernel>), Error> {
-    let runtime: TokenStream = opts.runtime.parse().map_err(|_| Error::Config(format!("`{}` is not a crate path", opts.runtime)))?;
+    let rt_path = Runtime::parse(&opts.runtime)?;
+    let runtime = rt_path.tokens.clone();
     let (emitted, kernel_fns): (Vec<EmittedKernel>, Vec<Vec<syn::Item>>) =
-        kernels.iter().map(|k| emit_kernel(&d.arena, k, &runtime)).unzip();
+        kernels.iter().map(|k| emit_kernel(&d.arena, k, &rt_path)).unzip();
     let nq = topo.coordinates.len();
     let nu = topo.inputs.len();
     let np = topo.parameters.len();
