@@ -280,6 +280,11 @@ pub(super) fn doc(text: &str) -> Attribute {
     attribute(Meta::NameValue(syn::MetaNameValue { path: path(false, ["doc"]), eq_token: Default::default(), value }))
 }
 
+/// `///` lines, one `#[doc]` per line of `text`.
+pub(super) fn docs(text: &str) -> impl Iterator<Item = Attribute> + '_ {
+    text.lines().map(|l| doc(&if l.is_empty() { String::new() } else { format!(" {l}") }))
+}
+
 /// `#[name]`.
 pub(super) fn word_attr(name: &str) -> Attribute {
     attribute(Meta::Path(path(false, [name])))
@@ -347,4 +352,79 @@ pub(super) fn return_unsafe(value: Expr) -> Stmt {
         Expr::Return(syn::ExprReturn { attrs: Vec::new(), return_token: Default::default(), expr: Some(Box::new(inner)) }),
         Some(Default::default()),
     )
+}
+
+/// A string literal.
+pub(super) fn str_lit(s: &str) -> Expr {
+    lit(Literal::string(s))
+}
+
+/// `true` or `false`.
+pub(super) fn bool_lit(b: bool) -> Expr {
+    Expr::Lit(syn::ExprLit { attrs: Vec::new(), lit: Lit::Bool(syn::LitBool::new(b, Span::call_site())) })
+}
+
+/// `&e`.
+pub(super) fn borrow(e: Expr) -> Expr {
+    Expr::Reference(syn::ExprReference { attrs: Vec::new(), and_token: Default::default(), mutability: None, expr: Box::new(e) })
+}
+
+/// `Some(e)` or `None`.
+pub(super) fn option(e: Option<Expr>) -> Expr {
+    match e {
+        Some(e) => call(name("Some"), [e]),
+        None => name("None"),
+    }
+}
+
+/// `(elems, …)`.
+pub(super) fn tuple(elems: impl IntoIterator<Item = Expr>) -> Expr {
+    Expr::Tuple(syn::ExprTuple { attrs: Vec::new(), paren_token: token::Paren::default(), elems: elems.into_iter().collect() })
+}
+
+/// `(elems, …)` as a type.
+pub(super) fn tuple_type(elems: impl IntoIterator<Item = Type>) -> Type {
+    Type::Tuple(syn::TypeTuple { attrs: Vec::new(), paren_token: token::Paren::default(), elems: elems.into_iter().collect() })
+}
+
+/// `path { field: value, … }`, with a comma after the last field if `trailing`.
+pub(super) fn struct_lit<'f>(path: syn::Path, fields: impl IntoIterator<Item = (&'f str, Expr)>, trailing: bool) -> Expr {
+    let mut fields: syn::punctuated::Punctuated<syn::FieldValue, syn::Token![,]> = fields
+        .into_iter()
+        .map(|(f, expr)| syn::FieldValue {
+            attrs: Vec::new(),
+            member: Member::Named(ident(f)),
+            colon_token: Some(Default::default()),
+            expr,
+        })
+        .collect();
+    if trailing && !fields.empty_or_trailing() {
+        fields.push_punct(Default::default());
+    }
+    Expr::Struct(syn::ExprStruct {
+        attrs: Vec::new(),
+        qself: None,
+        path,
+        brace_token: token::Brace::default(),
+        fields,
+        dot2_token: None,
+        rest: None,
+    })
+}
+
+/// `pub const name: ty = value;`.
+pub(super) fn public_const(attrs: Vec<Attribute>, name: &str, ty: Type, value: Expr) -> Item {
+    Item::Const(syn::ItemConst {
+        attrs,
+        vis: syn::Visibility::Public(Default::default()),
+        modifiers: Default::default(),
+        const_token: Default::default(),
+        ident: ident(name),
+        generics: Default::default(),
+        colon_token: Default::default(),
+        ty: Box::new(ty),
+        eq_token: Default::default(),
+        expr: Box::new(value),
+        semi_token: Default::default(),
+    })
 }

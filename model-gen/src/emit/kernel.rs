@@ -163,7 +163,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         args
     };
     let names = || arg_names.iter().map(|n| ast::name(n));
-    let doc = || kernel.doc.lines().map(|l| ast::doc(&if l.is_empty() { String::new() } else { format!(" {l}") }));
+    let doc = || ast::docs(&kernel.doc);
     let allow = || {
         ast::list_attr(
             "allow",

@@ -150,7 +150,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let row_names = names(row_names);
 
     // Sparsity patterns of the matrix kernels.
-    let mut sparsity = TokenStream::new();
+    let mut sparsity: Vec<syn::Item> = Vec::new();
     for ek in &emitted {
         let k = &ek.kernel;
         if !matches!(
@@ -167,19 +167,11 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         }
         let o = &k.outputs[0];
         let nz = nonzeros(&d.arena, o);
-        let cname = format_ident!("{}_NONZEROS", k.name.to_uppercase());
-        let count = Literal::usize_unsuffixed(nz.len());
-        let pairs = nz.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!((#r, #c))
-        });
-        let doc = doc_attrs(&format!(
-            "The (row, column) entries of `{}` that are not structurally zero ({} of {}).",
-            k.name,
-            nz.len(),
-            o.exprs.len()
-        ));
-        sparsity.extend(quote! { #doc pub const #cname: [(usize, usize); #count] = [#(#pairs),*]; });
+        let doc = format!("The (row, column) entries of `{}` that are not structurally zero ({} of {}).", k.name, nz.len(), o.exprs.len());
+        let usize = || ast::type_path(ast::path(false, ["usize"]));
+        let ty = ast::array_type(ast::tuple_type([usize(), usize()]), ast::usize_lit(nz.len()));
+        let pairs = ast::array(nz.iter().map(|&(r, c)| ast::tuple([ast::usize_lit(r), ast::usize_lit(c)])));
+        sparsity.push(ast::public_const(ast::docs(&doc).collect(), &format!("{}_NONZEROS", k.name.to_uppercase()), ty, pairs));
     }
 
     // The parameter struct.
@@ -216,7 +208,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         if topo.doc.is_empty() { "" } else { topo.doc.as_str() }
     ));
 
-    let description = description_tokens(topo, d, &emitted, &runtime);
+    let description = description(topo, d, &emitted, &rt_path);
     let rt = &runtime;
     let head = quote! {
         /// Number of generalized coordinates q.
@@ -247,7 +239,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const POINTS: [&str; #npoints] = #point_names;
         /// The rows of C, as `constraint.component`.
         pub const CONSTRAINT_ROWS: [&str; NC] = #row_names;
-        #sparsity
+    };
+    let model = quote! {
 
         #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -268,8 +261,6 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         }
 
         #default_impl
-
-        #description
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
@@ -413,6 +404,9 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     // The kernels are already trees; only the rest of the file goes through the parser.
     let parse = |tokens| syn::parse2::<syn::File>(tokens).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() });
     let mut file = parse(head)?;
+    file.items.extend(sparsity);
+    file.items.extend(parse(model)?.items);
+    file.items.push(description);
     file.items.extend(kernel_fns.into_iter().flatten());
     file.items.extend(parse(tail)?.items);
     let body = prettyplease::unparse(&file);
@@ -434,87 +428,87 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     Ok((header + &body, emitted))
 }
 
-fn description_tokens(topo: &Topology, d: &Derived, emitted: &[EmittedKernel], rt: &TokenStream) -> TokenStream {
-    let name = &topo.name;
-    let doc = &topo.doc;
-    let source = &topo.source_name;
-    let hash = Literal::u64_unsuffixed(topo.source_hash);
-    let generator = format!("model-gen {}", env!("CARGO_PKG_VERSION"));
+/// `DESCRIPTION`, as a tree: a few hundred lines of struct literals.
+fn description(topo: &Topology, d: &Derived, emitted: &[EmittedKernel], rt: &Runtime) -> syn::Item {
+    let info = |ty: &str| rt.path(&["model", ty]);
+    let usize_list = |v: &mut dyn Iterator<Item = usize>| ast::borrow(ast::array(v.map(ast::usize_lit)));
     let params = topo.parameters.iter().map(|p| {
-        let (n, doc, unit) = (&p.name, &p.doc, &p.unit);
-        let default = match p.default {
-            Some(v) => {
-                let l = Literal::f64_unsuffixed(v);
-                quote!(Some(#l))
-            }
-            None => quote!(None),
-        };
-        quote!(#rt::model::ParameterInfo { name: #n, doc: #doc, unit: #unit, default: #default })
+        let default = ast::option(p.default.map(|v| ast::lit(Literal::f64_unsuffixed(v))));
+        let fields =
+            [("name", ast::str_lit(&p.name)), ("doc", ast::str_lit(&p.doc)), ("unit", ast::str_lit(&p.unit)), ("default", default)];
+        ast::struct_lit(info("ParameterInfo"), fields, false)
     });
     let bodies = topo.bodies.iter().map(|b| {
-        let (n, doc) = (&b.name, &b.doc);
-        let parent = match b.parent {
-            Some(p) => {
-                let l = Literal::usize_unsuffixed(p);
-                quote!(Some(#l))
-            }
-            None => quote!(None),
-        };
-        let coords = b.rotations.iter().map(|r| Literal::usize_unsuffixed(r.coordinate));
-        let inertia = b.inertia.is_some();
-        quote!(#rt::model::BodyInfo { name: #n, doc: #doc, parent: #parent, coordinates: &[#(#coords),*], has_inertia: #inertia })
+        let fields = [
+            ("name", ast::str_lit(&b.name)),
+            ("doc", ast::str_lit(&b.doc)),
+            ("parent", ast::option(b.parent.map(ast::usize_lit))),
+            ("coordinates", usize_list(&mut b.rotations.iter().map(|r| r.coordinate))),
+            ("has_inertia", ast::bool_lit(b.inertia.is_some())),
+        ];
+        ast::struct_lit(info("BodyInfo"), fields, false)
     });
-    let points = topo.points.iter().map(|p| {
-        let n = &p.name;
-        let b = Literal::usize_unsuffixed(p.body);
-        quote!(#rt::model::PointInfo { name: #n, body: #b })
-    });
+    let points = topo
+        .points
+        .iter()
+        .map(|p| ast::struct_lit(info("PointInfo"), [("name", ast::str_lit(&p.name)), ("body", ast::usize_lit(p.body))], false));
     let mut row = 0;
-    let constraints: Vec<TokenStream> = topo
+    let constraints: Vec<syn::Expr> = topo
         .constraints
         .iter()
         .map(|c| {
-            let n = &c.name;
-            let p = Literal::usize_unsuffixed(c.point);
-            let first = Literal::usize_unsuffixed(row);
+            let first = row;
             row += c.components.len();
-            let comps = c.components.iter().map(|&k| Literal::usize_unsuffixed(k));
-            quote!(#rt::model::ConstraintInfo { name: #n, point: #p, first_row: #first, components: &[#(#comps),*] })
+            let fields = [
+                ("name", ast::str_lit(&c.name)),
+                ("point", ast::usize_lit(c.point)),
+                ("first_row", ast::usize_lit(first)),
+                ("components", usize_list(&mut c.components.iter().copied())),
+            ];
+            ast::struct_lit(info("ConstraintInfo"), fields, false)
         })
         .collect();
     let kernels = emitted.iter().map(|ek| {
         let k = &ek.kernel;
-        let n = k.name;
-        let summary = k.doc.lines().next().unwrap_or("");
-        let inputs = k.args.iter().map(|a| a.name());
         let outputs = k.outputs.iter().map(|o| {
-            let on = o.name;
-            let shape = o.dims.iter().map(|d| Literal::usize_unsuffixed(d.1));
-            let nz = Literal::usize_unsuffixed(o.exprs.iter().filter(|&&e| !d.arena.is_zero(e)).count());
-            quote!(#rt::model::OutputInfo { name: #on, shape: &[#(#shape),*], nonzeros: #nz })
+            let nz = o.exprs.iter().filter(|&&e| !d.arena.is_zero(e)).count();
+            let fields =
+                [("name", ast::str_lit(o.name)), ("shape", usize_list(&mut o.dims.iter().map(|d| d.1))), ("nonzeros", ast::usize_lit(nz))];
+            ast::struct_lit(info("OutputInfo"), fields, false)
         });
         let o = ek.ops;
-        let [add, mul, div, trig, sqrt] = [o.add, o.mul, o.div, o.trig, o.sqrt].map(Literal::u32_unsuffixed);
-        quote!(#rt::model::KernelInfo {
-            name: #n, summary: #summary, inputs: &[#(#inputs),*], outputs: &[#(#outputs),*],
-            ops: #rt::model::OpCount { add: #add, mul: #mul, div: #div, trig: #trig, sqrt: #sqrt },
-        })
+        let u32_lit = |n: u32| ast::lit(Literal::u32_unsuffixed(n));
+        let ops = [
+            ("add", u32_lit(o.add)),
+            ("mul", u32_lit(o.mul)),
+            ("div", u32_lit(o.div)),
+            ("trig", u32_lit(o.trig)),
+            ("sqrt", u32_lit(o.sqrt)),
+        ];
+        let fields = [
+            ("name", ast::str_lit(k.name)),
+            ("summary", ast::str_lit(k.doc.lines().next().unwrap_or(""))),
+            ("inputs", ast::borrow(ast::array(k.args.iter().map(|a| ast::str_lit(a.name()))))),
+            ("outputs", ast::borrow(ast::array(outputs))),
+            ("ops", ast::struct_lit(info("OpCount"), ops, false)),
+        ];
+        ast::struct_lit(info("KernelInfo"), fields, true)
     });
-    quote! {
-        /// Names, tree, kernels and operation counts of this model.
-        pub const DESCRIPTION: #rt::model::ModelDescription = #rt::model::ModelDescription {
-            name: #name,
-            doc: #doc,
-            source: #source,
-            source_hash: #hash,
-            generator: #generator,
-            coordinates: &COORDINATES,
-            inputs: &INPUTS,
-            parameters: &[#(#params),*],
-            bodies: &[#(#bodies),*],
-            points: &[#(#points),*],
-            constraints: &[#(#constraints),*],
-            kernels: &[#(#kernels),*],
-        };
-    }
+    let fields = [
+        ("name", ast::str_lit(&topo.name)),
+        ("doc", ast::str_lit(&topo.doc)),
+        ("source", ast::str_lit(&topo.source_name)),
+        ("source_hash", ast::lit(Literal::u64_unsuffixed(topo.source_hash))),
+        ("generator", ast::str_lit(&format!("model-gen {}", env!("CARGO_PKG_VERSION")))),
+        ("coordinates", ast::borrow(ast::name("COORDINATES"))),
+        ("inputs", ast::borrow(ast::name("INPUTS"))),
+        ("parameters", ast::borrow(ast::array(params))),
+        ("bodies", ast::borrow(ast::array(bodies))),
+        ("points", ast::borrow(ast::array(points))),
+        ("constraints", ast::borrow(ast::array(constraints))),
+        ("kernels", ast::borrow(ast::array(kernels))),
+    ];
+    let value = ast::struct_lit(info("ModelDescription"), fields, true);
+    let attrs = ast::docs("Names, tree, kernels and operation counts of this model.").collect();
+    ast::public_const(attrs, "DESCRIPTION", ast::type_path(info("ModelDescription")), value)
 }
