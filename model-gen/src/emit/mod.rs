@@ -24,8 +24,11 @@
 //! just those functions and their sparsity patterns, and implements a trait
 //! only when all the kernels of the table's row are among them.
 //!
-//! The kernels are built as `syn` trees directly ([`ast`]); the rest, a few
-//! hundred lines, is written with `quote!` and parsed.
+//! What grows with the model (the kernels, their sparsity patterns,
+//! `DESCRIPTION`) is built as `syn` trees directly, in module `ast`, for
+//! parsing `quote!` tokens back was most of the generation time; the fixed
+//! parts (sizes, names, `Model`, the trait impls) are written with `quote!`
+//! and parsed.
 
 mod ast;
 mod expr;
