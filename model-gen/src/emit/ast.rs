@@ -1,8 +1,9 @@
-//! The kernels' functions as `syn` syntax trees, built directly.
+//! `syn` syntax trees built directly, for the parts of the file that grow with
+//! the model: the kernels, their sparsity patterns, `DESCRIPTION`.
 //!
 //! Tokens from `quote!` would have to be parsed back by `syn` before
 //! `prettyplease` prints them, and for the thousands of statements of a model
-//! that parse was most of the generation time. So they are built as the trees
+//! that parse was most of the generation time. So these are built as the trees
 //! `syn` would have parsed from those tokens, which print the same, byte for
 //! byte. The one place where tokens and trees differ is operator precedence,
 //! which [`binary`] and [`neg`] apply as the parser does.
@@ -97,7 +98,7 @@ impl Op {
 /// as the parser groups them: a right operand as strong as `op` associates to
 /// the left (`a * (x * x)` written without its parentheses is `(a * x) * x`),
 /// and `op` takes the last operand of a weaker left one. The emitter
-/// parenthesises weaker operands itself, so this rarely goes past the last case.
+/// parenthesises weaker operands itself, so most calls just join `l` and `r`.
 pub(super) fn binary(l: Expr, op: Op, r: Expr) -> Expr {
     match (l, r) {
         (Expr::Binary(lb), r) if Op::of(&lb.op).strength() < op.strength() => {
@@ -427,4 +428,31 @@ pub(super) fn public_const(attrs: Vec<Attribute>, name: &str, ty: Type, value: E
         expr: Box::new(value),
         semi_token: Default::default(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Op, binary, local, name, neg, pat};
+
+    /// `let y = e;` as `prettyplease` prints it (it parenthesises by the tree).
+    fn printed(e: syn::Expr) -> String {
+        let f = super::function(Vec::new(), false, false, "f", Vec::new(), vec![local(pat("y"), e)]);
+        let file = syn::File { shebang: None, frontmatter: None, attrs: Vec::new(), items: vec![f] };
+        prettyplease::unparse(&file).lines().nth(1).expect("the statement").trim().to_owned()
+    }
+
+    #[test]
+    fn trees_group_as_the_parser_groups_their_tokens() {
+        let (a, b, c) = (|| name("a"), || name("b"), || name("c"));
+        // `a * x * x` from the tokens `a *` and `x * x`: left-associated, no parentheses.
+        assert_eq!(printed(binary(a(), Op::Mul, binary(b(), Op::Mul, c()))), "let y = a * b * c;");
+        assert_eq!(printed(binary(a(), Op::Sub, binary(b(), Op::Add, c()))), "let y = a - b + c;");
+        // `a + b` then `* c`: the product takes `b` only.
+        assert_eq!(printed(binary(binary(a(), Op::Add, b()), Op::Mul, c())), "let y = a + b * c;");
+        // A stronger right operand stays whole.
+        assert_eq!(printed(binary(a(), Op::Sub, binary(b(), Op::Mul, c()))), "let y = a - b * c;");
+        // `-` before `a * b` negates `a`.
+        assert_eq!(printed(neg(binary(a(), Op::Mul, b()))), "let y = -a * b;");
+        assert_eq!(printed(neg(super::paren(binary(a(), Op::Mul, b())))), "let y = -(a * b);");
+    }
 }

@@ -102,8 +102,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         body.push(ast::local(ast::pat(&plan.names[&e]), value));
     }
 
-    // Outputs.
-    // The output arguments, (name, dimensions), unless the outputs are fields of `data`.
+    // Outputs; their arguments as (name, dimensions), unless they are fields of `data`.
     let mut params: Vec<(String, &[(&'static str, usize)])> = Vec::new();
     for o in &kernel.outputs {
         if kernel.data.is_none() {
