@@ -6,19 +6,22 @@
 //! `*out = …;` (or `*out = 0.0;`). The outputs of a `data` kernel are fields
 //! of that argument instead (`data.mass[i][j] = …;`).
 
-use std::collections::HashSet;
+use proc_macro2::Literal;
+use quote::quote;
+use syn::{Expr, FnArg, Stmt, Type};
 
-use proc_macro2::{Literal, TokenStream};
-use quote::{format_ident, quote};
-
+use super::ast;
 use super::expr::{Prec, Renderer};
-use super::{EmittedKernel, Ops, doc_attrs};
+use super::{EmittedKernel, Ops, Runtime};
 use crate::expr::{Arena, ExprId, Node, SymbolKind};
+use crate::hash::FxHashSet;
 use crate::kernels::{Arg, Kernel};
 use crate::schedule::{Schedule, schedule};
 
-/// Emits one kernel's function.
-pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> EmittedKernel {
+/// Emits one kernel: its statistics, and its functions as syntax trees (the
+/// function itself and, for a kernel with sines and cosines, the two it
+/// dispatches to).
+pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (EmittedKernel, Vec<syn::Item>) {
     let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
     let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data"];
     for o in &kernel.outputs {
@@ -26,7 +29,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     }
     let plan: Schedule = schedule(arena, &roots, &reserved);
     let mut r = Renderer { arena, names: &plan.names, ops: Ops::default() };
-    let mut body = TokenStream::new();
+    let mut body: Vec<Stmt> = Vec::new();
 
     // Arguments actually read.
     let mut used_args = [false; 4];
@@ -34,12 +37,11 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
     for &s in &plan.symbols {
         let info = arena.symbol_info(s);
         let e = arena.lookup(&Node::Sym(s)).unwrap_or_else(|| unreachable!("used symbols are nodes"));
-        let name = format_ident!("{}", plan.names[&e]);
+        let name = ast::pat(&plan.names[&e]);
         let (src, idx) = match info.kind {
             SymbolKind::Parameter(_) => {
                 model_used = true;
-                let field = format_ident!("{}", info.name);
-                body.extend(quote!(let #name = m.#field;));
+                body.push(ast::local(name, ast::field(ast::name("m"), &info.name)));
                 continue;
             }
             SymbolKind::Coordinate(i) => (Arg::Q, i),
@@ -49,12 +51,10 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             SymbolKind::Free => unreachable!("models have no free symbols"),
         };
         used_args[src as usize] = true;
-        let arg = format_ident!("{}", src.name());
-        let idx = Literal::usize_unsuffixed(idx);
-        body.extend(quote!(let #name = #arg[#idx];));
+        body.push(ast::local(name, ast::index(ast::name(src.name()), idx)));
     }
 
-    let mut done = HashSet::new();
+    let mut done = FxHashSet::default();
     // The sines and cosines of coordinates and inputs, all in one vectorised
     // call of the runtime (`trig::sin_cos`), in the order they are first needed.
     let mut angles: Vec<(ExprId, Option<ExprId>, Option<ExprId>)> = Vec::new();
@@ -74,18 +74,12 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
         if is_sin { angles[k].1 = Some(e) } else { angles[k].2 = Some(e) }
     }
     if !angles.is_empty() {
-        let pattern = |part: Option<ExprId>| match part {
-            Some(e) => {
-                let n = format_ident!("{}", plan.names[&e]);
-                quote!(#n)
-            }
-            None => quote!(_),
-        };
-        let sins: Vec<TokenStream> = angles.iter().map(|a| pattern(a.1)).collect();
-        let coss: Vec<TokenStream> = angles.iter().map(|a| pattern(a.2)).collect();
-        let xs: Vec<TokenStream> = angles.iter().map(|a| r.expr(a.0).ts).collect();
+        let pattern = |part: Option<ExprId>| part.map_or_else(ast::wild, |e| ast::pat(&plan.names[&e]));
+        let sins = ast::pat_slice(angles.iter().map(|a| pattern(a.1)));
+        let coss = ast::pat_slice(angles.iter().map(|a| pattern(a.2)));
+        let xs: Vec<Expr> = angles.iter().map(|a| r.expr(a.0).expr).collect();
         r.ops.trig += 2 * angles.len() as u32;
-        body.extend(quote!(let ([#(#sins),*], [#(#coss),*]) = trig.sin_cos([#(#xs),*]);));
+        body.push(ast::local(ast::pat_tuple([sins, coss]), ast::method(ast::name("trig"), "sin_cos", [ast::array(xs)])));
         for a in &angles {
             done.extend(a.1.into_iter().chain(a.2));
         }
@@ -98,175 +92,155 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &TokenStream) -> Emi
             // The first of sin x and cos x in dependency order brings both.
             done.insert(if e == sin { cos } else { sin });
             let Node::Sin(x) = *arena.node(sin) else { unreachable!("a sin_cos pair starts with a sine") };
-            let (s, c) = (format_ident!("{}", plan.names[&sin]), format_ident!("{}", plan.names[&cos]));
+            let pair = ast::pat_tuple([ast::pat(&plan.names[&sin]), ast::pat(&plan.names[&cos])]);
             r.ops.trig += 2;
             let x = r.expr(x).at_least(Prec::Atom);
-            body.extend(quote!(let (#s, #c) = #x.sin_cos();));
+            body.push(ast::local(pair, ast::method(x, "sin_cos", [])));
             continue;
         }
-        let name = format_ident!("{}", plan.names[&e]);
-        let value = r.define(e).ts;
-        body.extend(quote!(let #name = #value;));
+        let value = r.define(e).expr;
+        body.push(ast::local(ast::pat(&plan.names[&e]), value));
     }
 
-    // Outputs.
-    let mut params = Vec::new();
-    let mut param_names = Vec::new();
+    // Outputs; their arguments as (name, dimensions), unless they are fields of `data`.
+    let mut params: Vec<(String, &[(&'static str, usize)])> = Vec::new();
     for o in &kernel.outputs {
-        let place = if kernel.data.is_some() {
-            let f = format_ident!("{}", o.name);
-            quote!(data.#f)
-        } else {
+        if kernel.data.is_none() {
             // An empty output (no bodies with inertia, say) is an unused argument.
-            let f = format_ident!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name);
-            let ty = array_type(&o.dims);
-            params.push(quote!(#f: &mut #ty));
-            param_names.push(f.clone());
-            quote!(#f)
-        };
+            params.push((format!("{}{}", if o.exprs.is_empty() { "_" } else { "" }, o.name), &o.dims));
+        }
         if o.exprs.is_empty() {
             continue;
         }
+        let place = || if kernel.data.is_some() { ast::field(ast::name("data"), o.name) } else { ast::name(o.name) };
         if o.exprs.iter().any(|&e| arena.is_zero(e)) {
             // `[[0.0; C]; R]`, or `0.0` for a scalar.
             let zeros = zero_array(&o.dims);
-            if kernel.data.is_some() {
-                body.extend(quote!(#place = #zeros;));
-            } else {
-                body.extend(quote!(*#place = #zeros;));
-            }
+            let target = if kernel.data.is_some() { place() } else { ast::deref(place()) };
+            body.push(ast::assign(target, zeros));
         }
         for (k, &e) in o.exprs.iter().enumerate() {
             if arena.is_zero(e) {
                 continue;
             }
-            let value = r.expr(e).ts;
+            let value = r.expr(e).expr;
             if o.dims.is_empty() && kernel.data.is_none() {
                 // A scalar argument, `out: &mut f64`.
-                body.extend(quote!(*#place = #value;));
+                body.push(ast::assign(ast::deref(place()), value));
             } else {
-                let index = index_tokens(&o.dims, k);
-                body.extend(quote!(#place #index = #value;));
+                body.push(ast::assign(indexed(place(), &o.dims, k), value));
             }
         }
     }
 
-    let fname = format_ident!("{}", kernel.name);
-    let m = if model_used { quote!(m) } else { quote!(_m) };
-    let mut args = vec![quote!(#m: &Model)];
-    let mut names = vec![m.clone()];
+    // The arguments, written out for each function that takes them.
+    let m = if model_used { "m" } else { "_m" };
+    let mut arg_names = vec![m.to_owned()];
     for a in &kernel.args {
-        let used = used_args[*a as usize];
-        let n = format_ident!("{}{}", if used { "" } else { "_" }, a.name());
-        let size = if matches!(a, Arg::Q | Arg::Qd) { quote!(NQ) } else { quote!(NU) };
-        args.push(quote!(#n: &[f64; #size]));
-        names.push(quote!(#n));
+        arg_names.push(format!("{}{}", if used_args[*a as usize] { "" } else { "_" }, a.name()));
     }
     match kernel.data {
-        Some(ty) => {
-            let ty: TokenStream = ty.parse().unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
-            args.push(quote!(data: &mut #runtime::model::#ty));
-            names.push(quote!(data));
-        }
-        None => {
-            args.extend(params);
-            names.extend(param_names.iter().map(|n| quote!(#n)));
-        }
+        Some(_) => arg_names.push("data".to_owned()),
+        None => arg_names.extend(params.iter().map(|p| p.0.clone())),
     }
-    let doc = doc_attrs(&kernel.doc);
-    let allow = quote!(#[allow(
-        clippy::approx_constant,
-        clippy::too_many_lines,
-        clippy::unreadable_literal,
-        clippy::similar_names,
-        clippy::too_many_arguments
-    )]);
-    let tokens = if !angles.is_empty() {
+    let args = || -> Vec<FnArg> {
+        let mut args = vec![ast::arg(m, ast::reference(false, ast::type_path(ast::path(false, ["Model"]))))];
+        for (a, n) in kernel.args.iter().zip(&arg_names[1..]) {
+            let size = if matches!(a, Arg::Q | Arg::Qd) { "NQ" } else { "NU" };
+            args.push(ast::arg(n, ast::reference(false, ast::array_type(ast::type_path(ast::path(false, ["f64"])), ast::name(size)))));
+        }
+        match kernel.data {
+            Some(ty) => {
+                let segment: syn::PathSegment =
+                    syn::parse_str(ty).unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
+                let mut path = runtime.path(&["model"]);
+                path.segments.push(segment);
+                args.push(ast::arg("data", ast::reference(true, ast::type_path(path))));
+            }
+            None => args.extend(params.iter().map(|(n, dims)| ast::arg(n, ast::reference(true, array_type(dims))))),
+        }
+        args
+    };
+    let names = || arg_names.iter().map(|n| ast::name(n));
+    let doc = || ast::docs(&kernel.doc);
+    let allow = || {
+        ast::list_attr(
+            "allow",
+            quote!(
+                clippy::approx_constant,
+                clippy::too_many_lines,
+                clippy::unreadable_literal,
+                clippy::similar_names,
+                clippy::too_many_arguments
+            ),
+        )
+    };
+    let items = if !angles.is_empty() {
         // Written once, compiled twice: inside a function compiled for AVX2 (where the
         // vector sines and cosines inline) and portably; the choice is made at run time.
-        let avx2 = format_ident!("{}_avx2", kernel.name);
-        let body_fn = format_ident!("{}_with", kernel.name);
+        let avx2 = format!("{}_avx2", kernel.name);
+        let body_fn = format!("{}_with", kernel.name);
+        let x86_64 = || ast::list_attr("cfg", quote!(target_arch = "x86_64"));
+        let detect = ast::call(ast::path_expr(runtime.path(&["trig", "Avx2", "detect"])), []);
+        let to_avx2 = ast::return_unsafe(ast::call(ast::name(&avx2), std::iter::once(ast::name("trig")).chain(names())));
+        let portable = ast::call(ast::name(&body_fn), std::iter::once(ast::path_expr(runtime.path(&["trig", "Portable"]))).chain(names()));
+        let dispatch = vec![ast::if_let_some(vec![x86_64()], "trig", detect, vec![to_avx2]), Stmt::Expr(portable, None)];
         let avx2_doc = format!(" [`{}`] compiled for AVX2, so that the vector sines and cosines inline.", kernel.name);
         let body_doc = format!(" The body of [`{}`], for either way of computing the sines and cosines.", kernel.name);
-        quote! {
-            #doc
-            #[inline]
-            #allow
-            pub fn #fname(#(#args),*) {
-                #[cfg(target_arch = "x86_64")]
-                if let Some(trig) = #runtime::trig::Avx2::detect() {
-                    // SAFETY: `trig` proves the CPU has AVX2.
-                    return unsafe { #avx2(trig, #(#names),*) };
-                }
-                #body_fn(#runtime::trig::Portable, #(#names),*)
-            }
-            #[doc = #avx2_doc]
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            #allow
-            unsafe fn #avx2(trig: #runtime::trig::Avx2, #(#args),*) {
-                #body_fn(trig, #(#names),*)
-            }
-            #[doc = #body_doc]
-            #[inline(always)]
-            #allow
-            fn #body_fn(trig: impl #runtime::trig::SinCos, #(#args),*) {
-                #body
-            }
-        }
+        let with_trig = |ty: Type| std::iter::once(ast::arg("trig", ty)).chain(args()).collect();
+        let forward = ast::call(ast::name(&body_fn), std::iter::once(ast::name("trig")).chain(names()));
+        vec![
+            ast::function(doc().chain([ast::word_attr("inline"), allow()]).collect(), true, false, kernel.name, args(), dispatch),
+            ast::function(
+                vec![ast::doc(&avx2_doc), x86_64(), ast::list_attr("target_feature", quote!(enable = "avx2")), allow()],
+                false,
+                true,
+                &avx2,
+                with_trig(ast::type_path(runtime.path(&["trig", "Avx2"]))),
+                vec![Stmt::Expr(forward, None)],
+            ),
+            ast::function(
+                vec![ast::doc(&body_doc), ast::list_attr("inline", quote!(always)), allow()],
+                false,
+                false,
+                &body_fn,
+                with_trig(ast::impl_trait(runtime.path(&["trig", "SinCos"]))),
+                body,
+            ),
+        ]
     } else {
-        quote! {
-            #doc
-            #allow
-            pub fn #fname(#(#args),*) {
-                #body
-            }
-        }
+        vec![ast::function(doc().chain([allow()]).collect(), true, false, kernel.name, args(), body)]
     };
-    EmittedKernel { kernel: kernel.clone(), tokens, ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }
+    (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }, items)
 }
 
-fn array_type(dims: &[(&'static str, usize)]) -> TokenStream {
-    let mut ty = quote!(f64);
-    for (name, _) in dims.iter().rev() {
-        let n = size_tokens(name);
-        ty = quote!([#ty; #n]);
-    }
-    ty
+/// `[[f64; C]; R]` for dimensions `[R, C]`, `f64` for none.
+fn array_type(dims: &[(&'static str, usize)]) -> Type {
+    dims.iter().rev().fold(ast::type_path(ast::path(false, ["f64"])), |ty, (name, _)| ast::array_type(ty, size(name)))
 }
 
-fn zero_array(dims: &[(&'static str, usize)]) -> TokenStream {
-    let mut v = quote!(0.0);
-    for (name, _) in dims.iter().rev() {
-        let n = size_tokens(name);
-        v = quote!([#v; #n]);
-    }
-    v
+/// `[[0.0; C]; R]` for dimensions `[R, C]`, `0.0` for none.
+fn zero_array(dims: &[(&'static str, usize)]) -> Expr {
+    dims.iter().rev().fold(ast::lit(Literal::f64_unsuffixed(0.0)), |v, (name, _)| ast::repeat(v, size(name)))
 }
 
-fn size_tokens(name: &str) -> TokenStream {
+/// A dimension: its constant (`NQ`), or its number (`3`).
+fn size(name: &str) -> Expr {
     match name.parse::<usize>() {
-        Ok(n) => {
-            let l = Literal::usize_unsuffixed(n);
-            quote!(#l)
-        }
-        Err(_) => {
-            let id = format_ident!("{}", name);
-            quote!(#id)
-        }
+        Ok(n) => ast::usize_lit(n),
+        Err(_) => ast::name(name),
     }
 }
 
-fn index_tokens(dims: &[(&'static str, usize)], flat: usize) -> TokenStream {
+/// `place[i][j]…` for the entry `flat` of a row-major output of dimensions `dims`.
+fn indexed(place: Expr, dims: &[(&'static str, usize)], flat: usize) -> Expr {
     let mut idx = Vec::with_capacity(dims.len());
     let mut rest = flat;
     for (_, n) in dims.iter().rev() {
         idx.push(rest % n);
         rest /= n;
     }
-    idx.reverse();
-    let lits = idx.into_iter().map(Literal::usize_unsuffixed);
-    quote!(#([#lits])*)
+    idx.into_iter().rev().fold(place, ast::index)
 }
 
 #[cfg(test)]

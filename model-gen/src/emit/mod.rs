@@ -1,4 +1,4 @@
-//! Rust code for a model: built with `quote!`, parsed with `syn`, printed with `prettyplease`.
+//! Rust code for a model: built as `syn` trees, printed with `prettyplease`.
 //!
 //! [`kernel`] writes one function per kernel; this module assembles the file:
 //! sizes, names, sparsity patterns, the parameter struct, the description,
@@ -10,7 +10,7 @@
 //! | `PointKinematics` | `point_positions`, `point_jacobians`, `point_convective` |
 //! | `Frames` | `body_frames`, `joint_axes` |
 //! | `AngularKinematics` | `angular_velocity_jacobian`, `angular_convective` |
-//! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraint_convective`, `constraint_input_jacobian`, `constraint_bias` |
+//! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraint_convective`, `constraint_input_jacobian`, `constraints_and_jacobians`, `constraint_bias` |
 //! | `MassProperties` | `mass_matrix`, `generalized_gravity`, `inertial_bias` |
 //! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
 //! | `Combined` | `evaluate`, `tmt_terms` |
@@ -19,7 +19,18 @@
 //! The kernels themselves are listed in `kernels::kernels`; the matrix kernels
 //! also get their sparsity pattern (`COM_JACOBIAN_NONZEROS`, …,
 //! `GRAVITY_STIFFNESS_NONZEROS`).
+//!
+//! Given a selection of the kernels ([`crate::Options::kernels`]), the file has
+//! just those functions and their sparsity patterns, and implements a trait
+//! only when all the kernels of the table's row are among them.
+//!
+//! What grows with the model (the kernels, their sparsity patterns,
+//! `DESCRIPTION`) is built as `syn` trees directly, in module `ast`, for
+//! parsing `quote!` tokens back was most of the generation time; the fixed
+//! parts (sizes, names, `Model`, the trait impls) are written with `quote!`
+//! and parsed.
 
+mod ast;
 mod expr;
 mod kernel;
 
@@ -56,13 +67,11 @@ impl Ops {
     }
 }
 
-/// A kernel after scheduling: its code and its statistics.
+/// A kernel after scheduling: its statistics (its code is returned beside it by [`emit_kernel`]).
 #[derive(Clone, Debug)]
 pub struct EmittedKernel {
     /// The kernel.
     pub kernel: Kernel,
-    /// Its function, as tokens.
-    pub tokens: TokenStream,
     /// Its arithmetic.
     pub ops: Ops,
     /// Number of `let` bindings.
@@ -81,6 +90,35 @@ pub fn nonzeros(arena: &Arena, o: &Output) -> Vec<(usize, usize)> {
     o.exprs.iter().enumerate().filter(|&(_, &e)| !arena.is_zero(e)).map(|(k, _)| (k / cols, k % cols)).collect()
 }
 
+/// The path of the crate that defines the model traits (`::solver`), checked
+/// once: as tokens for the parts written with `quote!`, as segments for the
+/// kernels built as trees.
+#[derive(Clone, Debug)]
+pub struct Runtime {
+    tokens: TokenStream,
+    leading_colon: bool,
+    segments: Vec<String>,
+}
+
+impl Runtime {
+    /// `path`, which must be a plain path (`::solver`, `crate::model_traits`).
+    pub fn parse(path: &str) -> Result<Runtime, Error> {
+        let not_a_path = || Error::Config(format!("`{path}` is not a crate path"));
+        let tokens: TokenStream = path.parse().map_err(|_| not_a_path())?;
+        let parsed: syn::Path = syn::parse2(tokens.clone()).map_err(|_| not_a_path())?;
+        if parsed.segments.iter().any(|s| !s.arguments.is_none()) {
+            return Err(not_a_path());
+        }
+        let segments = parsed.segments.iter().map(|s| s.ident.to_string()).collect();
+        Ok(Runtime { tokens, leading_colon: parsed.leading_colon.is_some(), segments })
+    }
+
+    /// `<runtime>::rest…`.
+    fn path(&self, rest: &[&str]) -> syn::Path {
+        ast::path(self.leading_colon, self.segments.iter().map(String::as_str).chain(rest.iter().copied()))
+    }
+}
+
 /// Options of the emitter.
 #[derive(Clone, Debug)]
 pub struct EmitOptions {
@@ -90,8 +128,10 @@ pub struct EmitOptions {
 
 /// The whole generated file, formatted, with its header.
 pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOptions) -> Result<(String, Vec<EmittedKernel>), Error> {
-    let runtime: TokenStream = opts.runtime.parse().map_err(|_| Error::Config(format!("`{}` is not a crate path", opts.runtime)))?;
-    let emitted: Vec<EmittedKernel> = kernels.iter().map(|k| emit_kernel(&d.arena, k, &runtime)).collect();
+    let rt_path = Runtime::parse(&opts.runtime)?;
+    let runtime = rt_path.tokens.clone();
+    let (emitted, kernel_fns): (Vec<EmittedKernel>, Vec<Vec<syn::Item>>) =
+        kernels.iter().map(|k| emit_kernel(&d.arena, k, &rt_path)).unzip();
     let nq = topo.coordinates.len();
     let nu = topo.inputs.len();
     let np = topo.parameters.len();
@@ -113,7 +153,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let row_names = names(row_names);
 
     // Sparsity patterns of the matrix kernels.
-    let mut sparsity = TokenStream::new();
+    let mut sparsity: Vec<syn::Item> = Vec::new();
     for ek in &emitted {
         let k = &ek.kernel;
         if !matches!(
@@ -130,19 +170,11 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         }
         let o = &k.outputs[0];
         let nz = nonzeros(&d.arena, o);
-        let cname = format_ident!("{}_NONZEROS", k.name.to_uppercase());
-        let count = Literal::usize_unsuffixed(nz.len());
-        let pairs = nz.iter().map(|&(r, c)| {
-            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-            quote!((#r, #c))
-        });
-        let doc = doc_attrs(&format!(
-            "The (row, column) entries of `{}` that are not structurally zero ({} of {}).",
-            k.name,
-            nz.len(),
-            o.exprs.len()
-        ));
-        sparsity.extend(quote! { #doc pub const #cname: [(usize, usize); #count] = [#(#pairs),*]; });
+        let doc = format!("The (row, column) entries of `{}` that are not structurally zero ({} of {}).", k.name, nz.len(), o.exprs.len());
+        let usize = || ast::type_path(ast::path(false, ["usize"]));
+        let ty = ast::array_type(ast::tuple_type([usize(), usize()]), ast::usize_lit(nz.len()));
+        let pairs = ast::array(nz.iter().map(|&(r, c)| ast::tuple([ast::usize_lit(r), ast::usize_lit(c)])));
+        sparsity.push(ast::public_const(ast::docs(&doc).collect(), &format!("{}_NONZEROS", k.name.to_uppercase()), ty, pairs));
     }
 
     // The parameter struct.
@@ -179,10 +211,9 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         if topo.doc.is_empty() { "" } else { topo.doc.as_str() }
     ));
 
-    let description = description_tokens(topo, d, &emitted, &runtime);
-    let kernel_fns = emitted.iter().map(|k| &k.tokens);
+    let description = description(topo, d, &emitted, &rt_path);
     let rt = &runtime;
-    let file = quote! {
+    let head = quote! {
         /// Number of generalized coordinates q.
         pub const NQ: usize = #lnq;
         /// Number of inputs u.
@@ -211,7 +242,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const POINTS: [&str; #npoints] = #point_names;
         /// The rows of C, as `constraint.component`.
         pub const CONSTRAINT_ROWS: [&str; NC] = #row_names;
-        #sparsity
+    };
+    let model = quote! {
 
         #model_doc
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -232,95 +264,162 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         }
 
         #default_impl
-
-        #description
-
-        #(#kernel_fns)*
-
-        impl #rt::model::Kinematics<NQ, NX> for Model {
-            #[inline]
-            fn com_positions(&self, q: &[f64; NQ], x: &mut [f64; NX]) { com_positions(self, q, x) }
-            #[inline]
-            fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]) { com_jacobian(self, q, t) }
-            #[inline]
-            fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]) { com_convective(self, q, qd, g) }
-            #[inline]
-            fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) { com_positions_and_jacobian(self, q, x, t) }
-        }
-        impl #rt::model::PointKinematics<NQ, NPX> for Model {
-            #[inline]
-            fn point_positions(&self, q: &[f64; NQ], p: &mut [f64; NPX]) { point_positions(self, q, p) }
-            #[inline]
-            fn point_jacobians(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NPX]) { point_jacobians(self, q, j) }
-            #[inline]
-            fn point_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NPX]) { point_convective(self, q, qd, out) }
-        }
-        impl #rt::model::Frames<NQ, NB> for Model {
-            #[inline]
-            fn body_frames(&self, q: &[f64; NQ], rotations: &mut [[[f64; 3]; 3]; NB], origins: &mut [[f64; 3]; NB]) { body_frames(self, q, rotations, origins) }
-            #[inline]
-            fn joint_axes(&self, q: &[f64; NQ], axes: &mut [[f64; 3]; NQ]) { joint_axes(self, q, axes) }
-        }
-        impl #rt::model::AngularKinematics<NQ, NW> for Model {
-            #[inline]
-            fn angular_velocity_jacobian(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NW]) { angular_velocity_jacobian(self, q, j) }
-            #[inline]
-            fn angular_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NW]) { angular_convective(self, q, qd, out) }
-        }
-        impl #rt::model::Constraints<NQ, NU, NC> for Model {
-            #[inline]
-            fn constraints(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC]) { constraints(self, q, u, c) }
-            #[inline]
-            fn constraint_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_q: &mut [[f64; NQ]; NC]) { constraint_jacobian(self, q, u, c_q) }
-            #[inline]
-            fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
-            #[inline]
-            fn constraints_and_jacobians(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], c_u: &mut [[f64; NU]; NC]) { constraints_and_jacobians(self, q, u, c, c_q, c_u) }
-            #[inline]
-            fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
-            #[inline]
-            fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
-            #[inline]
-            fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
-            #[inline]
-            fn constraint_jacobian_nonzeros(&self) -> Option<&'static [(usize, usize)]> { Some(&CONSTRAINT_JACOBIAN_NONZEROS) }
-            #[inline]
-            fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]) { constraint_bias(self, q, qd, u, ud, out) }
-        }
-        impl #rt::model::MassProperties<NQ> for Model {
-            #[inline]
-            fn mass_matrix(&self, q: &[f64; NQ], m: &mut [[f64; NQ]; NQ]) { mass_matrix(self, q, m) }
-            #[inline]
-            fn generalized_gravity(&self, q: &[f64; NQ], out: &mut [f64; NQ]) { generalized_gravity(self, q, out) }
-            #[inline]
-            fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]) { inertial_bias(self, q, qd, out) }
-        }
-        impl #rt::model::Potential<NQ> for Model {
-            #[inline]
-            fn potential_energy(&self, q: &[f64; NQ]) -> f64 {
-                let mut v = 0.0;
-                potential_energy(self, q, &mut v);
-                v
-            }
-            #[inline]
-            fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]) { gravity_stiffness(self, q, k) }
-        }
-        impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
-            #[inline]
-            fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
-            #[inline]
-            fn tmt_terms(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::TmtData<NQ, NX, NC>) { tmt_terms(self, q, qd, u, data) }
-        }
-        impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
-            #[inline]
-            fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
-        }
-        impl #rt::model::Described for Model {
-            const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
-        }
     };
-    let parsed: syn::File = syn::parse2(file).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() })?;
-    let body = prettyplease::unparse(&parsed);
+    // A trait is implemented when all its methods' kernels are emitted (all of
+    // them by default; a selection of kernels may leave some traits out).
+    let impls: [(&[&str], TokenStream); 10] = [
+        (
+            &["com_positions", "com_jacobian", "com_convective", "com_positions_and_jacobian"],
+            quote! {
+                impl #rt::model::Kinematics<NQ, NX> for Model {
+                    #[inline]
+                    fn com_positions(&self, q: &[f64; NQ], x: &mut [f64; NX]) { com_positions(self, q, x) }
+                    #[inline]
+                    fn com_jacobian(&self, q: &[f64; NQ], t: &mut [[f64; NQ]; NX]) { com_jacobian(self, q, t) }
+                    #[inline]
+                    fn com_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], g: &mut [f64; NX]) { com_convective(self, q, qd, g) }
+                    #[inline]
+                    fn com_positions_and_jacobian(&self, q: &[f64; NQ], x: &mut [f64; NX], t: &mut [[f64; NQ]; NX]) { com_positions_and_jacobian(self, q, x, t) }
+                }
+            },
+        ),
+        (
+            &["point_positions", "point_jacobians", "point_convective"],
+            quote! {
+                impl #rt::model::PointKinematics<NQ, NPX> for Model {
+                    #[inline]
+                    fn point_positions(&self, q: &[f64; NQ], p: &mut [f64; NPX]) { point_positions(self, q, p) }
+                    #[inline]
+                    fn point_jacobians(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NPX]) { point_jacobians(self, q, j) }
+                    #[inline]
+                    fn point_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NPX]) { point_convective(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &["body_frames", "joint_axes"],
+            quote! {
+                impl #rt::model::Frames<NQ, NB> for Model {
+                    #[inline]
+                    fn body_frames(&self, q: &[f64; NQ], rotations: &mut [[[f64; 3]; 3]; NB], origins: &mut [[f64; 3]; NB]) { body_frames(self, q, rotations, origins) }
+                    #[inline]
+                    fn joint_axes(&self, q: &[f64; NQ], axes: &mut [[f64; 3]; NQ]) { joint_axes(self, q, axes) }
+                }
+            },
+        ),
+        (
+            &["angular_velocity_jacobian", "angular_convective"],
+            quote! {
+                impl #rt::model::AngularKinematics<NQ, NW> for Model {
+                    #[inline]
+                    fn angular_velocity_jacobian(&self, q: &[f64; NQ], j: &mut [[f64; NQ]; NW]) { angular_velocity_jacobian(self, q, j) }
+                    #[inline]
+                    fn angular_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NW]) { angular_convective(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &[
+                "constraints",
+                "constraint_jacobian",
+                "constraints_and_jacobian",
+                "constraint_convective",
+                "constraints_jacobian_and_convective",
+                "constraint_input_jacobian",
+                "constraints_and_jacobians",
+                "constraint_bias",
+            ],
+            quote! {
+                impl #rt::model::Constraints<NQ, NU, NC> for Model {
+                    #[inline]
+                    fn constraints(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC]) { constraints(self, q, u, c) }
+                    #[inline]
+                    fn constraint_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_q: &mut [[f64; NQ]; NC]) { constraint_jacobian(self, q, u, c_q) }
+                    #[inline]
+                    fn constraints_and_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC]) { constraints_and_jacobian(self, q, u, c, c_q) }
+                    #[inline]
+                    fn constraint_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], out: &mut [f64; NC]) { constraint_convective(self, q, qd, u, out) }
+                    #[inline]
+                    fn constraints_jacobian_and_convective(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], conv: &mut [f64; NC]) { constraints_jacobian_and_convective(self, q, qd, u, c, c_q, conv) }
+                    #[inline]
+                    fn constraint_input_jacobian(&self, q: &[f64; NQ], u: &[f64; NU], c_u: &mut [[f64; NU]; NC]) { constraint_input_jacobian(self, q, u, c_u) }
+                    #[inline]
+                    fn constraints_and_jacobians(&self, q: &[f64; NQ], u: &[f64; NU], c: &mut [f64; NC], c_q: &mut [[f64; NQ]; NC], c_u: &mut [[f64; NU]; NC]) { constraints_and_jacobians(self, q, u, c, c_q, c_u) }
+                    #[inline]
+                    fn constraint_jacobian_nonzeros(&self) -> Option<&'static [(usize, usize)]> { Some(&CONSTRAINT_JACOBIAN_NONZEROS) }
+                    #[inline]
+                    fn constraint_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], out: &mut [f64; NC]) { constraint_bias(self, q, qd, u, ud, out) }
+                }
+            },
+        ),
+        (
+            &["mass_matrix", "generalized_gravity", "inertial_bias"],
+            quote! {
+                impl #rt::model::MassProperties<NQ> for Model {
+                    #[inline]
+                    fn mass_matrix(&self, q: &[f64; NQ], m: &mut [[f64; NQ]; NQ]) { mass_matrix(self, q, m) }
+                    #[inline]
+                    fn generalized_gravity(&self, q: &[f64; NQ], out: &mut [f64; NQ]) { generalized_gravity(self, q, out) }
+                    #[inline]
+                    fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]) { inertial_bias(self, q, qd, out) }
+                }
+            },
+        ),
+        (
+            &["potential_energy", "gravity_stiffness"],
+            quote! {
+                impl #rt::model::Potential<NQ> for Model {
+                    #[inline]
+                    fn potential_energy(&self, q: &[f64; NQ]) -> f64 {
+                        let mut v = 0.0;
+                        potential_energy(self, q, &mut v);
+                        v
+                    }
+                    #[inline]
+                    fn gravity_stiffness(&self, q: &[f64; NQ], k: &mut [[f64; NQ]; NQ]) { gravity_stiffness(self, q, k) }
+                }
+            },
+        ),
+        (
+            &["evaluate", "tmt_terms"],
+            quote! {
+                impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
+                    #[inline]
+                    fn evaluate(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], ud: &[f64; NU], data: &mut #rt::model::KernelData<NQ, NU, NX, NC>) { evaluate(self, q, qd, u, ud, data) }
+                    #[inline]
+                    fn tmt_terms(&self, q: &[f64; NQ], qd: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::TmtData<NQ, NX, NC>) { tmt_terms(self, q, qd, u, data) }
+                }
+            },
+        ),
+        (
+            &["statics"],
+            quote! {
+                impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
+                    #[inline]
+                    fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
+                }
+            },
+        ),
+        (
+            &[],
+            quote! {
+                impl #rt::model::Described for Model {
+                    const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
+                }
+            },
+        ),
+    ];
+    let tail: TokenStream =
+        impls.into_iter().filter(|(needs, _)| needs.iter().all(|n| emitted.iter().any(|k| k.kernel.name == *n))).map(|(_, t)| t).collect();
+    // The kernels are already trees; only the rest of the file goes through the parser.
+    let parse = |tokens| syn::parse2::<syn::File>(tokens).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() });
+    let mut file = parse(head)?;
+    file.items.extend(sparsity);
+    file.items.extend(parse(model)?.items);
+    file.items.push(description);
+    file.items.extend(kernel_fns.into_iter().flatten());
+    file.items.extend(parse(tail)?.items);
+    let body = prettyplease::unparse(&file);
     let header = format!(
         "// @generated by model-gen {} from `{}` (fnv1a64 {:016x}).\n\
          // Do not edit: change the topology file and rebuild. Model `{}`: {} coordinates, {} inputs,\n\
@@ -339,87 +438,87 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     Ok((header + &body, emitted))
 }
 
-fn description_tokens(topo: &Topology, d: &Derived, emitted: &[EmittedKernel], rt: &TokenStream) -> TokenStream {
-    let name = &topo.name;
-    let doc = &topo.doc;
-    let source = &topo.source_name;
-    let hash = Literal::u64_unsuffixed(topo.source_hash);
-    let generator = format!("model-gen {}", env!("CARGO_PKG_VERSION"));
+/// `DESCRIPTION`, as a tree: a few hundred lines of struct literals.
+fn description(topo: &Topology, d: &Derived, emitted: &[EmittedKernel], rt: &Runtime) -> syn::Item {
+    let info = |ty: &str| rt.path(&["model", ty]);
+    let usize_list = |v: &mut dyn Iterator<Item = usize>| ast::borrow(ast::array(v.map(ast::usize_lit)));
     let params = topo.parameters.iter().map(|p| {
-        let (n, doc, unit) = (&p.name, &p.doc, &p.unit);
-        let default = match p.default {
-            Some(v) => {
-                let l = Literal::f64_unsuffixed(v);
-                quote!(Some(#l))
-            }
-            None => quote!(None),
-        };
-        quote!(#rt::model::ParameterInfo { name: #n, doc: #doc, unit: #unit, default: #default })
+        let default = ast::option(p.default.map(|v| ast::lit(Literal::f64_unsuffixed(v))));
+        let fields =
+            [("name", ast::str_lit(&p.name)), ("doc", ast::str_lit(&p.doc)), ("unit", ast::str_lit(&p.unit)), ("default", default)];
+        ast::struct_lit(info("ParameterInfo"), fields, false)
     });
     let bodies = topo.bodies.iter().map(|b| {
-        let (n, doc) = (&b.name, &b.doc);
-        let parent = match b.parent {
-            Some(p) => {
-                let l = Literal::usize_unsuffixed(p);
-                quote!(Some(#l))
-            }
-            None => quote!(None),
-        };
-        let coords = b.rotations.iter().map(|r| Literal::usize_unsuffixed(r.coordinate));
-        let inertia = b.inertia.is_some();
-        quote!(#rt::model::BodyInfo { name: #n, doc: #doc, parent: #parent, coordinates: &[#(#coords),*], has_inertia: #inertia })
+        let fields = [
+            ("name", ast::str_lit(&b.name)),
+            ("doc", ast::str_lit(&b.doc)),
+            ("parent", ast::option(b.parent.map(ast::usize_lit))),
+            ("coordinates", usize_list(&mut b.rotations.iter().map(|r| r.coordinate))),
+            ("has_inertia", ast::bool_lit(b.inertia.is_some())),
+        ];
+        ast::struct_lit(info("BodyInfo"), fields, false)
     });
-    let points = topo.points.iter().map(|p| {
-        let n = &p.name;
-        let b = Literal::usize_unsuffixed(p.body);
-        quote!(#rt::model::PointInfo { name: #n, body: #b })
-    });
+    let points = topo
+        .points
+        .iter()
+        .map(|p| ast::struct_lit(info("PointInfo"), [("name", ast::str_lit(&p.name)), ("body", ast::usize_lit(p.body))], false));
     let mut row = 0;
-    let constraints: Vec<TokenStream> = topo
+    let constraints: Vec<syn::Expr> = topo
         .constraints
         .iter()
         .map(|c| {
-            let n = &c.name;
-            let p = Literal::usize_unsuffixed(c.point);
-            let first = Literal::usize_unsuffixed(row);
+            let first = row;
             row += c.components.len();
-            let comps = c.components.iter().map(|&k| Literal::usize_unsuffixed(k));
-            quote!(#rt::model::ConstraintInfo { name: #n, point: #p, first_row: #first, components: &[#(#comps),*] })
+            let fields = [
+                ("name", ast::str_lit(&c.name)),
+                ("point", ast::usize_lit(c.point)),
+                ("first_row", ast::usize_lit(first)),
+                ("components", usize_list(&mut c.components.iter().copied())),
+            ];
+            ast::struct_lit(info("ConstraintInfo"), fields, false)
         })
         .collect();
     let kernels = emitted.iter().map(|ek| {
         let k = &ek.kernel;
-        let n = k.name;
-        let summary = k.doc.lines().next().unwrap_or("");
-        let inputs = k.args.iter().map(|a| a.name());
         let outputs = k.outputs.iter().map(|o| {
-            let on = o.name;
-            let shape = o.dims.iter().map(|d| Literal::usize_unsuffixed(d.1));
-            let nz = Literal::usize_unsuffixed(o.exprs.iter().filter(|&&e| !d.arena.is_zero(e)).count());
-            quote!(#rt::model::OutputInfo { name: #on, shape: &[#(#shape),*], nonzeros: #nz })
+            let nz = o.exprs.iter().filter(|&&e| !d.arena.is_zero(e)).count();
+            let fields =
+                [("name", ast::str_lit(o.name)), ("shape", usize_list(&mut o.dims.iter().map(|d| d.1))), ("nonzeros", ast::usize_lit(nz))];
+            ast::struct_lit(info("OutputInfo"), fields, false)
         });
         let o = ek.ops;
-        let [add, mul, div, trig, sqrt] = [o.add, o.mul, o.div, o.trig, o.sqrt].map(Literal::u32_unsuffixed);
-        quote!(#rt::model::KernelInfo {
-            name: #n, summary: #summary, inputs: &[#(#inputs),*], outputs: &[#(#outputs),*],
-            ops: #rt::model::OpCount { add: #add, mul: #mul, div: #div, trig: #trig, sqrt: #sqrt },
-        })
+        let u32_lit = |n: u32| ast::lit(Literal::u32_unsuffixed(n));
+        let ops = [
+            ("add", u32_lit(o.add)),
+            ("mul", u32_lit(o.mul)),
+            ("div", u32_lit(o.div)),
+            ("trig", u32_lit(o.trig)),
+            ("sqrt", u32_lit(o.sqrt)),
+        ];
+        let fields = [
+            ("name", ast::str_lit(k.name)),
+            ("summary", ast::str_lit(k.doc.lines().next().unwrap_or(""))),
+            ("inputs", ast::borrow(ast::array(k.args.iter().map(|a| ast::str_lit(a.name()))))),
+            ("outputs", ast::borrow(ast::array(outputs))),
+            ("ops", ast::struct_lit(info("OpCount"), ops, false)),
+        ];
+        ast::struct_lit(info("KernelInfo"), fields, true)
     });
-    quote! {
-        /// Names, tree, kernels and operation counts of this model.
-        pub const DESCRIPTION: #rt::model::ModelDescription = #rt::model::ModelDescription {
-            name: #name,
-            doc: #doc,
-            source: #source,
-            source_hash: #hash,
-            generator: #generator,
-            coordinates: &COORDINATES,
-            inputs: &INPUTS,
-            parameters: &[#(#params),*],
-            bodies: &[#(#bodies),*],
-            points: &[#(#points),*],
-            constraints: &[#(#constraints),*],
-            kernels: &[#(#kernels),*],
-        };
-    }
+    let fields = [
+        ("name", ast::str_lit(&topo.name)),
+        ("doc", ast::str_lit(&topo.doc)),
+        ("source", ast::str_lit(&topo.source_name)),
+        ("source_hash", ast::lit(Literal::u64_unsuffixed(topo.source_hash))),
+        ("generator", ast::str_lit(&format!("model-gen {}", env!("CARGO_PKG_VERSION")))),
+        ("coordinates", ast::borrow(ast::name("COORDINATES"))),
+        ("inputs", ast::borrow(ast::name("INPUTS"))),
+        ("parameters", ast::borrow(ast::array(params))),
+        ("bodies", ast::borrow(ast::array(bodies))),
+        ("points", ast::borrow(ast::array(points))),
+        ("constraints", ast::borrow(ast::array(constraints))),
+        ("kernels", ast::borrow(ast::array(kernels))),
+    ];
+    let value = ast::struct_lit(info("ModelDescription"), fields, true);
+    let attrs = ast::docs("Names, tree, kernels and operation counts of this model.").collect();
+    ast::public_const(attrs, "DESCRIPTION", ast::type_path(info("ModelDescription")), value)
 }
