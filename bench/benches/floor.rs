@@ -6,7 +6,12 @@
 //! - `floor/sin_cos-9-vector`: the same nine through `solver::trig::sin_cos`
 //!   called from ordinary code (the run-time dispatch, the angles through memory).
 //! - `floor/sin_cos-9-inlined-avx2`: the same inside a function compiled for
-//!   AVX2, as a generated kernel has them.
+//!   AVX2, as a generated kernel has them (the results stored, not summed, so
+//!   that no chain of additions is timed with them).
+//! - `floor/mul-chain-1000`: 1000 dependent multiplications, so the time of one
+//!   is the multiplier's latency: on AMD Zen 4 and Zen 5 three cycles, which
+//!   gives the clock the floor's arithmetic is counted in (no cycle counter
+//!   is readable in this VM).
 
 use std::hint::black_box;
 
@@ -40,9 +45,8 @@ use solver::trig::{Avx2, SinCos};
 
 /// The nine angles' sines and cosines inside a function compiled for AVX2, as a generated kernel has them.
 #[target_feature(enable = "avx2")]
-unsafe fn in_avx2_kernel(t: Avx2, q: &[f64; 9]) -> f64 {
-    let (s, c) = t.sin_cos(*q);
-    s.iter().sum::<f64>() + c.iter().sum::<f64>()
+unsafe fn in_avx2_kernel(t: Avx2, q: &[f64; 9], out: &mut ([f64; 9], [f64; 9])) {
+    *out = t.sin_cos(*q);
 }
 
 fn bench_inline(c: &mut Criterion) {
@@ -50,11 +54,23 @@ fn bench_inline(c: &mut Criterion) {
     let xs: Vec<[f64; 9]> = states.iter().map(|(q, _)| std::array::from_fn(|i| if i < 8 { q[i] } else { 0.3 })).collect();
     let mut k = 0;
     let Some(t) = Avx2::detect() else { return };
+    let mut out = ([0.0; 9], [0.0; 9]);
     c.bench_function("floor/sin_cos-9-inlined-avx2", |b| {
         b.iter(|| {
             k = (k + 1) % xs.len();
             // SAFETY: `t` proves AVX2.
-            black_box(unsafe { in_avx2_kernel(t, black_box(&xs[k])) })
+            unsafe { in_avx2_kernel(t, black_box(&xs[k]), &mut out) };
+            black_box(&mut out);
+        })
+    });
+    c.bench_function("floor/mul-chain-1000", |b| {
+        b.iter(|| {
+            let y = black_box(1.000_000_1f64);
+            let mut x = black_box(1.0f64);
+            for _ in 0..1000 {
+                x *= y;
+            }
+            black_box(x)
         })
     });
 }

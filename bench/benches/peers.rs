@@ -428,7 +428,7 @@ fn main() {
         }
         let n = peers::SWEEP_POSTURES as f64;
         println!(
-            "Posture sweep ({} postures): corrector iterations per posture {:.2} (Rust continuation, tangent predictor) and {:.2} (newton.c, \
+            "Posture sweep ({} postures): corrector iterations per posture {:.2} (Rust continuation, Hermite predictor) and {:.2} (newton.c, \
              previous posture as the start) and {:.2} (the same loop on the Rust kernel); the postures agree to {worst:.1e} rad",
             peers::SWEEP_POSTURES,
             rust_iterations as f64 / n,
