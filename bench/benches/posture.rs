@@ -2,8 +2,10 @@
 //!
 //! - `posture/cold`: Newton from the default start (upper arms pitched 0.5 rad
 //!   forward, forearms ahead) to the posture at SWA 30° — no continuation.
-//! - `posture/warm`: one continuation step of 0.1° (tangent predictor and
-//!   Newton corrector), the step of a fine sweep; states cycled over −60°…60°.
+//! - `posture/warm`: one continuation step of 0.1° from a solved state the
+//!   continuation has no history of (so the tangent is evaluated there and the
+//!   prediction is of first order); states cycled over −60°…60°. Inside a
+//!   sweep a step costs less (`sweep/thesis-posture-only` per posture).
 //! - `posture/statics`: τ and the four joint reactions at a solved posture.
 //! - `posture/warm+statics`: both, what a sweep pays per angle.
 //! - `sweep/thesis`: the three shoulder settings over −60°…60° in 0.1° steps

@@ -9,9 +9,11 @@
 //! ```
 //!
 //! by [`newton`]. Moving the input u_k along a path, the branch is followed by
-//! the tangent predictor dq_free/du_k = −J⁻¹ C_u[:, k] and a Newton corrector;
-//! a step that fails, leaves the branch or jumps is halved, and an input value
-//! no halving reaches is reported with the reason.
+//! a predictor (Hermite extrapolation through the last solved postures and
+//! their tangents dq_free/du_k = −J⁻¹ C_u[:, k], [`crate::predictor`]) and a
+//! Newton corrector on the decoupled blocks of J ([`crate::blocks`]); a step
+//! that fails, leaves the branch or jumps is halved, and an input value no
+//! halving reaches is reported with the reason.
 
 use crate::blocks::{BlockLu, Blocks};
 use crate::lu::Lu;
@@ -283,8 +285,8 @@ where
         self.branch.is_none_or(|b| b(q))
     }
 
-    /// Moves the solved `state` to input value `target`: tangent predictor,
-    /// Newton corrector, the step halved when it fails. On error `state` is
+    /// Moves the solved `state` to input value `target`: predictor, Newton
+    /// corrector, the step halved when it fails. On error `state` is
     /// left at the last value reached.
     pub fn advance(&self, state: &mut State<NQ, NU>, target: f64) -> Result<StepInfo, ContinuationError> {
         let mut info = StepInfo::default();
