@@ -143,20 +143,8 @@ fn check_finite(topo: &Topology, d: &kinematics::Derived, kernels: &[kernels::Ke
 mod tests {
     use super::{Error, Options, generate};
 
-    const PENDULUM: &str = r#"name = "pendulum"
-coordinates = ["phi"]
-gravity = [0, 0, "-g"]
-[parameters]
-l = 1.0
-m = 2.0
-g = 9.81
-[[bodies]]
-name = "bob"
-parent = "ground"
-rotations = [["y", "phi"]]
-com = [0, 0, "-l"]
-mass = "m"
-"#;
+    /// A one-body pendulum with parameter defaults, shared by the crate's tests.
+    const PENDULUM: &str = include_str!("../tests/data/pendulum.toml");
 
     fn only(names: &[&str]) -> Options {
         Options { kernels: Some(names.iter().map(|n| n.to_string()).collect()), ..Options::default() }

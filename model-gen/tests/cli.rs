@@ -4,20 +4,8 @@ use std::process::Command;
 
 const EXE: &str = env!("CARGO_BIN_EXE_model-gen");
 
-const PENDULUM: &str = r#"name = "pendulum"
-coordinates = ["phi"]
-gravity = [0, 0, "-g"]
-[parameters]
-l = 1.0
-m = 2.0
-g = 9.81
-[[bodies]]
-name = "bob"
-parent = "ground"
-rotations = [["y", "phi"]]
-com = [0, 0, "-l"]
-mass = "m"
-"#;
+/// A one-body pendulum with parameter defaults, shared by the crate's tests.
+const PENDULUM: &str = include_str!("data/pendulum.toml");
 
 fn scratch(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("model-gen-cli-{}-{name}", std::process::id()));

@@ -131,19 +131,7 @@ impl<const N: usize> BlockLu<N> {
 
     /// The smallest |U_kk| over the largest, as [`crate::lu::Lu::pivot_ratio`].
     pub fn pivot_ratio(&self) -> f64 {
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for k in 0..N {
-            let d = self.lu[k][k].abs();
-            lo = lo.min(d);
-            hi = hi.max(d);
-        }
-        if N == 0 {
-            1.0
-        } else if hi == 0.0 || !lo.is_finite() {
-            0.0
-        } else {
-            lo / hi
-        }
+        crate::lu::pivot_ratio(&self.lu)
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Meaningful only when the

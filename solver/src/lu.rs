@@ -57,19 +57,7 @@ impl<const N: usize> Lu<N> {
     /// The smallest |U_kk| over the largest: 0 for a singular matrix, 1 for the
     /// best conditioned; a cheap lower bound on the reciprocal condition number's order.
     pub fn pivot_ratio(&self) -> f64 {
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for k in 0..N {
-            let d = self.lu[k][k].abs();
-            lo = lo.min(d);
-            hi = hi.max(d);
-        }
-        if N == 0 {
-            1.0
-        } else if hi == 0.0 || !lo.is_finite() {
-            0.0
-        } else {
-            lo / hi
-        }
+        pivot_ratio(&self.lu)
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Meaningful only when
@@ -88,6 +76,24 @@ impl<const N: usize> Lu<N> {
             x[i] /= self.lu[i][i];
         }
         *b = x;
+    }
+}
+
+/// The smallest |U_kk| over the largest of the factors `lu` (U on and above
+/// the diagonal): 0 when a pivot vanishes or is not finite, 1 for N = 0.
+pub(crate) fn pivot_ratio<const N: usize>(lu: &[[f64; N]; N]) -> f64 {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for (k, row) in lu.iter().enumerate() {
+        let d = row[k].abs();
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    if N == 0 {
+        1.0
+    } else if hi == 0.0 || !lo.is_finite() {
+        0.0
+    } else {
+        lo / hi
     }
 }
 

@@ -247,20 +247,8 @@ fn indexed(place: Expr, dims: &[(&'static str, usize)], flat: usize) -> Expr {
 mod tests {
     use crate::{Options, generate};
 
-    const PENDULUM: &str = r#"name = "pendulum"
-coordinates = ["phi"]
-gravity = [0, 0, "-g"]
-[parameters]
-l = 1.0
-m = 2.0
-g = 9.81
-[[bodies]]
-name = "bob"
-parent = "ground"
-rotations = [["y", "phi"]]
-com = [0, 0, "-l"]
-mass = "m"
-"#;
+    /// A one-body pendulum with parameter defaults, shared by the crate's tests.
+    const PENDULUM: &str = include_str!("../../tests/data/pendulum.toml");
 
     /// The body of kernel `name` (of `<name>_with` for a kernel with sines and
     /// cosines), the lines between its signature and its closing brace.
