@@ -16,7 +16,6 @@
 //! halving reaches is reported with the reason.
 
 use crate::blocks::{BlockLu, Blocks};
-use crate::lu::Lu;
 use crate::model::Constraints;
 use crate::predictor::{History, Node};
 use std::cell::RefCell;
@@ -113,37 +112,14 @@ pub fn posture_tangent<M, const NQ: usize, const NU: usize, const NC: usize>(
 where
     M: Constraints<NQ, NU, NC>,
 {
-    let sys = PostureSystem { model, free: *free, q: *q, u: *u };
+    // The continuation's own evaluation and solve: one fused kernel call, the blocks of J.
+    let mut cont = Continuation::new(model, *free, input);
+    cont.newton = *opts;
     let mut r = [0.0; NC];
-    let mut j = [[0.0; NC]; NC];
-    sys.residual_and_jacobian(&sys.unknowns(q), &mut r, &mut j);
+    let (mut j, mut c_u) = ([[0.0; NC]; NC], [0.0; NC]);
+    cont.terms(q, u, &mut r, &mut j, &mut c_u);
     let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    tangent_from_jacobian(model, &j, q, u, input, residual, opts)
-}
-
-/// The tangent −J⁻¹ C_u[:, k] from the posture Jacobian J already at hand.
-fn tangent_from_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
-    model: &M,
-    j: &[[f64; NC]; NC],
-    q: &[f64; NQ],
-    u: &[f64; NU],
-    input: usize,
-    residual: f64,
-    opts: &NewtonOptions,
-) -> Result<[f64; NC], NewtonError>
-where
-    M: Constraints<NQ, NU, NC>,
-{
-    let lu = Lu::new(*j);
-    let pivot_ratio = lu.pivot_ratio();
-    if pivot_ratio < opts.rank_tolerance {
-        return Err(NewtonError::Singular { iteration: 0, residual, pivot_ratio });
-    }
-    let mut c_u = [[0.0; NU]; NC];
-    model.constraint_input_jacobian(q, u, &mut c_u);
-    let mut t: [f64; NC] = std::array::from_fn(|row| -c_u[row][input]);
-    lu.solve(&mut t);
-    Ok(t)
+    cont.tangent(&j, &c_u, residual)
 }
 
 /// A solved posture: the configuration and the inputs it satisfies the constraints for.
