@@ -104,12 +104,20 @@ impl<const N: usize> BlockLu<N> {
     /// Factorises `a` (row-major), whose entries outside the blocks must be
     /// zero (they are not read).
     pub fn new(a: &[[f64; N]; N], blocks: &Blocks<N>) -> Self {
+        Self::from_columns(a, &std::array::from_fn(|k| k), blocks)
+    }
+
+    /// Factorises the N × N matrix whose column k is column `columns[k]` of
+    /// the wider `a` (for a posture: C_q restricted to the free coordinates),
+    /// reading the block entries straight from `a`, so the square matrix is
+    /// never copied out first.
+    pub fn from_columns<const M: usize>(a: &[[f64; M]; N], columns: &[usize; N], blocks: &Blocks<N>) -> Self {
         let b = blocks;
         let mut m = [[0.0; N]; N];
         for (i, row) in m.iter_mut().enumerate() {
             let source = &a[b.rows[i]];
             for j in b.start[i]..b.end[i] {
-                row[j] = source[b.cols[j]];
+                row[j] = source[columns[b.cols[j]]];
             }
         }
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
@@ -276,6 +284,17 @@ mod tests {
         for i in 0..6 {
             assert!((x[i] - want[i]).abs() < 1e-12 * want[i].abs().max(1.0), "{x:?} against {want:?}");
         }
+    }
+
+    #[test]
+    fn factors_chosen_columns_of_a_wider_matrix_as_the_matrix_of_those_columns() {
+        // A with two columns of zeros interleaved: columns 0, 2, 4, 5 of `wide` are A's.
+        let wide: [[f64; 6]; 4] = std::array::from_fn(|i| [A[i][0], 0.0, A[i][1], 0.0, A[i][2], A[i][3]]);
+        let blocks = Blocks::<4>::from_pattern(pattern(&A));
+        let (mut x, mut want) = ([1.0, -2.0, 0.5, 4.0], [1.0, -2.0, 0.5, 4.0]);
+        BlockLu::from_columns(&wide, &[0, 2, 4, 5], &blocks).solve(&mut x);
+        BlockLu::new(&A, &blocks).solve(&mut want);
+        assert_eq!(x, want);
     }
 
     #[test]

@@ -20,7 +20,7 @@ use crate::model::Constraints;
 use crate::predictor::{History, Node};
 use std::cell::RefCell;
 
-use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton_with_jacobian};
+use crate::newton::{NewtonError, NewtonInfo, NewtonOptions, SquareSystem, newton};
 
 /// The posture equations of a model, over its free coordinates.
 #[derive(Clone, Copy, Debug)]
@@ -77,24 +77,9 @@ pub fn solve_posture<M, const NQ: usize, const NU: usize, const NC: usize>(
 where
     M: Constraints<NQ, NU, NC>,
 {
-    solve_posture_with_jacobian(model, free, q, u, opts, &mut [[0.0; NC]; NC])
-}
-
-/// [`solve_posture`], leaving in `j` the Jacobian C_q[:, free] at the solution.
-fn solve_posture_with_jacobian<M, const NQ: usize, const NU: usize, const NC: usize>(
-    model: &M,
-    free: &[usize; NC],
-    q: &mut [f64; NQ],
-    u: &[f64; NU],
-    opts: &NewtonOptions,
-    j: &mut [[f64; NC]; NC],
-) -> Result<NewtonInfo, NewtonError>
-where
-    M: Constraints<NQ, NU, NC>,
-{
     let sys = PostureSystem { model, free: *free, q: *q, u: *u };
     let mut x = sys.unknowns(q);
-    let result = newton_with_jacobian(&sys, &mut x, opts, j);
+    let result = newton(&sys, &mut x, opts);
     *q = sys.configuration(&x);
     result
 }
@@ -115,11 +100,9 @@ where
     // The continuation's own evaluation and solve: one fused kernel call, the blocks of J.
     let mut cont = Continuation::new(model, *free, input);
     cont.newton = *opts;
-    let mut r = [0.0; NC];
-    let (mut j, mut c_u) = ([[0.0; NC]; NC], [0.0; NC]);
-    cont.terms(q, u, &mut r, &mut j, &mut c_u);
-    let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    cont.tangent(&j, &c_u, residual)
+    let mut terms = Terms::default();
+    cont.terms(q, u, &mut terms);
+    cont.tangent(&terms)
 }
 
 /// A solved posture: the configuration and the inputs it satisfies the constraints for.
@@ -185,6 +168,21 @@ pub struct StepInfo {
 /// The branch test a posture must pass (for the arm, spec §4: elbows below
 /// the shoulder–hand line, β2 and β3 within ±π/2, γ within (−π, π]).
 pub type BranchTest<'a, const NQ: usize> = &'a (dyn Fn(&[f64; NQ]) -> bool + Sync);
+
+/// The posture terms at one point: C, the full C_q (the solver reads its
+/// free columns in place) and C_u's column of the moving input.
+#[derive(Clone, Copy, Debug)]
+struct Terms<const NQ: usize, const NC: usize> {
+    c: [f64; NC],
+    c_q: [[f64; NQ]; NC],
+    c_u: [f64; NC],
+}
+
+impl<const NQ: usize, const NC: usize> Default for Terms<NQ, NC> {
+    fn default() -> Self {
+        Terms { c: [0.0; NC], c_q: [[0.0; NQ]; NC], c_u: [0.0; NC] }
+    }
+}
 
 /// What a continuation keeps of the last posture it solved, so that the next
 /// step starts without evaluating anything: the state, and the predictor's
@@ -306,11 +304,9 @@ where
         let memory = match &mut *slot {
             Some(m) if m.state == *state => m,
             empty => {
-                let mut r = [0.0; NC];
-                let (mut j, mut c_u) = ([[0.0; NC]; NC], [0.0; NC]);
-                self.terms(&state.q, &state.u, &mut r, &mut j, &mut c_u);
-                let residual = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                let t = self.tangent(&j, &c_u, residual).map_err(Failure::Newton)?;
+                let mut terms = Terms::default();
+                self.terms(&state.q, &state.u, &mut terms);
+                let t = self.tangent(&terms).map_err(Failure::Newton)?;
                 let history = History::new(Node { u: state.u[self.input], x: self.free.map(|i| state.q[i]), t });
                 empty.insert(Memory { state: *state, history })
             }
@@ -324,19 +320,14 @@ where
             trial.q[i] = xk;
         }
         let predicted = trial.q;
-        let mut r = [0.0; NC];
-        let mut j = [[0.0; NC]; NC];
-        let mut c_u = [0.0; NC];
-        let iterations = match self.correct(&mut trial, &mut r, &mut j, &mut c_u) {
+        let mut terms = Terms::default();
+        let iterations = match self.correct(&mut trial, &mut terms) {
             Some(iterations) => iterations,
             None => {
                 trial.q = predicted;
-                let info = solve_posture_with_jacobian(self.model, &self.free, &mut trial.q, &trial.u, &self.newton, &mut j)
-                    .map_err(Failure::Newton)?;
-                let mut full = [[0.0; NU]; NC];
-                self.model.constraint_input_jacobian(&trial.q, &trial.u, &mut full);
-                c_u = full.map(|row| row[self.input]);
-                r = [0.0; NC];
+                let info = solve_posture(self.model, &self.free, &mut trial.q, &trial.u, &self.newton).map_err(Failure::Newton)?;
+                // The rare way: the terms at its solution, evaluated once more.
+                self.terms(&trial.q, &trial.u, &mut terms);
                 info.iterations
             }
         };
@@ -352,13 +343,13 @@ where
         // state returned is the one whose residual was checked. A Jacobian
         // singular here is not kept: the next step evaluates it again and
         // reports the rank loss there.
-        let lu = BlockLu::new(&j, &self.blocks);
+        let lu = self.factor(&terms);
         if lu.pivot_ratio() < self.newton.rank_tolerance {
             *slot = None;
         } else {
-            let mut t = c_u.map(|v| -v);
+            let mut t = terms.c_u.map(|v| -v);
             lu.solve(&mut t);
-            let mut d = r.map(|v| -v);
+            let mut d = terms.c.map(|v| -v);
             lu.solve(&mut d);
             let x = std::array::from_fn(|k| trial.q[self.free[k]] + d[k]);
             memory.history.push(Node { u: next, x, t });
@@ -367,43 +358,42 @@ where
         Ok(iterations)
     }
 
-    /// C, J = C_q[:, free] and C_u[:, input] at (q, u), from one kernel call.
-    fn terms(&self, q: &[f64; NQ], u: &[f64; NU], r: &mut [f64; NC], j: &mut [[f64; NC]; NC], c_u: &mut [f64; NC]) {
-        let mut c_q = [[0.0; NQ]; NC];
-        let mut full_u = [[0.0; NU]; NC];
-        self.model.constraints_and_jacobians(q, u, r, &mut c_q, &mut full_u);
-        for (row, full) in j.iter_mut().zip(&c_q) {
-            for (k, &i) in self.free.iter().enumerate() {
-                row[k] = full[i];
-            }
-        }
-        for (v, row) in c_u.iter_mut().zip(&full_u) {
+    /// C, C_q and C_u[:, input] at (q, u), from one kernel call.
+    fn terms(&self, q: &[f64; NQ], u: &[f64; NU], terms: &mut Terms<NQ, NC>) {
+        let mut c_u = [[0.0; NU]; NC];
+        self.model.constraints_and_jacobians(q, u, &mut terms.c, &mut terms.c_q, &mut c_u);
+        for (v, row) in terms.c_u.iter_mut().zip(&c_u) {
             *v = row[self.input];
         }
     }
 
+    /// The factors of J = C_q[:, free], block by block, read from C_q in place.
+    fn factor(&self, terms: &Terms<NQ, NC>) -> BlockLu<NC> {
+        BlockLu::from_columns(&terms.c_q, &self.free, &self.blocks)
+    }
+
     /// The tangent −J⁻¹ C_u[:, input], or the rank loss of J.
-    fn tangent(&self, j: &[[f64; NC]; NC], c_u: &[f64; NC], residual: f64) -> Result<[f64; NC], NewtonError> {
-        let lu = BlockLu::new(j, &self.blocks);
+    fn tangent(&self, terms: &Terms<NQ, NC>) -> Result<[f64; NC], NewtonError> {
+        let lu = self.factor(terms);
         let pivot_ratio = lu.pivot_ratio();
         if pivot_ratio < self.newton.rank_tolerance {
+            let residual = terms.c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             return Err(NewtonError::Singular { iteration: 0, residual, pivot_ratio });
         }
-        let mut t = c_u.map(|v| -v);
+        let mut t = terms.c_u.map(|v| -v);
         lu.solve(&mut t);
         Ok(t)
     }
 
     /// Newton corrections x ← x − J(x)⁻¹ C(x) from the prediction in `trial`,
-    /// leaving in `r`, `j` and `c_u` the residual, the posture Jacobian and
-    /// C_u[:, input] at the solution; the iterations. `None` (and `trial`
-    /// unspecified) when they do not converge, contracting by half at least at
-    /// every step, within eight iterations, or meet a singular Jacobian.
-    fn correct(&self, trial: &mut State<NQ, NU>, r: &mut [f64; NC], j: &mut [[f64; NC]; NC], c_u: &mut [f64; NC]) -> Option<usize> {
+    /// leaving in `terms` those at the solution; the iterations. `None` (and
+    /// `trial` unspecified) when they do not converge, contracting by half at
+    /// least at every step, within eight iterations, or meet a singular Jacobian.
+    fn correct(&self, trial: &mut State<NQ, NU>, terms: &mut Terms<NQ, NC>) -> Option<usize> {
         let mut last = f64::INFINITY;
         for iteration in 0..8 {
-            self.terms(&trial.q, &trial.u, r, j, c_u);
-            let residual = r.iter().fold(0.0f64, |a, v| if v.is_nan() { f64::NAN } else { a.max(v.abs()) });
+            self.terms(&trial.q, &trial.u, terms);
+            let residual = terms.c.iter().fold(0.0f64, |a, v| if v.is_nan() { f64::NAN } else { a.max(v.abs()) });
             if !residual.is_finite() || residual > 0.5 * last {
                 return None;
             }
@@ -411,11 +401,11 @@ where
                 return Some(iteration);
             }
             last = residual;
-            let lu = BlockLu::new(j, &self.blocks);
+            let lu = self.factor(terms);
             if lu.pivot_ratio() < self.newton.rank_tolerance {
                 return None;
             }
-            let mut d = r.map(|v| -v);
+            let mut d = terms.c.map(|v| -v);
             lu.solve(&mut d);
             for (&i, dk) in self.free.iter().zip(&d) {
                 trial.q[i] += dk;

@@ -28,15 +28,7 @@ fn the_figure_data_are_the_sweep_rows() {
     // And each chart's curves are made of those rows (one check per kind of figure).
     let all = figures::sweep::all(&data);
     let names: Vec<&str> = all.iter().map(|f| f.name).collect();
-    for name in [
-        "joint_angles",
-        "reaction_forces",
-        "reaction_moments_swa",
-        "reaction_moments_torque",
-        "torque_joint_angle",
-        "normalised",
-        "steering_torque",
-    ] {
+    for &name in &figures::NAMES[..7] {
         assert!(names.contains(&name), "{name} missing from {names:?}");
     }
     let main = &data.sweeps[data.main].rows;

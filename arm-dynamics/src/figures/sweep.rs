@@ -478,18 +478,8 @@ mod tests {
         let data = figure_data();
         let figures = all(&data);
         let names: Vec<&str> = figures.iter().map(|f| f.name).collect();
-        assert_eq!(
-            names,
-            [
-                "joint_angles",
-                "reaction_forces",
-                "reaction_moments_swa",
-                "reaction_moments_torque",
-                "torque_joint_angle",
-                "normalised",
-                "steering_torque"
-            ]
-        );
+        // The sweep's charts are the first seven of the `--only` names, in that order.
+        assert_eq!(names, crate::figures::NAMES[..7]);
         let (dir, keep) = out_dir();
         std::fs::create_dir_all(&dir).unwrap();
         for fig in &figures {
