@@ -1,19 +1,21 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-pub mod eval;
+//! # Layers
+//!
+//! - [`model`]: the driver-arm model itself: its generated kernels, the
+//!   parameters, the wheel, the posture on the wheel, the statics (joint
+//!   torques and reactions) and the joint impedance.
+//! - [`experiments`]: what is done with the model: the sweep over SWA, the
+//!   thesis's study, the rig and the manoeuvre in time, the linearised
+//!   stiffness against SWA.
+//! - [`identify`]: J_arm, b_arm, c_arm from any rig log (simulated or
+//!   measured); it knows nothing of the model.
+//! - [`output`]: files written whole or not at all.
+//! - [`figures`]: the plotting engine and every figure.
+
+pub mod experiments;
 pub mod figures;
-pub mod generated;
 pub mod identify;
-pub mod impedance;
-pub mod manoeuvre;
+pub mod model;
 pub mod output;
-pub mod params;
-pub mod plotting;
-pub mod posture;
-pub mod rig;
-pub mod row;
-pub mod statics;
-pub mod stiffness;
-pub mod study;
-pub mod wheel;

@@ -221,7 +221,7 @@ fn stiffness_writes_the_admittance_against_swa() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some(arm_dynamics::stiffness::HEADER));
+    assert_eq!(lines.next(), Some(arm_dynamics::experiments::stiffness::HEADER));
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 15, "3 shoulder settings × 5 angles");
     for r in &rows {
@@ -260,8 +260,8 @@ fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
         assert!(results.join(file).exists(), "{file} missing");
     }
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(results.join("rig_45_fit.json")).unwrap()).unwrap();
-    let lin = arm_dynamics::rig::Rig { swa_deg: 45.0, ..Default::default() }
-        .admittance(&arm_dynamics::posture::Arm::new(arm_dynamics::params::Params::default()))
+    let lin = arm_dynamics::experiments::rig::Rig { swa_deg: 45.0, ..Default::default() }
+        .admittance(&arm_dynamics::model::posture::Arm::new(arm_dynamics::model::params::Params::default()))
         .unwrap();
     let c = json["c_arm"].as_f64().unwrap();
     assert!((c - lin.c_arm).abs() < 0.05 * lin.c_arm, "c_arm {c} against the linearised {}", lin.c_arm);

@@ -1,7 +1,7 @@
 //! The generated driver-arm kernels against the hand-written nalgebra reference.
 //!
 //! One group `kernels/<name>` per kernel, each with a `generated` function
-//! (the free function of `arm_dynamics::generated`) and a `nalgebra` function
+//! (the free function of `arm_dynamics::model::generated`) and a `nalgebra` function
 //! ([`bench::NalgebraArm`] computing the same quantity). Every iteration
 //! evaluates one of 1024 seeded states, cycled through; the inputs and the
 //! outputs go through `black_box`, the parameters too (so nothing that
@@ -11,7 +11,7 @@
 use std::f64::consts::FRAC_PI_3;
 use std::hint::black_box;
 
-use arm_dynamics::generated as arm;
+use arm_dynamics::model::generated as arm;
 use bench::{C6, Cq, Mbar, NalgebraArm, Q, T, X};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::Rng;

@@ -13,7 +13,7 @@
 //!
 //! Then one criterion group per kernel, `peers/<kernel>/{rust,casadi,sympy}`:
 //!
-//! | kernel | Rust (`arm_dynamics::generated`) | C (`bench/peers/c`, wrapper of `peers.h`) |
+//! | kernel | Rust (`arm_dynamics::model::generated`) | C (`bench/peers/c`, wrapper of `peers.h`) |
 //! |---|---|---|
 //! | `com` | `com_positions_and_jacobian` | `*_com` |
 //! | `com_convective` | `com_convective` | `*_com_convective` |
@@ -49,9 +49,9 @@ use std::f64::consts::FRAC_PI_3;
 use std::hint::black_box;
 use std::time::SystemTime;
 
-use arm_dynamics::generated::{self as arm, Model};
-use arm_dynamics::params::Params;
-use arm_dynamics::posture::{Arm, FREE};
+use arm_dynamics::model::generated::{self as arm, Model};
+use arm_dynamics::model::params::Params;
+use arm_dynamics::model::posture::{Arm, FREE};
 use bench::peers::{self, Evaluate, casadi, sympy};
 use criterion::Criterion;
 use rand::Rng;

@@ -17,10 +17,10 @@
 
 use std::hint::black_box;
 
-use arm_dynamics::params::Params;
-use arm_dynamics::posture::Arm;
-use arm_dynamics::statics::statics;
-use arm_dynamics::study::SETTINGS;
+use arm_dynamics::model::params::Params;
+use arm_dynamics::model::posture::Arm;
+use arm_dynamics::model::statics::statics;
+use arm_dynamics::experiments::study::SETTINGS;
 use criterion::{Criterion, criterion_group, criterion_main};
 use solver::model::StaticsData;
 use solver::newton::NewtonOptions;
@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("cold", |b| {
         b.iter(|| {
             let mut q = arm.initial_guess();
-            let info = solve_posture(&arm.model, &arm_dynamics::posture::FREE, &mut q, &[black_box(30f64.to_radians())], &options);
+            let info = solve_posture(&arm.model, &arm_dynamics::model::posture::FREE, &mut q, &[black_box(30f64.to_radians())], &options);
             black_box((q, info))
         })
     });

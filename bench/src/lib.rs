@@ -5,7 +5,7 @@
 //! write it: rotation matrices multiplied along each arm for the positions,
 //! central finite differences for every derivative, and dense nalgebra
 //! products for M̄ = Tᵀ M T. It computes the same quantities as the generated
-//! kernels of `arm_dynamics::generated`, which the unit tests below check, and
+//! kernels of `arm_dynamics::model::generated`, which the unit tests below check, and
 //! it is the `nalgebra` side of every comparison in `benches/kernels.rs`.
 //!
 //! The benchmarks themselves live in `benches/` (criterion) and
@@ -15,7 +15,7 @@
 #[cfg(feature = "peers")]
 pub mod peers;
 
-use arm_dynamics::generated::Model;
+use arm_dynamics::model::generated::Model;
 use nalgebra::{Rotation3, SMatrix, SVector, Vector3};
 
 /// Generalized coordinates q = (α1, α4, β1, β2, β3, β4, γ2, γ3), or their rates.
@@ -267,7 +267,7 @@ fn second_difference<const R: usize>(q: &Q, v: &Q, f0: &SVector<f64, R>, f: impl
 #[cfg(test)]
 mod unit {
     use super::*;
-    use arm_dynamics::generated as gen_arm;
+    use arm_dynamics::model::generated as gen_arm;
     use solver::model::KernelData;
 
     /// Positions and constraints are the same formulas evaluated in a different

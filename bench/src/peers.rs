@@ -5,7 +5,7 @@
 //! the CasADi kernel (`newton.c`).
 //!
 //! [`casadi`] and [`sympy`] have the same safe functions, one per kernel, with
-//! the inputs and outputs of the generated Rust (`arm_dynamics::generated`):
+//! the inputs and outputs of the generated Rust (`arm_dynamics::model::generated`):
 //! the parameters as the array of [`Model::to_array`] ([`params`]), q and q̇ as
 //! `[f64; 8]`, θ as `f64`, and every matrix row-major in the Rust shapes.
 //! [`report`] makes the markdown table of the `peers` bench from criterion's
@@ -13,7 +13,7 @@
 
 use std::path::{Path, PathBuf};
 
-use arm_dynamics::generated::Model;
+use arm_dynamics::model::generated::Model;
 
 /// The parameters of a model as the C kernels take them (the order of `Model::to_array`).
 pub fn params(m: &Model) -> [f64; 21] {

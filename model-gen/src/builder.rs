@@ -34,7 +34,7 @@ impl Default for Config {
 }
 
 impl Config {
-    /// Defaults: write to `$OUT_DIR`, traits from `::solver`, print `cargo:rerun-if-changed`.
+    /// Defaults: write to `$OUT_DIR`, traits from `::model_runtime`, print `cargo:rerun-if-changed`.
     pub fn new() -> Self {
         Config { out_dir: None, options: Options::default(), rerun_if_changed: true }
     }
@@ -45,7 +45,7 @@ impl Config {
         self
     }
 
-    /// The path of the crate that defines the model traits (default `::solver`).
+    /// The path of the crate that defines the model traits (default `::model_runtime`).
     pub fn runtime_crate(&mut self, path: impl Into<String>) -> &mut Self {
         self.options.runtime = path.into();
         self

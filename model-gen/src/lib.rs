@@ -21,7 +21,7 @@ pub use topology::Topology;
 /// Options of [`generate`].
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// The path of the crate that defines the model traits, `::solver` by default.
+    /// The path of the crate that defines the model traits, `::model_runtime` by default.
     pub runtime: String,
     /// The kernels to emit, by function name (`mass_matrix`, …); `None`, the
     /// default, emits them all.
@@ -31,7 +31,7 @@ pub struct Options {
     /// usual order whatever the order of the names, and the rest of the file
     /// (sizes, names, `Model`, `DESCRIPTION`, which lists only the emitted
     /// kernels) stays; a sparsity pattern comes with its kernel, and a
-    /// `solver::model` trait is implemented only when all the kernels of its
+    /// `model_runtime::model` trait is implemented only when all the kernels of its
     /// methods are emitted. A name that is no kernel is an [`Error::Config`]
     /// that lists the kernels.
     pub kernels: Option<Vec<String>>,
@@ -39,7 +39,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { runtime: "::solver".to_owned(), kernels: None }
+        Options { runtime: "::model_runtime".to_owned(), kernels: None }
     }
 }
 
@@ -170,10 +170,10 @@ mod tests {
         assert_eq!(described, ["com_positions", "mass_matrix", "tmt_terms", "evaluate"]);
         assert!(file.content.contains("4 kernels."), "{}", &file.content[..400]);
         // `evaluate` and `tmt_terms` make `Combined`; `Kinematics` and `MassProperties` miss kernels.
-        assert!(file.content.contains("impl ::solver::model::Combined<NQ, NU, NX, NC> for Model {"));
-        assert!(file.content.contains("impl ::solver::model::Described for Model {"));
-        assert!(!file.content.contains("impl ::solver::model::Kinematics<"));
-        assert!(!file.content.contains("impl ::solver::model::MassProperties<"));
+        assert!(file.content.contains("impl ::model_runtime::model::Combined<NQ, NU, NX, NC> for Model {"));
+        assert!(file.content.contains("impl ::model_runtime::model::Described for Model {"));
+        assert!(!file.content.contains("impl ::model_runtime::model::Kinematics<"));
+        assert!(!file.content.contains("impl ::model_runtime::model::MassProperties<"));
         // The sparsity pattern comes with its kernel.
         assert!(file.content.contains("pub const MASS_MATRIX_NONZEROS"));
         assert!(!file.content.contains("pub const COM_JACOBIAN_NONZEROS"));

@@ -7,11 +7,14 @@ pub mod dynamics;
 pub mod inverse;
 pub mod linearize;
 pub mod lu;
-pub mod model;
 pub mod multibody;
 pub mod newton;
 pub mod posture;
 pub mod predictor;
 pub mod statics;
 pub mod sweep;
-pub mod trig;
+
+/// The kernel traits of generated models (re-exported from `model-runtime`, where generated code finds them).
+pub use model_runtime::model;
+/// Vectorised sines and cosines (re-exported from `model-runtime`).
+pub use model_runtime::trig;

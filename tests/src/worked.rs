@@ -26,10 +26,10 @@ pub fn matrix(v: &Value) -> Vec<f64> {
 
 /// The driver-arm parameters of the worked values, with the wheel of spec §2:
 /// c_sw = (1.2 l3, l1/2, −l2/2), n_sw = (3 l3, 0, −l2).
-pub fn arm_params() -> arm_dynamics::generated::Model {
+pub fn arm_params() -> arm_dynamics::model::generated::Model {
     let p = &values()["params"];
     let g = |k: &str| num(&p[k]);
-    arm_dynamics::generated::Model {
+    arm_dynamics::model::generated::Model {
         l1: g("l1"),
         l2: g("l2"),
         l3: g("l3"),

@@ -2,7 +2,7 @@
 //! rotation chains, central differences at 1e-7, second formulations) and the
 //! potential check (V, −∂V/∂q = Q_g, K_g = ∂Q_g/∂q), and the symmetry of the two arms.
 
-use arm_dynamics::generated::{self as arm, NPX, NQ};
+use arm_dynamics::model::generated::{self as arm, NPX, NQ};
 use tests::check::{self, assert_close};
 use tests::conformance::{EXACT_TOL, check_model};
 use tests::reference::Reference;

@@ -3,7 +3,7 @@
 //! implementation of `shared/spec/driver-arm.md`): one evaluation at a given
 //! (q, q̇, SWA), to 1e-12 relative.
 
-use arm_dynamics::generated::{self as arm, NC, NQ, NX};
+use arm_dynamics::model::generated::{self as arm, NC, NQ, NX};
 use tests::check::{assert_close, flat};
 use tests::worked::{self, matrix, num, vector};
 

@@ -2,9 +2,9 @@
 //! curve are those `driver-arm sweep` writes.
 
 use arm_dynamics::figures::{self, SweepRange};
-use arm_dynamics::output::write_sweep;
-use arm_dynamics::params::Params;
-use arm_dynamics::posture::Arm;
+use arm_dynamics::experiments::sweep::write_sweep;
+use arm_dynamics::model::params::Params;
+use arm_dynamics::model::posture::Arm;
 
 #[test]
 fn the_figure_data_are_the_sweep_rows() {

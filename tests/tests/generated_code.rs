@@ -31,7 +31,7 @@ fn the_checked_in_arm_code_is_current() {
 
 #[test]
 fn the_compiled_model_comes_from_the_current_file() {
-    let d = arm_dynamics::generated::Model::DESCRIPTION;
+    let d = arm_dynamics::model::generated::Model::DESCRIPTION;
     assert_eq!(d.source, "models/driver_arm.toml");
     assert_eq!(d.source_hash, model_gen::topology::fnv1a64(arm_source().as_bytes()));
 }
@@ -76,12 +76,12 @@ fn kernels_are_straight_line_code() {
         Some(&f[..end])
     };
     let mut kernels = 0;
-    for k in arm_dynamics::generated::Model::DESCRIPTION.kernels {
+    for k in arm_dynamics::model::generated::Model::DESCRIPTION.kernels {
         let name = k.name;
         let body = match body_of(&format!("\nfn {name}_with(")) {
             Some(body) => {
                 let dispatch = body_of(&format!("\npub fn {name}(")).expect("the dispatcher");
-                assert!(dispatch.contains("::solver::trig::Avx2::detect()") && dispatch.matches("if ").count() == 1, "{dispatch}");
+                assert!(dispatch.contains("::model_runtime::trig::Avx2::detect()") && dispatch.matches("if ").count() == 1, "{dispatch}");
                 body
             }
             None => body_of(&format!("\npub fn {name}(")).unwrap_or_else(|| panic!("kernel `{name}` not found")),
@@ -93,5 +93,5 @@ fn kernels_are_straight_line_code() {
             assert!(!body.contains(banned), "`{banned}` in generated kernel `{name}`");
         }
     }
-    assert_eq!(kernels, arm_dynamics::generated::Model::DESCRIPTION.kernels.len());
+    assert_eq!(kernels, arm_dynamics::model::generated::Model::DESCRIPTION.kernels.len());
 }

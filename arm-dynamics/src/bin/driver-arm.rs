@@ -4,14 +4,15 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use arm_dynamics::generated::NQ;
-use arm_dynamics::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
-use arm_dynamics::manoeuvre::Manoeuvre;
-use arm_dynamics::output::{AtomicFile, angle_ranges, write_sweep};
-use arm_dynamics::params::Params;
-use arm_dynamics::posture::Arm;
-use arm_dynamics::rig::{self, B_STR, Excitation, J_STR, Preload, Rig};
-use arm_dynamics::study::{self, Table};
+use arm_dynamics::model::generated::NQ;
+use arm_dynamics::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
+use arm_dynamics::experiments::manoeuvre::Manoeuvre;
+use arm_dynamics::experiments::sweep::{angle_ranges, write_sweep};
+use arm_dynamics::output::AtomicFile;
+use arm_dynamics::model::params::Params;
+use arm_dynamics::model::posture::Arm;
+use arm_dynamics::experiments::rig::{self, B_STR, Excitation, J_STR, Preload, Rig};
+use arm_dynamics::experiments::study::{self, Table};
 use clap::{Parser, Subcommand};
 use solver::model::Described;
 
@@ -317,7 +318,7 @@ fn load_params(path: &Option<PathBuf>) -> Result<Params, String> {
 fn run(command: Command) -> Result<(), String> {
     match command {
         Command::Summary => {
-            print!("{}", arm_dynamics::generated::Model::DESCRIPTION);
+            print!("{}", arm_dynamics::model::generated::Model::DESCRIPTION);
             Ok(())
         }
         Command::Params { params } => {
@@ -335,7 +336,7 @@ fn run(command: Command) -> Result<(), String> {
             if let Some(bad) = q.iter().chain(&qd).chain(std::iter::once(&swa)).find(|v| !v.is_finite()) {
                 return Err(format!("the state must be finite numbers, found {bad}"));
             }
-            let value = arm_dynamics::eval::evaluate(&p, &q, &qd, swa);
+            let value = arm_dynamics::model::eval::evaluate(&p, &q, &qd, swa);
             println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);
             Ok(())
         }
@@ -349,7 +350,7 @@ fn run(command: Command) -> Result<(), String> {
         Command::Manoeuvre { amplitude, frequency, duration, dt, arm, out } => {
             let arm = Arm::new(arm.params()?);
             let m = Manoeuvre { amplitude_deg: amplitude, frequency_hz: frequency, duration_s: duration, dt };
-            let rows = write_csv(out.as_deref(), &arm_dynamics::manoeuvre::header(), |w| m.run(&arm, |s| writeln!(w, "{}", s.csv())))?;
+            let rows = write_csv(out.as_deref(), &arm_dynamics::experiments::manoeuvre::header(), |w| m.run(&arm, |s| writeln!(w, "{}", s.csv())))?;
             if let Some(path) = out {
                 eprintln!("wrote {rows} rows to {}", path.display());
             }
@@ -454,9 +455,9 @@ fn run(command: Command) -> Result<(), String> {
             check_grid(from, to, step)?;
             let rig = rig_args.rig(0.0)?;
             let grid = solver::sweep::grid(from, to, step);
-            let rows = arm_dynamics::stiffness::table(&p, &rig, &grid);
+            let rows = arm_dynamics::experiments::stiffness::table(&p, &rig, &grid);
             let mut failed = Vec::new();
-            let n = write_csv(out.as_deref(), arm_dynamics::stiffness::HEADER, |w| {
+            let n = write_csv(out.as_deref(), arm_dynamics::experiments::stiffness::HEADER, |w| {
                 let mut n = 0;
                 for r in &rows {
                     match r {
@@ -553,7 +554,7 @@ fn sweep(p: Params, from: f64, to: f64, step: f64, out: Option<&Path>) -> Result
     let grid = solver::sweep::grid(from, to, step);
     let arm = Arm::new(p);
     let bar = (grid.len() > 20_000 && std::io::stderr().is_terminal()).then(|| indicatif::ProgressBar::new(grid.len() as u64));
-    let tick = |_: &arm_dynamics::row::Row| {
+    let tick = |_: &arm_dynamics::experiments::sweep::Row| {
         if let Some(b) = &bar {
             b.inc(1);
         }

@@ -34,9 +34,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::FigureData;
-use crate::generated::{self as arm, NB, NPX, NQ, NX};
-use crate::plotting::{self, Drawing, FAMILY, PlotError, format_tick};
-use crate::wheel::{Hand, Wheel};
+use crate::model::generated::{self as arm, NB, NPX, NQ, NX};
+use crate::figures::plotting::{self, Drawing, FAMILY, PlotError, format_tick};
+use crate::model::wheel::{Hand, Wheel};
 
 /// The file stem of the figure: `arm_3d.png`, `arm_3d.svg`.
 pub const STEM: &str = "arm_3d";
@@ -838,17 +838,17 @@ impl Drawing for Scene<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
+    use crate::model::params::Params;
     /// The figure data of the three shoulder settings over −60…60° in 5° steps, as
     /// `driver-arm figures` collects them.
     fn figure_data() -> FigureData {
         crate::figures::collect(&Params::default(), &crate::figures::SweepRange { from: -60.0, to: 60.0, step: 5.0 }).unwrap()
     }
 
-    use crate::plotting::test_support::{clean, files_in};
+    use crate::figures::plotting::test_support::{clean, files_in};
 
     fn scratch(test: &str) -> PathBuf {
-        crate::plotting::test_support::scratch("arm3d", test)
+        crate::figures::plotting::test_support::scratch("arm3d", test)
     }
 
     fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {

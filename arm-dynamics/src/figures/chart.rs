@@ -7,7 +7,7 @@
 //! its joint angle is a curve parametrised by the wheel angle); a non-finite point is skipped
 //! and breaks the line there.
 //!
-//! Colours: a series' colour (the palette of [`crate::plotting`]) is its rank among the series of
+//! Colours: a series' colour (the palette of [`crate::figures::plotting`]) is its rank among the series of
 //! its panel that have the same [`Style`]. With only solid lines that is its index; a dashed
 //! series takes the colour of the solid series of the same rank, so that pairs read as pairs
 //! (the right arm's joints solid, the left arm's mirror joints dashed in the same colours).
@@ -19,7 +19,7 @@
 //! panels shorter than 300 px).
 //!
 //! [`draw`] writes `<dir>/<name>.png` and `.svg` whole or not at all (see
-//! [`crate::plotting::write_png_svg`]); [`plot_areas`] says where each panel's plot area lies in
+//! [`crate::figures::plotting::write_png_svg`]); [`plot_areas`] says where each panel's plot area lies in
 //! the image, for tests that look at the pixels.
 
 use std::ops::Range;
@@ -30,7 +30,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::plotting::{Axis, Drawing, FAMILY, PlotError, colour, register_font, write_png_svg};
+use crate::figures::plotting::{Axis, Drawing, FAMILY, PlotError, colour, register_font, write_png_svg};
 
 /// The size of a 2 × 2 figure [px], for which the text is sized.
 pub const DEFAULT_SIZE: (u32, u32) = (1400, 1000);
@@ -539,12 +539,12 @@ fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plotting::PALETTE;
+    use crate::figures::plotting::PALETTE;
 
-    use crate::plotting::test_support::{clean, files_in};
+    use crate::figures::plotting::test_support::{clean, files_in};
 
     fn scratch(test: &str) -> PathBuf {
-        crate::plotting::test_support::scratch("chart", test)
+        crate::figures::plotting::test_support::scratch("chart", test)
     }
 
     fn wave(label: &str, f: impl Fn(f64) -> f64) -> Series {

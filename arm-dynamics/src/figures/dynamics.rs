@@ -13,9 +13,9 @@ use crate::identify::fit::FitOptions;
 use crate::identify::log::Log;
 use crate::identify::welch::WelchOptions;
 use crate::identify::{self, Identification};
-use crate::posture::Arm;
-use crate::rig::{self, Excitation, Rig, RigError};
-use crate::stiffness;
+use crate::model::posture::Arm;
+use crate::experiments::rig::{self, Excitation, Rig, RigError};
+use crate::experiments::stiffness;
 
 /// The SWAs of the thesis's rig experiment [deg].
 pub const RIG_ANGLES: [f64; 3] = [0.0, 45.0, 90.0];
@@ -110,7 +110,7 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
     .iter()
     .map(|(title, y)| Panel { title: (*title).into(), x_label: "SWA [deg]".into(), y_label: (*y).into(), series: Vec::new() })
     .collect();
-    for setting in crate::study::SETTINGS {
+    for setting in crate::experiments::study::SETTINGS {
         let ok: Vec<_> = rows.iter().filter_map(|r| r.as_ref().ok()).filter(|r| r.setting == setting).collect();
         let x: Vec<f64> = ok.iter().map(|r| r.admittance.swa_deg).collect();
         let label = format!("α1 = {}°, α4 = {}°", setting.0, setting.1);
@@ -126,7 +126,7 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
     }
     Figure {
         name: "stiffness",
-        title: format!("The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)", crate::impedance::DEFAULT_STIFFNESS),
+        title: format!("The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)", crate::model::impedance::DEFAULT_STIFFNESS),
         panels,
         columns: 2,
         size: (1400, 1000),

@@ -16,15 +16,16 @@
 pub mod arm3d;
 pub mod chart;
 pub mod dynamics;
+pub mod plotting;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
-use crate::output::sweep_rows;
-use crate::params::Params;
-use crate::posture::{Arm, PostureError};
-use crate::row::Row;
-use crate::study::SETTINGS;
+use crate::experiments::sweep::sweep_rows;
+use crate::model::params::Params;
+use crate::model::posture::{Arm, PostureError};
+use crate::experiments::sweep::Row;
+use crate::experiments::study::SETTINGS;
 
 /// The rows of one shoulder setting's sweep.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,7 +94,7 @@ pub enum FigureError {
     Plot(#[from] crate::identify::plot::PlotError),
     /// The rig.
     #[error(transparent)]
-    Rig(#[from] crate::rig::RigError),
+    Rig(#[from] crate::experiments::rig::RigError),
     /// The identification.
     #[error(transparent)]
     Identify(#[from] crate::identify::IdentifyError),

@@ -20,8 +20,8 @@
 
 use super::chart::{Figure, Panel, Series, Style};
 use super::{FigureData, SettingSweep};
-use crate::plotting::format_tick;
-use crate::row::Row;
+use crate::figures::plotting::format_tick;
+use crate::experiments::sweep::Row;
 
 /// The x axis of the figures over SWA.
 const SWA: &str = "Steering wheel angle θ [deg]";
@@ -322,7 +322,7 @@ mod tests {
 
     use super::super::chart::{self, plot_areas};
     use super::*;
-    use crate::params::Params;
+    use crate::model::params::Params;
     /// The figure data of the three shoulder settings over −60…60° in 5° steps, as
     /// `driver-arm figures` collects them.
     fn figure_data() -> FigureData {

@@ -45,7 +45,7 @@ pub struct FitOptions {
 impl Default for FitOptions {
     /// The thesis's rig (J_str = 0.03 kg·m², b_str = 0.065 N·m·s/rad), 0.5–20 Hz, coherence ≥ 0.8.
     fn default() -> Self {
-        FitOptions { j_str: crate::rig::J_STR, b_str: crate::rig::B_STR, band: (0.5, 20.0), coherence: 0.8 }
+        FitOptions { j_str: crate::experiments::rig::J_STR, b_str: crate::experiments::rig::B_STR, band: (0.5, 20.0), coherence: 0.8 }
     }
 }
 

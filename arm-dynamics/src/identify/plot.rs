@@ -29,8 +29,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::BodeSeries;
-use crate::plotting::{Axis, Drawing, FAMILY, PALETTE, Ticked, format_tick, write_png_svg};
-pub use crate::plotting::{PlotError, register_font};
+use crate::figures::plotting::{Axis, Drawing, FAMILY, PALETTE, Ticked, format_tick, write_png_svg};
+pub use crate::figures::plotting::{PlotError, register_font};
 
 /// The figure size [px] that [`bode`] draws; the text, margins and lines are sized for it and
 /// scale with [`bode_sized`]'s size.
@@ -544,10 +544,10 @@ impl Legend {
 mod tests {
     use super::*;
 
-    use crate::plotting::test_support::{clean, files_in};
+    use crate::figures::plotting::test_support::{clean, files_in};
 
     fn scratch(test: &str) -> PathBuf {
-        crate::plotting::test_support::scratch("plot", test)
+        crate::figures::plotting::test_support::scratch("plot", test)
     }
 
     /// H_adm(jω) = jω / (c − J ω² + j b ω): gain [dB] and phase [deg] at `f` [Hz].

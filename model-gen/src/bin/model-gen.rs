@@ -24,7 +24,7 @@ struct Cli {
     #[arg(long)]
     name: Option<String>,
     /// The crate that defines the model traits.
-    #[arg(long, default_value = "::solver")]
+    #[arg(long, default_value = "::model_runtime")]
     runtime: String,
     /// Print the kernels' sizes and operation counts on standard error.
     #[arg(long)]

@@ -275,7 +275,7 @@ mod tests {
         // The matrix K_g keeps the indexed form.
         assert!(code.contains("pub fn gravity_stiffness(m: &Model, q: &[f64; NQ], out: &mut [[f64; NQ]; NQ]) {"), "{code}");
         assert!(body(&code, "gravity_stiffness").contains("out[0][0] = "));
-        assert!(code.contains("impl ::solver::model::Potential<NQ> for Model {"));
+        assert!(code.contains("impl ::model_runtime::model::Potential<NQ> for Model {"));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //!
 //! [`kernel`] writes one function per kernel; this module assembles the file:
 //! sizes, names, sparsity patterns, the parameter struct, the description,
-//! the kernels and the `solver::model` trait implementations.
+//! the kernels and the `model_runtime::model` trait implementations.
 //!
 //! | trait | kernels |
 //! |---|---|
@@ -45,7 +45,7 @@ use crate::kernels::{Kernel, Output};
 use crate::kinematics::Derived;
 use crate::topology::Topology;
 
-/// Floating-point operations counted while emitting (mirrors `solver::model::OpCount`).
+/// Floating-point operations counted while emitting (mirrors `model_runtime::model::OpCount`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Ops {
     /// Additions and subtractions.
@@ -90,7 +90,7 @@ pub fn nonzeros(arena: &Arena, o: &Output) -> Vec<(usize, usize)> {
     o.exprs.iter().enumerate().filter(|&(_, &e)| !arena.is_zero(e)).map(|(k, _)| (k / cols, k % cols)).collect()
 }
 
-/// The path of the crate that defines the model traits (`::solver`), checked
+/// The path of the crate that defines the model traits (`::model_runtime`), checked
 /// once: as tokens for the parts written with `quote!`, as segments for the
 /// kernels built as trees.
 #[derive(Clone, Debug)]
@@ -101,7 +101,7 @@ pub struct Runtime {
 }
 
 impl Runtime {
-    /// `path`, which must be a plain path (`::solver`, `crate::model_traits`).
+    /// `path`, which must be a plain path (`::model_runtime`, `crate::model_traits`).
     pub fn parse(path: &str) -> Result<Runtime, Error> {
         let not_a_path = || Error::Config(format!("`{path}` is not a crate path"));
         let tokens: TokenStream = path.parse().map_err(|_| not_a_path())?;
@@ -122,7 +122,7 @@ impl Runtime {
 /// Options of the emitter.
 #[derive(Clone, Debug)]
 pub struct EmitOptions {
-    /// The path of the crate that defines the model traits (`::solver`).
+    /// The path of the crate that defines the model traits (`::model_runtime`).
     pub runtime: String,
 }
 

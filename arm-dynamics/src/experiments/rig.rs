@@ -17,10 +17,10 @@ use solver::linearize::{LinearizeError, linearize};
 use solver::model::StaticsData;
 use solver::multibody::{Dof, Loads, Multibody};
 
-use crate::generated::{self as arm, NC, NQ, NU, NX};
-use crate::impedance::{Impedance, ImpedanceError};
-use crate::posture::{Arm, PostureError};
-use crate::statics::{driver_torque, statics_with_torque};
+use crate::model::generated::{self as arm, NC, NQ, NU, NX};
+use crate::model::impedance::{Impedance, ImpedanceError};
+use crate::model::posture::{Arm, PostureError};
+use crate::model::statics::{driver_torque, statics_with_torque};
 
 /// The state: the six free arm coordinates, then the wheel.
 pub const DOFS: [Dof; 7] =

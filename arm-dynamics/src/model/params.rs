@@ -27,7 +27,7 @@
 
 use serde_json::{Map, Value};
 
-use crate::generated;
+use crate::model::generated;
 
 /// Body mass of the default driver, kg.
 pub const DEFAULT_BODY_MASS: f64 = 78.0;
@@ -441,10 +441,10 @@ impl Params {
     /// between |upper arm − forearm| and upper arm + forearm; if no point of the
     /// rim does, the arm can never reach the wheel.
     fn check_reach(&self) -> Result<(), ParamsError> {
-        let wheel = crate::wheel::Wheel::new(self);
+        let wheel = crate::model::wheel::Wheel::new(self);
         for (arm, shoulder, upper, fore, grip) in [
-            ("right", [0.0, 0.0, 0.0], self.l2, self.l3, crate::wheel::Hand::Right),
-            ("left", [0.0, self.l1, 0.0], self.l4, self.l5, crate::wheel::Hand::Left),
+            ("right", [0.0, 0.0, 0.0], self.l2, self.l3, crate::model::wheel::Hand::Right),
+            ("left", [0.0, self.l1, 0.0], self.l4, self.l5, crate::model::wheel::Hand::Left),
         ] {
             let (mut near, mut far) = (f64::INFINITY, 0.0f64);
             for k in 0..720 {

@@ -12,7 +12,7 @@
 //! thesis would be several times stiffer. Change them with `--stiffness` and
 //! `--damping`.
 
-use crate::generated::NQ;
+use crate::model::generated::NQ;
 
 /// Stiffness [N·m/rad] and damping [N·m·s/rad] of each coordinate's joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,7 +60,7 @@ impl Impedance {
         for (what, values) in [("stiffness", &self.stiffness), ("damping", &self.damping)] {
             for (i, &value) in values.iter().enumerate() {
                 if !(value.is_finite() && value >= 0.0) {
-                    return Err(ImpedanceError { what, joint: crate::generated::COORDINATES[i], value });
+                    return Err(ImpedanceError { what, joint: crate::model::generated::COORDINATES[i], value });
                 }
             }
         }

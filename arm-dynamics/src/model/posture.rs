@@ -11,8 +11,8 @@ use solver::newton::NewtonError;
 use solver::posture::{Continuation, ContinuationError, State, solve_posture};
 use solver::sweep::{SweepSummary, sweep};
 
-use crate::generated::{self as arm, NPX, NQ, NU};
-use crate::params::Params;
+use crate::model::generated::{self as arm, NPX, NQ, NU};
+use crate::model::params::Params;
 
 /// The coordinates the posture solve moves: β1, β2, β3, β4, γ2, γ3 (spec §4).
 pub const FREE: [usize; 6] = [2, 3, 4, 5, 6, 7];

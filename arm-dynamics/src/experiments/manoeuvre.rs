@@ -11,9 +11,9 @@
 use solver::inverse::{InverseError, follow};
 use solver::model::StaticsData;
 
-use crate::generated::{NC, NQ, NU, NX};
-use crate::posture::{Arm, PostureError};
-use crate::statics::statics;
+use crate::model::generated::{NC, NQ, NU, NX};
+use crate::model::posture::{Arm, PostureError};
+use crate::model::statics::statics;
 
 /// The prescribed sine.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,7 +99,7 @@ impl From<InverseError> for ManoeuvreError {
 
 /// The CSV header of a manoeuvre.
 pub fn header() -> String {
-    let names = crate::generated::COORDINATES;
+    let names = crate::model::generated::COORDINATES;
     let mut h = vec!["t".to_owned(), "theta".to_owned()];
     h.extend(names.iter().map(|n| n.to_string()));
     h.extend(names.iter().map(|n| format!("tau_static_{n}")));

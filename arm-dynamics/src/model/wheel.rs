@@ -13,7 +13,7 @@
 //! The same formulas are the constraint targets of `models/driver_arm.toml`;
 //! the tests check that the two agree.
 
-use crate::params::Params;
+use crate::model::params::Params;
 
 /// A hand on the wheel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,7 +75,7 @@ impl Wheel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generated::{self as arm, NC, NPX};
+    use crate::model::generated::{self as arm, NC, NPX};
 
     #[test]
     fn up_is_in_the_plane_and_points_up_and_forward() {

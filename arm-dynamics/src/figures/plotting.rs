@@ -23,7 +23,7 @@ use plotters::prelude::*;
 use crate::output::AtomicFile;
 
 /// DejaVu Sans (licence in `assets/DejaVuSans.LICENSE`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// The font family every figure's text asks for; [`register_font`] puts DejaVu Sans behind it.
 pub const FAMILY: &str = "sans-serif";

@@ -17,8 +17,8 @@
 use solver::model::StaticsData;
 use solver::statics::{PointLoad, Reaction, add_generalized_force, joint_reactions};
 
-use crate::generated::{self as arm, NB, NC, NPX, NQ, NU, NX};
-use crate::params::Params;
+use crate::model::generated::{self as arm, NB, NC, NPX, NQ, NU, NX};
+use crate::model::params::Params;
 
 /// Body indices of `models/driver_arm.toml` (checked by a test against `generated::BODIES`).
 const UPPER_ARM_R: usize = 1;

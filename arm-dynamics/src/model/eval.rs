@@ -3,9 +3,9 @@
 use serde_json::{Map, Value, json};
 use solver::model::{KernelData, StaticsData};
 
-use crate::generated::{self as arm, NPX, NQ};
-use crate::params::Params;
-use crate::statics::statics;
+use crate::model::generated::{self as arm, NPX, NQ};
+use crate::model::params::Params;
+use crate::model::statics::statics;
 
 /// `x` (15), `T` (15×8, row-major, flat), `g_conv` (15), `hands` (C then D, 6),
 /// `C` (6), `C_q` (6×8), `C_conv` (6), `Mbar` (8×8), `tau_static` (8) at

@@ -1,0 +1,134 @@
+//! The sweep over SWA: one row per angle (the posture, τ and the joint
+//! reactions) and its CSV form (spec §8), the rows streamed as they are solved.
+
+use std::io::{self, Write};
+
+use solver::model::StaticsData;
+use solver::sweep::SweepSummary;
+
+use crate::model::generated::NQ;
+use crate::model::posture::{Arm, PostureError};
+use crate::model::statics::{Statics, statics};
+
+/// The header of spec §8, in order.
+pub const HEADER: &str = "swa_deg,m_str,\
+alpha1,alpha4,beta1,beta2,beta3,beta4,gamma2,gamma3,\
+tau_alpha1,tau_alpha4,tau_beta1,tau_beta2,tau_beta3,tau_beta4,tau_gamma2,tau_gamma3,\
+shoulder_r_Fx,shoulder_r_Fy,shoulder_r_Fz,shoulder_r_Mx,shoulder_r_My,shoulder_r_Mz,\
+elbow_r_Fx,elbow_r_Fy,elbow_r_Fz,elbow_r_Mx,elbow_r_My,elbow_r_Mz,\
+shoulder_l_Fx,shoulder_l_Fy,shoulder_l_Fz,shoulder_l_Mx,shoulder_l_My,shoulder_l_Mz,\
+elbow_l_Fx,elbow_l_Fy,elbow_l_Fz,elbow_l_Mx,elbow_l_My,elbow_l_Mz";
+
+/// A solved angle of a sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// The steering wheel angle [deg].
+    pub swa_deg: f64,
+    /// The posture q [rad].
+    pub q: [f64; NQ],
+    /// Torques and reactions there.
+    pub statics: Statics,
+}
+
+impl Row {
+    /// The 42 values in the order of [`HEADER`].
+    pub fn values(&self) -> [f64; 42] {
+        let mut v = [0.0; 42];
+        v[0] = self.swa_deg;
+        v[1] = self.statics.m_str;
+        v[2..10].copy_from_slice(&self.q);
+        v[10..18].copy_from_slice(&self.statics.tau);
+        for (j, r) in self.statics.reactions.iter().enumerate() {
+            v[18 + 6 * j..21 + 6 * j].copy_from_slice(&r.force);
+            v[21 + 6 * j..24 + 6 * j].copy_from_slice(&r.moment);
+        }
+        v
+    }
+
+    /// The CSV line (no newline); numbers in the shortest form that reads back exactly.
+    pub fn csv(&self) -> String {
+        let mut s = String::with_capacity(42 * 22);
+        for (i, x) in self.values().iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            s.push_str(&format!("{x}"));
+        }
+        s
+    }
+}
+
+/// What a sweep wrote.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SweepReport {
+    /// The solver's summary (the range in degrees).
+    pub summary: SweepSummary,
+    /// The angles that got no row, with the reason, in order.
+    pub unreachable: Vec<(f64, PostureError)>,
+}
+
+/// Writes the CSV of spec §8 for every angle of `grid` (degrees) to `out`:
+/// the header, then one row per reachable angle as it is solved; `each` is
+/// called with every row (for statistics or progress), after it is written.
+pub fn write_sweep(
+    arm: &Arm,
+    grid: &[f64],
+    out: &mut dyn Write,
+    mut each: impl FnMut(&Row),
+) -> io::Result<Result<SweepReport, PostureError>> {
+    writeln!(out, "{HEADER}")?;
+    sweep_rows(arm, grid, |row| {
+        writeln!(out, "{}", row.csv())?;
+        each(row);
+        Ok(())
+    })
+}
+
+/// The rows of a sweep (posture, τ and reactions at every reachable angle of
+/// `grid`, degrees), each passed to `sink` in order as it is solved: what
+/// [`write_sweep`] writes and the figures draw. A sink error stops the sweep.
+pub fn sweep_rows<E>(arm: &Arm, grid: &[f64], mut sink: impl FnMut(&Row) -> Result<(), E>) -> Result<Result<SweepReport, PostureError>, E> {
+    let mut data = StaticsData::default();
+    let mut unreachable = Vec::new();
+    let result = arm.sweep(grid, |swa, r| -> Result<(), E> {
+        match r {
+            Ok(q) => sink(&Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) })?,
+            Err(e) => unreachable.push((swa, e)),
+        }
+        Ok(())
+    })?;
+    Ok(result.map(|summary| SweepReport { summary, unreachable }))
+}
+
+/// Unreachable angles as ranges: "−90° … −75.5°, 80°" (consecutive grid values joined).
+pub fn angle_ranges(angles: &[f64], step: f64) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < angles.len() {
+        let mut j = i;
+        while j + 1 < angles.len() && (angles[j + 1] - angles[j] - step).abs() < 1e-9 * step.max(1.0) {
+            j += 1;
+        }
+        parts.push(if j > i { format!("{}° … {}°", angles[i], angles[j]) } else { format!("{}°", angles[i]) });
+        i = j + 1;
+    }
+    parts.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_has_the_42_names_of_the_spec() {
+        let names: Vec<&str> = HEADER.split(',').collect();
+        assert_eq!(names.len(), 42);
+        assert_eq!((names[0], names[10], names[18], names[41]), ("swa_deg", "tau_alpha1", "shoulder_r_Fx", "elbow_l_Mz"));
+    }
+
+    #[test]
+    fn ranges_join_consecutive_angles() {
+        assert_eq!(angle_ranges(&[-90.0, -89.5, -89.0, 80.0], 0.5), "-90° … -89°, 80°");
+        assert_eq!(angle_ranges(&[], 1.0), "");
+    }
+}

@@ -1,0 +1,11 @@
+//! The driver-arm model (thesis ch. 4 §2; spec §1–5): the kernels generated
+//! from `models/driver_arm.toml`, the parameters they take, the wheel, the
+//! posture on the wheel, the statics and the joint impedance.
+
+pub mod eval;
+pub mod generated;
+pub mod impedance;
+pub mod params;
+pub mod posture;
+pub mod statics;
+pub mod wheel;
