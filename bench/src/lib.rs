@@ -10,7 +10,6 @@
 //!
 //! The benchmarks themselves live in `benches/` (criterion) and
 //! `src/bin/codegen-report.rs`; see the crate's `README.md`.
-#![warn(missing_docs)]
 
 #[cfg(feature = "peers")]
 pub mod peers;

@@ -5,7 +5,6 @@
 //! * [`reference`]: an independent run-time evaluation of any topology with
 //!   nalgebra rotations (no symbolic engine involved);
 //! * [`check`]: finite differences, seeded random states and comparisons.
-#![warn(missing_docs)]
 
 pub mod check;
 pub mod conformance;
