@@ -13,7 +13,11 @@
 //!   measured); it knows nothing of the model.
 //! - [`output`]: files written whole or not at all.
 //! - [`figures`]: the plotting engine and every figure.
+//! - `cli` (feature `cli`, on by default): the `driver-arm` command line's
+//!   parser, writer, errors and exit statuses, and reports.
 
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod experiments;
 pub mod figures;
 pub mod identify;

@@ -43,9 +43,14 @@ pub struct FitOptions {
 }
 
 impl Default for FitOptions {
-    /// The thesis's rig (J_str = 0.03 kg·m², b_str = 0.065 N·m·s/rad), 0.5–20 Hz, coherence ≥ 0.8.
+    /// The wheel of the thesis's rig, J_str = 0.03 kg·m² and b_str = 0.065
+    /// N·m·s/rad (thesis ch. 4 §3.2, spec §7), 0.5–20 Hz, coherence ≥ 0.8.
+    /// The wheel is an input of the fit, not a property of the model: the
+    /// numbers are the thesis's, written here rather than taken from
+    /// `experiments::rig` so that identification depends on no model (the
+    /// command line passes the rig's own values).
     fn default() -> Self {
-        FitOptions { j_str: crate::experiments::rig::J_STR, b_str: crate::experiments::rig::B_STR, band: (0.5, 20.0), coherence: 0.8 }
+        FitOptions { j_str: 0.03, b_str: 0.065, band: (0.5, 20.0), coherence: 0.8 }
     }
 }
 

@@ -1,0 +1,525 @@
+//! The command line's parser: every command and option of `driver-arm`, and
+//! their conversion into the library's types, with the checks clap cannot
+//! make (how many numbers a list holds, a range, a sign).
+//!
+//! It lives in the library (behind `cli`) rather than in the binary so that
+//! its tests can walk every option: each numeric option takes a negative
+//! value in the space form (`--step -1`) as in the `=` form, and every
+//! default shown by `--help` is one the parser accepts.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use super::Error;
+use super::error::EXIT_STATUS;
+use crate::experiments::rig::{B_STR, Excitation, J_STR, Preload, Rig};
+use crate::identify::fit::FitOptions;
+use crate::identify::log::Columns;
+use crate::identify::welch::WelchOptions;
+use crate::model::generated::NQ;
+use crate::model::impedance::Impedance;
+use crate::model::params::Params;
+use solver::dynamics::Integrator;
+
+/// The driver's arms on the steering wheel (thesis ch. 4; spec driver-arm.md).
+#[derive(Debug, PartialEq, Parser)]
+#[command(name = "driver-arm", version, about, allow_negative_numbers = true, after_help = EXIT_STATUS)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands. Each variant sets `allow_negative_numbers` itself: clap does
+/// not pass the setting down from `Cli`, and `--step -1` must read as a value.
+#[derive(Debug, PartialEq, Subcommand)]
+pub enum Command {
+    /// The thesis's study: the three shoulder settings over SWA −60°…60°, as CSVs in a folder, with a table of what the model shows.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Study {
+        /// The folder for the CSVs and findings.txt.
+        #[arg(long, default_value = "study")]
+        out: PathBuf,
+        /// Angle step [deg].
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        /// The parameters.
+        #[command(flatten)]
+        params: ParamsArg,
+    },
+    /// Posture, joint torques and reactions over a range of SWA, as the CSV of spec §8.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Sweep {
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// First SWA [deg].
+        #[arg(long, default_value_t = -60.0)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 60.0)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The parameters in use, as JSON (the format `--params` reads back).
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Params {
+        /// The parameters.
+        #[command(flatten)]
+        params: ParamsArg,
+    },
+    /// The kernels at one state, as JSON: x, T, g_conv, hands, C, C_q, C_conv, Mbar, tau_static.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Eval {
+        /// The eight coordinates (α1, α4, β1, β2, β3, β4, γ2, γ3) [rad], comma-separated.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1, required = true)]
+        q: Vec<f64>,
+        /// Their rates [rad/s], comma-separated (default: zero).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+        qdot: Vec<f64>,
+        /// The steering wheel angle [deg].
+        #[arg(long)]
+        swa: f64,
+        /// The parameters.
+        #[command(flatten)]
+        params: ParamsArg,
+    },
+    /// The generated model: coordinates, bodies, points, constraints and kernels with their sizes.
+    #[command(after_help = EXIT_STATUS)]
+    Summary,
+    /// Inverse dynamics of a driver-applied sine of SWA (the thesis's second experiment), as CSV in time.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Manoeuvre {
+        /// Amplitude of the sine [deg].
+        #[arg(long, default_value_t = 45.0)]
+        amplitude: f64,
+        /// Frequency [Hz].
+        #[arg(long, default_value_t = 0.5)]
+        frequency: f64,
+        /// Duration [s].
+        #[arg(long, default_value_t = 4.0)]
+        duration: f64,
+        /// Sampling step [s].
+        #[arg(long, default_value_t = 0.01)]
+        dt: f64,
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The rig of the first experiment in time: arm and free wheel under a motor sweep, as the CSV of a rig log.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Rig {
+        /// The angle the driver holds [deg].
+        #[arg(long, default_value_t = 0.0)]
+        swa: f64,
+        /// Excitation amplitude [N·m].
+        #[arg(long, default_value_t = 1.0)]
+        amplitude: f64,
+        /// Sweep start frequency [Hz].
+        #[arg(long, default_value_t = 0.1)]
+        f_start: f64,
+        /// Sweep end frequency [Hz].
+        #[arg(long, default_value_t = 20.0)]
+        f_end: f64,
+        /// Duration of the sweep and the log [s].
+        #[arg(long, default_value_t = 20.0)]
+        duration: f64,
+        /// Sampling (and integration) step [s].
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
+        #[arg(long, default_value = "rk4")]
+        method: Method,
+        /// The wheel, the joint impedance and the preload.
+        #[command(flatten)]
+        rig: RigArgs,
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Identify J_arm, b_arm, c_arm from rig logs: Welch H1 estimate of H_adm, Levenberg–Marquardt fit, CSV, JSON and Bode plots.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Frf {
+        /// The logs (CSV with a header; `driver-arm rig` writes them).
+        #[arg(required = true)]
+        logs: Vec<PathBuf>,
+        /// The columns, the estimator and the fit.
+        #[command(flatten)]
+        frf: FrfArgs,
+        /// The folder for the results.
+        #[arg(long, default_value = "frf")]
+        out: PathBuf,
+    },
+    /// The thesis's figures and a picture of the arm, as PNG and SVG: joint angles, reactions, torques, the arm on the wheel, the rig, the stiffness, the Bode plots.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Figures {
+        /// The folder for the figures.
+        #[arg(long, default_value = "figures")]
+        out: PathBuf,
+        /// Draw only this figure (one of the names `figures` prints).
+        #[arg(long)]
+        only: Option<String>,
+        /// First SWA of the sweeps [deg].
+        #[arg(long, default_value_t = -60.0)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 60.0)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+    },
+    /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Stiffness {
+        /// First SWA [deg].
+        #[arg(long, default_value_t = -90.0)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 90.0)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 5.0)]
+        step: f64,
+        /// The wheel, the joint impedance and the preload.
+        #[command(flatten)]
+        rig: RigArgs,
+        /// The parameters.
+        #[command(flatten)]
+        params: ParamsArg,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// A parameter file.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct ParamsArg {
+    /// A parameter file (JSON with the names `driver-arm params` prints, or any subset of them).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+}
+
+impl ParamsArg {
+    /// The file's parameters (validated), or the defaults without one.
+    pub fn load(&self) -> Result<Params, Error> {
+        Ok(match &self.params {
+            Some(p) => Params::from_file(p)?,
+            None => Params::default(),
+        })
+    }
+}
+
+/// The arm's parameters and shoulder setting.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct ArmArgs {
+    /// Locked right shoulder abduction α1 [deg] (default: the parameters', −20).
+    #[arg(long)]
+    pub alpha1: Option<f64>,
+    /// Locked left shoulder abduction α4 [deg] (default: the parameters', 20).
+    #[arg(long)]
+    pub alpha4: Option<f64>,
+    /// The parameter file.
+    #[command(flatten)]
+    pub params: ParamsArg,
+}
+
+impl ArmArgs {
+    /// The parameters with the shoulders given, validated.
+    pub fn params(&self) -> Result<Params, Error> {
+        let p = self.params.load()?;
+        let p = p.clone().with_shoulders(self.alpha1.unwrap_or(p.alpha1_deg), self.alpha4.unwrap_or(p.alpha4_deg));
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// The rig: wheel, joint impedance, preload. The defaults shown are written
+/// as the parser reads them (`20,10,15`, not clap's `20 10 15` for a list).
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct RigArgs {
+    /// Joint stiffness [N·m/rad]: shoulder flexion β1/β4, humeral rotation γ2/γ3, elbow flexion β2/β3.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true, default_value = "20,10,15")]
+    pub stiffness: Vec<f64>,
+    /// Joint damping [N·m·s/rad], in the same order.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true, default_value = "1,0.5,0.8")]
+    pub damping: Vec<f64>,
+    /// Wheel inertia J_str [kg·m²].
+    #[arg(long, default_value_t = J_STR)]
+    pub j_str: f64,
+    /// Wheel damping b_str [N·m·s/rad].
+    #[arg(long, default_value_t = B_STR)]
+    pub b_str: f64,
+    /// The driver torque held at equilibrium: none, or the steering-torque profile of spec §5 (held by the motor).
+    #[arg(long, default_value = "none")]
+    pub preload: PreloadArg,
+}
+
+/// `--preload`.
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum PreloadArg {
+    /// No preload.
+    None,
+    /// The profile of spec §5.
+    Profile,
+}
+
+/// `--method`.
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum Method {
+    /// Runge–Kutta 4.
+    Rk4,
+    /// The implicit midpoint rule.
+    Midpoint,
+}
+
+impl Method {
+    /// The integrator with step `h` [s].
+    pub fn integrator(self, h: f64) -> Integrator {
+        match self {
+            Method::Rk4 => Integrator::Rk4 { h },
+            Method::Midpoint => Integrator::ImplicitMidpoint { h },
+        }
+    }
+}
+
+/// A list option that must hold exactly `N` numbers.
+fn exactly<const N: usize>(option: &str, what: &str, v: &[f64]) -> Result<[f64; N], Error> {
+    v.try_into().map_err(|_| Error::Value(format!("--{option} takes {what}, found {}", v.len())))
+}
+
+impl RigArgs {
+    /// The rig at `swa_deg`.
+    pub fn rig(&self, swa_deg: f64) -> Result<Rig, Error> {
+        let what = "three values (shoulder, humeral rotation, elbow)";
+        let impedance = Impedance::symmetric(exactly("stiffness", what, &self.stiffness)?, exactly("damping", what, &self.damping)?);
+        let preload = match self.preload {
+            PreloadArg::None => Preload::None,
+            PreloadArg::Profile => Preload::Profile,
+        };
+        Ok(Rig { swa_deg, wheel_inertia: self.j_str, wheel_damping: self.b_str, impedance, preload })
+    }
+}
+
+/// The rig's sweep: `--amplitude`, `--f-start`, `--f-end` must be finite and not negative.
+pub fn chirp(amplitude: f64, f_start: f64, f_end: f64, duration: f64) -> Result<Excitation, Error> {
+    for (name, v) in [("--amplitude", amplitude), ("--f-start", f_start), ("--f-end", f_end)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(Error::Value(format!("{name} is {v}: give a finite value ≥ 0")));
+        }
+    }
+    Ok(Excitation::Chirp { amplitude, f_start, f_end, duration })
+}
+
+/// The state of `eval`: q, and q̇ (zero if not given).
+pub fn state(q: &[f64], qdot: &[f64], swa: f64) -> Result<([f64; NQ], [f64; NQ]), Error> {
+    let q: [f64; NQ] = q.try_into().map_err(|_| Error::Value(format!("--q needs the {NQ} coordinates, found {}", q.len())))?;
+    let qd: [f64; NQ] = if qdot.is_empty() {
+        [0.0; NQ]
+    } else {
+        qdot.try_into().map_err(|_| Error::Value(format!("--qdot needs {NQ} rates, found {}", qdot.len())))?
+    };
+    if let Some(bad) = q.iter().chain(&qd).chain(std::iter::once(&swa)).find(|v| !v.is_finite()) {
+        return Err(Error::Value(format!("the state must be finite numbers, found {bad}")));
+    }
+    Ok((q, qd))
+}
+
+/// The angles `from..=to` in `step` degrees, refused if the range is empty,
+/// not finite or larger than 10⁸ angles.
+pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, Error> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(Error::Value(format!("--step must be a positive number of degrees, found {step}")));
+    }
+    if !(from.is_finite() && to.is_finite()) || to < from {
+        return Err(Error::Value(format!("--from {from} --to {to}: the range must be finite with --from ≤ --to")));
+    }
+    if (to - from) / step > 1e8 {
+        return Err(Error::Value(format!("--from {from} --to {to} --step {step} is more than 10⁸ angles; use a larger step")));
+    }
+    Ok(solver::sweep::grid(from, to, step))
+}
+
+/// Options of the FRF identification.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct FrfArgs {
+    /// The time column [s].
+    #[arg(long, default_value = "t")]
+    pub time: String,
+    /// The excitation torque column, the torque the rig's motor applies [N·m].
+    #[arg(long, default_value = "m_dist")]
+    pub torque: String,
+    /// The wheel angle column [rad] ("none" for none).
+    #[arg(long, default_value = "theta")]
+    pub angle: String,
+    /// The angular velocity column [rad/s] ("none" for none: then H_adm is jω times torque → angle).
+    #[arg(long, default_value = "omega")]
+    pub velocity: String,
+    /// Samples per Welch segment.
+    #[arg(long, default_value_t = 8192)]
+    pub segment: usize,
+    /// Overlap of the segments, 0 ≤ overlap < 1.
+    #[arg(long, default_value_t = 0.875)]
+    pub overlap: f64,
+    /// Do not extend the signals by half a segment at both ends with their edge values.
+    #[arg(long)]
+    pub no_pad: bool,
+    /// The least coherence of a frequency the fit uses.
+    #[arg(long, default_value_t = 0.8)]
+    pub coherence: f64,
+    /// The band the fit may use [Hz], LO,HI.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true, default_value = "0.5,20")]
+    pub band: Vec<f64>,
+    /// The rig's wheel inertia J_str [kg·m²] (default: the simulated rig's, the thesis's).
+    #[arg(long, default_value_t = J_STR)]
+    pub j_str: f64,
+    /// The rig's wheel damping b_str [N·m·s/rad] (default: the simulated rig's).
+    #[arg(long, default_value_t = B_STR)]
+    pub b_str: f64,
+}
+
+impl FrfArgs {
+    /// The columns to read ("none" for no angle or no velocity).
+    pub fn columns(&self) -> Columns {
+        let optional = |s: &str| (s != "none").then(|| s.to_owned());
+        Columns { time: self.time.clone(), torque: self.torque.clone(), angle: optional(&self.angle), velocity: optional(&self.velocity) }
+    }
+
+    /// The estimator's options.
+    pub fn welch(&self) -> WelchOptions {
+        WelchOptions { segment: self.segment, overlap: self.overlap, pad: !self.no_pad }
+    }
+
+    /// The fit's options: the rig's wheel as given, the band, the coherence.
+    pub fn fit(&self) -> Result<FitOptions, Error> {
+        let [lo, hi] = exactly("band", "LO,HI in Hz", &self.band)?;
+        Ok(FitOptions { j_str: self.j_str, b_str: self.b_str, band: (lo, hi), coherence: self.coherence })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    use super::*;
+    use crate::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS};
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("driver-arm").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn the_parser_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    /// The arguments a command needs besides the option tried.
+    fn needed(command: &str) -> Vec<&'static str> {
+        match command {
+            "eval" => vec!["--q", "0,0,0,0,0,0,0,0", "--swa", "0"],
+            "frf" => vec!["log.csv"],
+            _ => vec![],
+        }
+    }
+
+    /// Every option that takes a value reads `--x -1` as `--x=-1` (and a list
+    /// option `--x -1,2` as `--x=-1,2`): the same value, or the same refusal
+    /// (`--method -1`, `--segment -1`).
+    #[test]
+    fn negative_values_read_the_same_in_both_forms() {
+        let mut tried = 0;
+        for sub in Cli::command().get_subcommands() {
+            let name = sub.get_name().to_owned();
+            for arg in sub.get_arguments().filter(|a| a.get_long().is_some() && a.get_action().takes_values()) {
+                let long = arg.get_long().unwrap();
+                let lists = arg.get_value_delimiter().is_some();
+                for value in if lists { vec!["-1", "-1,2"] } else { vec!["-1"] } {
+                    let mut spaced = vec![name.as_str()];
+                    spaced.extend(needed(&name));
+                    let mut joined = spaced.clone();
+                    let (flag, eq) = (format!("--{long}"), format!("--{long}={value}"));
+                    spaced.extend([flag.as_str(), value]);
+                    joined.push(&eq);
+                    match (parse(&spaced), parse(&joined)) {
+                        (Ok(a), Ok(b)) => assert_eq!(a, b, "{spaced:?}"),
+                        (Err(a), Err(b)) => assert_eq!(a.kind(), b.kind(), "{spaced:?}: {a}"),
+                        (a, b) => panic!("{spaced:?}: {a:?} but {joined:?}: {b:?}"),
+                    }
+                    tried += 1;
+                }
+            }
+        }
+        assert!(tried > 40, "{tried} options tried");
+        let Ok(Cli { command: Command::Sweep { step, from, .. } }) = parse(&["sweep", "--step", "-1", "--from", "-2"]) else { panic!() };
+        assert_eq!((step, from), (-1.0, -2.0));
+        let Ok(Cli { command: Command::Manoeuvre { amplitude, .. } }) = parse(&["manoeuvre", "--amplitude", "-45"]) else { panic!() };
+        assert_eq!(amplitude, -45.0);
+    }
+
+    /// The default `--help` shows for each option parses, given back as the
+    /// option's value, to what the option holds without it.
+    #[test]
+    fn every_default_shown_parses_to_the_default() {
+        let mut tried = 0;
+        for sub in Cli::command().get_subcommands() {
+            let name = sub.get_name().to_owned();
+            let mut bare = vec![name.as_str()];
+            bare.extend(needed(&name));
+            for arg in sub.get_arguments().filter(|a| a.get_long().is_some() && !a.get_default_values().is_empty()) {
+                let shown: Vec<String> = arg.get_default_values().iter().map(|v| v.to_string_lossy().into_owned()).collect();
+                assert_eq!(
+                    shown.len(),
+                    1,
+                    "--{}: clap shows {shown:?} with spaces, which the parser reads otherwise",
+                    arg.get_long().unwrap()
+                );
+                let flag = format!("--{}", arg.get_long().unwrap());
+                let mut given = bare.clone();
+                given.extend([flag.as_str(), shown[0].as_str()]);
+                assert_eq!(parse(&given).unwrap_or_else(|e| panic!("{given:?}: {e}")), parse(&bare).unwrap(), "{given:?}");
+                tried += 1;
+            }
+        }
+        assert!(tried > 30, "{tried} defaults tried");
+        let help = Cli::command().find_subcommand_mut("rig").unwrap().render_long_help().to_string();
+        assert!(help.contains("[default: 20,10,15]") && help.contains("Exit status:"), "{help}");
+    }
+
+    /// The defaults written as text are the library's.
+    #[test]
+    fn the_defaults_are_the_librarys() {
+        let Ok(Cli { command: Command::Stiffness { rig, .. } }) = parse(&["stiffness"]) else { panic!() };
+        assert_eq!(rig.rig(0.0).unwrap(), Rig::default());
+        assert_eq!((rig.stiffness.as_slice(), rig.damping.as_slice()), (&DEFAULT_STIFFNESS[..], &DEFAULT_DAMPING[..]));
+        let Ok(Cli { command: Command::Frf { frf, .. } }) = parse(&["frf", "log.csv"]) else { panic!() };
+        assert_eq!(frf.fit().unwrap(), FitOptions::default(), "the fit's default wheel is the rig's");
+        assert_eq!(frf.welch(), WelchOptions::default());
+    }
+
+    #[test]
+    fn refused_values_say_what_to_give() {
+        let Ok(Cli { command: Command::Rig { rig, .. } }) = parse(&["rig", "--stiffness", "1,2"]) else { panic!() };
+        assert!(rig.rig(0.0).unwrap_err().to_string().contains("--stiffness takes three values"));
+        assert!(grid(0.0, 1.0, 0.0).unwrap_err().to_string().contains("--step must be a positive"));
+        assert!(grid(1.0, 0.0, 1.0).is_err() && grid(0.0, 1e9, 1.0).is_err());
+        assert_eq!(grid(-1.0, 1.0, 1.0).unwrap(), [-1.0, 0.0, 1.0]);
+        assert!(state(&[0.0; 7], &[], 0.0).unwrap_err().to_string().contains("--q needs the 8 coordinates, found 7"));
+        assert!(chirp(-1.0, 0.1, 20.0, 1.0).unwrap_err().to_string().contains("--amplitude is -1"));
+    }
+}

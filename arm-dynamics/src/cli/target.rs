@@ -1,0 +1,114 @@
+//! Where a command's result goes: a file, written whole or not at all
+//! ([`AtomicFile`]), or standard output. One writer for both, so every
+//! command treats I/O and model errors the same way: a model error in the
+//! middle leaves no file behind (on standard output the rows before it stay,
+//! flushed, since they cannot be taken back), and an I/O error names where it
+//! happened.
+
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::Error;
+use crate::output::AtomicFile;
+
+/// A file or standard output.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// This file, replaced whole.
+    File(PathBuf),
+    /// Standard output.
+    Stdout,
+}
+
+impl Target {
+    /// `--out FILE`, or standard output without it.
+    pub fn new(out: Option<&Path>) -> Self {
+        out.map_or(Target::Stdout, |p| Target::File(p.to_owned()))
+    }
+
+    /// Writes what `body` writes. `body` returns `Err` for an I/O error and
+    /// `Ok(Err(e))` for a failure of the computation, which leaves no file.
+    pub fn write<T, E>(&self, body: impl FnOnce(&mut dyn Write) -> io::Result<Result<T, E>>) -> Result<T, Error>
+    where
+        Error: From<E>,
+    {
+        match self {
+            Target::File(path) => {
+                let io = |source| Error::Write { path: path.clone(), source };
+                let mut f = AtomicFile::create(path).map_err(io)?;
+                let r = body(&mut f).map_err(io)??;
+                f.commit().map_err(io)?;
+                Ok(r)
+            }
+            Target::Stdout => {
+                let stdout = io::stdout();
+                let mut lock = BufWriter::new(stdout.lock());
+                let r = body(&mut lock);
+                lock.flush().map_err(Error::Stdout)?;
+                Ok(r.map_err(Error::Stdout)??)
+            }
+        }
+    }
+
+    /// A CSV: `header`, then what `body` writes.
+    pub fn csv<T, E>(&self, header: &str, body: impl FnOnce(&mut dyn Write) -> io::Result<Result<T, E>>) -> Result<T, Error>
+    where
+        Error: From<E>,
+    {
+        self.write(|w| {
+            writeln!(w, "{header}")?;
+            body(w)
+        })
+    }
+
+    /// A text, as it is.
+    pub fn text(&self, text: &str) -> Result<(), Error> {
+        self.write(|w| w.write_all(text.as_bytes()).map(Ok::<(), Error>))
+    }
+
+    /// "wrote 51 rows to m.csv" on standard error for a file; nothing for
+    /// standard output, where the rows speak for themselves.
+    pub fn note_rows(&self, rows: usize) {
+        if let Target::File(path) = self {
+            eprintln!("wrote {rows} rows to {}", path.display());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("arm-target-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_file_is_written_whole() {
+        let path = scratch("whole").join("t.csv");
+        let n = Target::new(Some(&path)).csv("a,b", |w| writeln!(w, "1,2").map(|()| Ok::<_, Error>(1))).unwrap();
+        assert_eq!((n, std::fs::read_to_string(&path).unwrap()), (1, "a,b\n1,2\n".to_owned()));
+    }
+
+    #[test]
+    fn a_failed_computation_leaves_no_file_and_keeps_its_error() {
+        let dir = scratch("failed");
+        let path = dir.join("t.csv");
+        let e = Target::new(Some(&path))
+            .csv("a,b", |w| writeln!(w, "1,2").map(|()| Err::<(), _>(Error::Value("--step is 0".into()))))
+            .unwrap_err();
+        assert!(matches!(&e, Error::Value(m) if m == "--step is 0"), "{e}");
+        assert!(!path.exists() && !dir.join("t.csv.partial").exists());
+    }
+
+    #[test]
+    fn an_io_error_names_the_file() {
+        let path = scratch("io").join("no-such-dir").join("t.csv");
+        let e = Target::File(path.clone()).text("x").unwrap_err();
+        assert!(matches!(&e, Error::Write { path: p, .. } if *p == path), "{e}");
+        assert!(e.to_string().starts_with("cannot write `"), "{e}");
+        assert_eq!(e.kind(), super::super::Kind::Output);
+    }
+}
