@@ -17,6 +17,10 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+fn status(o: &Output) -> i32 {
+    o.status.code().expect("exited, not killed")
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("driver-arm-cli-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -39,8 +43,89 @@ fn summary_lists_the_generated_model() {
 #[test]
 fn an_unknown_command_is_an_error_that_lists_the_commands() {
     let out = run(&["sumary"]);
-    assert!(!out.status.success());
+    assert_eq!(status(&out), 2, "a usage error");
     assert!(stderr(&out).contains("summary"), "{}", stderr(&out));
+}
+
+/// Each kind of failure has its status (the table of `--help`): 2 the
+/// command line, 1 a file or value, 3 a computation with no answer, 4 an
+/// output that cannot be written.
+#[test]
+fn exit_statuses_follow_the_kind_of_error() {
+    let dir = scratch("status");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"l2": -0.3}"#).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let under_file = file.join("x.csv");
+    let (missing_json, missing_csv) = (dir.join("missing.json"), dir.join("missing.csv"));
+    let cases: [(&[&str], i32, &str); 13] = [
+        (&["sweep", "--nope"], 2, "unexpected argument '--nope'"),
+        (&["sweep", "--step", "abc"], 2, "invalid value 'abc'"),
+        (&["eval", "--swa", "0"], 2, "--q"),
+        (&["sweep", "--step", "0"], 1, "--step must be a positive number of degrees, found 0"),
+        (&["sweep", "--params", bad.to_str().unwrap()], 1, "the parameter `l2` is -0.3"),
+        (&["params", "--params", missing_json.to_str().unwrap()], 1, "cannot read the parameters"),
+        (&["eval", "--q", "0.1,0.2", "--swa", "0"], 1, "--q needs the 8 coordinates, found 2"),
+        (&["rig", "--duration", "0.0105"], 1, "whole number of steps"),
+        (&["frf", missing_csv.to_str().unwrap()], 1, "cannot read"),
+        (&["rig", "--swa", "170"], 3, "no static posture"),
+        (&["manoeuvre", "--amplitude", "150"], 3, "out of the hands' reach"),
+        (&["sweep", "--from", "0", "--to", "1", "--out", under_file.to_str().unwrap()], 4, "cannot write `"),
+        (&["study", "--out", under_file.to_str().unwrap()], 4, "cannot write `"),
+    ];
+    for (args, code, says) in cases {
+        let out = run(args);
+        assert_eq!(status(&out), code, "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    }
+    for args in [&["--help"][..], &["rig", "--help"]] {
+        let out = run(args);
+        assert_eq!(status(&out), 0);
+        assert!(stdout(&out).contains("Exit status:\n  0  done\n  1  bad input") && stdout(&out).contains("4  output"), "{}", stdout(&out));
+    }
+}
+
+/// The defaults `--help` shows are written as the options take them.
+#[test]
+fn the_help_shows_defaults_the_parser_accepts() {
+    for (command, shown) in [
+        ("rig", "[default: 20,10,15]"),
+        ("rig", "[default: 1,0.5,0.8]"),
+        ("stiffness", "[default: 20,10,15]"),
+        ("frf", "[default: 0.5,20]"),
+    ] {
+        let help = stdout(&run(&[command, "--help"]));
+        assert!(help.contains(shown), "{command} --help: {shown} in\n{help}");
+    }
+    let listed = run(&["stiffness", "--from", "0", "--to", "0", "--stiffness", "20,10,15", "--damping", "1,0.5,0.8"]);
+    let default = run(&["stiffness", "--from", "0", "--to", "0"]);
+    assert!(listed.status.success(), "{}", stderr(&listed));
+    assert_eq!(listed.stdout, default.stdout);
+    let band = run(&["frf", "--band", "0.5,20", "--segment", "x"]);
+    assert_eq!(status(&band), 2, "only the segment is wrong: {}", stderr(&band));
+}
+
+/// `--x -1` is `--x=-1` for numeric options, lists included (the unit tests
+/// of `cli::args` walk every option; these run the commands).
+#[test]
+fn negative_values_in_the_space_form() {
+    let spaced = run(&["manoeuvre", "--amplitude", "-45", "--duration", "0.5", "--alpha1", "-10"]);
+    let joined = run(&["manoeuvre", "--amplitude=-45", "--duration", "0.5", "--alpha1=-10"]);
+    assert!(spaced.status.success(), "{}", stderr(&spaced));
+    assert_eq!(spaced.stdout, joined.stdout);
+    let theta: Vec<f64> = stdout(&spaced).lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert!((theta[50] + 45f64.to_radians()).abs() < 1e-12, "at t = 0.5 s the wheel is at −45°: {}", theta[50]);
+    let out = run(&["sweep", "--step", "-1"]);
+    assert_eq!(status(&out), 1, "-1 reaches the check as the value of --step: {}", stderr(&out));
+    assert!(stderr(&out).contains("found -1"), "{}", stderr(&out));
+    let spaced = run(&["stiffness", "--from", "-10", "--to", "10", "--step", "10", "--stiffness", "-1,10,15"]);
+    assert_eq!(status(&spaced), 1, "{}", stderr(&spaced));
+    assert!(stderr(&spaced).contains("the stiffness of joint beta1 is -1"), "{}", stderr(&spaced));
+    let spaced = run(&["stiffness", "--from", "-10", "--to", "10", "--step", "10"]);
+    let joined = run(&["stiffness", "--from=-10", "--to=10", "--step=10"]);
+    assert!(spaced.status.success() && stdout(&spaced).lines().count() == 1 + 3 * 3, "{}", stderr(&spaced));
+    assert_eq!(spaced.stdout, joined.stdout);
 }
 
 #[test]
@@ -102,6 +187,42 @@ fn params_round_trip_through_a_file() {
     assert!((row[2] + 10f64.to_radians()).abs() < 1e-15, "α1 from the file");
 }
 
+/// `params` → `--params` gives the same bytes back, for the defaults and for
+/// a rescaled driver whose every value has many digits.
+#[test]
+fn params_round_trip_byte_for_byte() {
+    let dir = scratch("params-bytes");
+    let scaled = dir.join("scaled.json");
+    std::fs::write(&scaled, r#"{"body_mass_kg": 91.37, "stature_m": 1.9031, "alpha4_deg": 13.3}"#).unwrap();
+    for (k, args) in [vec!["params"], vec!["params", "--params", scaled.to_str().unwrap()]].iter().enumerate() {
+        let first = run(args);
+        assert!(first.status.success(), "{}", stderr(&first));
+        let file = dir.join(format!("p{k}.json"));
+        std::fs::write(&file, &first.stdout).unwrap();
+        let back = run(&["params", "--params", file.to_str().unwrap()]);
+        assert!(back.status.success(), "{}", stderr(&back));
+        assert_eq!(stdout(&back), stdout(&first), "{args:?}");
+    }
+}
+
+/// A misspelt name is refused with the name meant; a name given twice is refused.
+#[test]
+fn a_misspelt_or_repeated_name_is_refused() {
+    let dir = scratch("params-names");
+    let file = dir.join("p.json");
+    for (json, says) in [
+        ("{\n  \"m_max\": 2\n}", "p.json:2:3: `m_max` is not a parameter (did you mean `M_max`?)"),
+        ("{\"alpha1\": -10}", "(did you mean `alpha1_deg`?)"),
+        ("{\"l2\": 0.3, \"l2\": 0.31}", "`l2` is given twice; keep one of them"),
+        ("{\"l2\": \"0.3\"}", "`l2` must be a number, found \"0.3\"; write, for example, \"l2\": 0.32922"),
+    ] {
+        std::fs::write(&file, json).unwrap();
+        let out = run(&["params", "--params", file.to_str().unwrap()]);
+        assert_eq!(status(&out), 1, "{json}");
+        assert!(stderr(&out).contains(says) && stdout(&out).is_empty(), "{json}: {}", stderr(&out));
+    }
+}
+
 #[test]
 fn a_bad_parameter_file_is_an_error_naming_the_value() {
     let dir = scratch("badparams");
@@ -109,7 +230,7 @@ fn a_bad_parameter_file_is_an_error_naming_the_value() {
     std::fs::write(&file, r#"{"l2": -0.3}"#).unwrap();
     let out = run(&["sweep", "--params", file.to_str().unwrap()]);
     assert!(!out.status.success());
-    assert!(stderr(&out).contains("`l2` is -0.3") && stdout(&out).is_empty(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("p.json: the parameter `l2` is -0.3") && stdout(&out).is_empty(), "{}", stderr(&out));
     std::fs::write(&file, r#"{"shoulder": 1}"#).unwrap();
     let out = run(&["params", "--params", file.to_str().unwrap()]);
     assert!(!out.status.success() && stderr(&out).contains("`shoulder` is not a parameter; the names are l1"), "{}", stderr(&out));

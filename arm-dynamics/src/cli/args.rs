@@ -13,7 +13,7 @@ use clap::{Parser, Subcommand};
 
 use super::Error;
 use super::error::EXIT_STATUS;
-use crate::experiments::rig::{B_STR, Excitation, J_STR, Preload, Rig};
+use crate::experiments::rig::{B_STR, Excitation, J_STR, Preload, Rig, RigError};
 use crate::identify::fit::FitOptions;
 use crate::identify::log::Columns;
 use crate::identify::welch::WelchOptions;
@@ -305,10 +305,13 @@ fn exactly<const N: usize>(option: &str, what: &str, v: &[f64]) -> Result<[f64; 
 }
 
 impl RigArgs {
-    /// The rig at `swa_deg`.
+    /// The rig at `swa_deg`, its impedance checked here: `stiffness` would
+    /// otherwise report a negative stiffness once per angle, as rows it could
+    /// not compute, instead of once as the bad value it is.
     pub fn rig(&self, swa_deg: f64) -> Result<Rig, Error> {
         let what = "three values (shoulder, humeral rotation, elbow)";
         let impedance = Impedance::symmetric(exactly("stiffness", what, &self.stiffness)?, exactly("damping", what, &self.damping)?);
+        impedance.validate().map_err(RigError::from)?;
         let preload = match self.preload {
             PreloadArg::None => Preload::None,
             PreloadArg::Profile => Preload::Profile,
