@@ -274,18 +274,18 @@ pub struct RigArgs {
 /// `--preload`.
 #[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
 pub enum PreloadArg {
-    /// No preload.
+    /// The hands hold the wheel without torque (the thesis's position task).
     None,
-    /// The profile of spec §5.
+    /// M_str(θ) = M_max θ/θ_max of spec §5, held by the motor's bias.
     Profile,
 }
 
 /// `--method`.
 #[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
 pub enum Method {
-    /// Runge–Kutta 4.
+    /// Explicit Runge–Kutta 4.
     Rk4,
-    /// The implicit midpoint rule.
+    /// The implicit midpoint rule, for a stiff impedance.
     Midpoint,
 }
 

@@ -44,7 +44,11 @@ pub const DEFAULT_STATURE: f64 = 1.77;
 
 /// The parameters, with the names of spec §2 (angles in degrees). Serialised,
 /// the fields keep their names but `m_max`, which is the spec's `M_max`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Deserialised, they are read as a [`ParamsFile`] (any subset, the rest
+/// defaults) and validated, so a `Params` inside another file follows the
+/// same rules as `--params`; [`Params::from_json`] gives the better messages.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ParamsFile")]
 #[non_exhaustive]
 pub struct Params {
     /// Shoulder width, A to F [m].
@@ -363,6 +367,17 @@ impl ParamsFile {
         p.place_wheel();
         p.c_sw = c_sw.unwrap_or(p.c_sw);
         p.n_sw = n_sw.unwrap_or(p.n_sw);
+        Ok(p)
+    }
+}
+
+impl TryFrom<ParamsFile> for Params {
+    type Error = ParamsError;
+
+    /// [`ParamsFile::resolve`], validated.
+    fn try_from(file: ParamsFile) -> Result<Params, ParamsError> {
+        let p = file.resolve()?;
+        p.validate()?;
         Ok(p)
     }
 }
@@ -778,6 +793,15 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// serde alone reads `Params` by the same rules, with its own messages.
+    #[test]
+    fn params_deserialise_as_a_file_does() {
+        let text = r#"{"l3": 0.4, "body_mass_kg": 90}"#;
+        assert_eq!(serde_json::from_str::<Params>(text).unwrap(), Params::from_json("p.json", text).unwrap());
+        assert!(serde_json::from_str::<Params>(r#"{"l7": 1}"#).unwrap_err().to_string().contains("unknown field `l7`"));
+        assert!(serde_json::from_str::<Params>(r#"{"l2": -0.3}"#).unwrap_err().to_string().contains("`l2` is -0.3"));
     }
 
     #[test]
