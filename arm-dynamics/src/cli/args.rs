@@ -6,6 +6,10 @@
 //! its tests can walk every option: each numeric option takes a negative
 //! value in the space form (`--step -1`) as in the `=` form, and every
 //! default shown by `--help` is one the parser accepts.
+//!
+//! The doc comments of the options are their `--help` text, units in
+//! brackets (`[deg]`) as a user reads them, not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use std::path::PathBuf;
 
