@@ -5,10 +5,8 @@
 //! `identify::identify` — the same calls the `rig`, `stiffness` and `frf`
 //! commands make.
 
-use std::path::{Path, PathBuf};
-
 use super::FigureData;
-use super::chart::{Figure, Panel, Series, Style};
+use super::engine::{Figure, LegendPlace, Panel, Series, Style};
 use crate::identify::fit::FitOptions;
 use crate::identify::log::Log;
 use crate::identify::welch::WelchOptions;
@@ -58,7 +56,7 @@ pub fn rig_run(data: &FigureData, swa_deg: f64) -> Result<RigRun, RigError> {
 }
 
 fn series(label: &str, x: &[f64], y: impl IntoIterator<Item = f64>, style: Style) -> Series {
-    Series { label: label.to_owned(), x: x.to_vec(), y: y.into_iter().collect(), style }
+    Series::new(label, x.to_vec(), y.into_iter().collect()).with_style(style)
 }
 
 /// `rig_time`: the rig log in time — the excitation and the hands' torque on
@@ -69,30 +67,31 @@ pub fn rig_time(run: &RigRun, setting: (f64, f64)) -> Figure {
         name: "rig_time",
         title: format!("The rig in time: SWA {}°, α1 = {}°, α4 = {}°, sweep 0.1→20 Hz at 1 N·m", run.swa_deg, setting.0, setting.1),
         panels: vec![
-            Panel {
-                title: "Torques on the wheel".into(),
-                x_label: "t [s]".into(),
-                y_label: "torque [N·m]".into(),
-                series: vec![
+            Panel::new(
+                "Torques on the wheel",
+                "t [s]",
+                "torque [N·m]",
+                vec![
                     series("M_dist (motor excitation)", &run.t, run.m_dist.iter().copied(), Style::Solid),
                     series("M_driver (hands on the wheel)", &run.t, run.m_driver.iter().copied(), Style::Solid),
                 ],
-            },
-            Panel {
-                title: "Wheel angle about the held angle".into(),
-                x_label: "t [s]".into(),
-                y_label: "θ − θ₀ [deg]".into(),
-                series: vec![series("θ − θ₀", &run.t, run.theta.iter().map(|v| (v - theta0).to_degrees()), Style::Solid)],
-            },
-            Panel {
-                title: "Wheel angular velocity".into(),
-                x_label: "t [s]".into(),
-                y_label: "ω [rad/s]".into(),
-                series: vec![series("ω = θ̇", &run.t, run.omega.iter().copied(), Style::Solid)],
-            },
+            ),
+            Panel::new(
+                "Wheel angle about the held angle",
+                "t [s]",
+                "θ − θ₀ [deg]",
+                vec![series("θ − θ₀", &run.t, run.theta.iter().map(|v| (v - theta0).to_degrees()), Style::Solid)],
+            ),
+            Panel::new(
+                "Wheel angular velocity",
+                "t [s]",
+                "ω [rad/s]",
+                vec![series("ω = θ̇", &run.t, run.omega.iter().copied(), Style::Solid)],
+            ),
         ],
         columns: 1,
         size: (1400, 1100),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -108,7 +107,7 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
         ("Eigenfrequency √(c_arm/J_tot)/2π", "f_n [Hz]"),
     ]
     .iter()
-    .map(|(title, y)| Panel { title: (*title).into(), x_label: "SWA [deg]".into(), y_label: (*y).into(), series: Vec::new() })
+    .map(|(title, y)| Panel::new(*title, "SWA [deg]", *y, Vec::new()))
     .collect();
     for setting in crate::experiments::study::SETTINGS {
         let ok: Vec<_> = rows.iter().filter_map(|r| r.as_ref().ok()).filter(|r| r.setting == setting).collect();
@@ -121,7 +120,7 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
             ok.iter().map(|r| r.admittance.f_n).collect(),
         ];
         for (panel, y) in panels.iter_mut().zip(values) {
-            panel.series.push(Series { label: label.clone(), x: x.clone(), y, style: Style::Solid });
+            panel.series.push(Series::new(label.clone(), x.clone(), y));
         }
     }
     Figure {
@@ -130,6 +129,7 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
         panels,
         columns: 2,
         size: (1400, 1000),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -150,8 +150,9 @@ pub fn identifications(runs: &[RigRun]) -> Result<Vec<Identification>, identify:
         .collect()
 }
 
-/// `bode`: the Bode plots of the simulated rig logs at the thesis's SWAs, measured and fitted (figure 15).
-pub fn bode(dir: &Path, ids: &[Identification]) -> Result<[PathBuf; 2], crate::identify::plot::PlotError> {
+/// `bode`: the Bode plots of the simulated rig logs at the thesis's SWAs, measured and fitted
+/// (figure 15), up to 25 Hz.
+pub fn bode(ids: &[Identification]) -> Figure {
     let series: Vec<_> = ids.iter().map(|id| id.bode(&format!("SWA {:.0}°", id.swa_deg.unwrap_or(f64::NAN)), 25.0)).collect();
-    crate::identify::plot::bode(&dir.join("bode"), "Arm admittance H_adm of the simulated rig at SWA 0°, 45°, 90°", &series)
+    super::bode::figure("bode", "Arm admittance H_adm of the simulated rig at SWA 0°, 45°, 90°", &series)
 }

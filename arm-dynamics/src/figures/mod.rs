@@ -6,17 +6,22 @@
 //! writes — so a curve is the same number as the CSV's, never a
 //! recomputation of its own.
 //!
-//! - [`chart`]: multi-panel line charts (title, axis labels with units, legend).
+//! - [`engine`]: the one chart engine (multi-panel line charts on linear and
+//!   log axes, with titles, axis labels with units, legends, bands) and the
+//!   PNG/SVG backend every figure is written with.
 //! - [`sweep`]: the figures of the static study, one function per figure,
-//!   each a [`chart::Figure`] built from the rows.
-//! - [`arm3d`]: the arms on the wheel in an oblique projection.
+//!   each an [`engine::Figure`] built from the rows.
+//! - [`arm3d`]: the arms on the wheel in an orthographic projection.
 //! - [`dynamics`]: the rig in time, the linearised arm against SWA, the Bode
 //!   plots of simulated rig logs.
+//! - [`bode`]: the Bode figure of any identification, and the `frf` command's
+//!   files with their plots.
 
+#[path = "arm3d_old.rs"]
 pub mod arm3d;
-pub mod chart;
+pub mod bode;
 pub mod dynamics;
-pub mod plotting;
+pub mod engine;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -91,7 +96,7 @@ pub enum FigureError {
     },
     /// Drawing.
     #[error(transparent)]
-    Plot(#[from] crate::identify::plot::PlotError),
+    Plot(#[from] engine::PlotError),
     /// The rig.
     #[error(transparent)]
     Rig(#[from] crate::experiments::rig::RigError),
@@ -206,15 +211,15 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
                 let runs = runs.as_deref().unwrap_or_default();
                 if name == "rig_time" {
                     // SWA 45°, the middle of the thesis's three.
-                    written.extend(chart::draw(dir, &dynamics::rig_time(&runs[1], setting))?);
+                    written.extend(engine::draw(dir, &dynamics::rig_time(&runs[1], setting))?);
                 } else {
-                    written.extend(dynamics::bode(dir, &dynamics::identifications(runs)?)?);
+                    written.extend(engine::draw(dir, &dynamics::bode(&dynamics::identifications(runs)?))?);
                 }
             }
-            "stiffness" => written.extend(chart::draw(dir, &dynamics::stiffness(&data, -90.0, 90.0, 5.0))?),
+            "stiffness" => written.extend(engine::draw(dir, &dynamics::stiffness(&data, -90.0, 90.0, 5.0))?),
             _ => {
                 if let Some(fig) = sweep_figures.iter().find(|f| f.name == name) {
-                    written.extend(chart::draw(dir, fig)?);
+                    written.extend(engine::draw(dir, fig)?);
                 }
             }
         }

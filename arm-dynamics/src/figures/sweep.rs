@@ -18,9 +18,8 @@
 //! they need its rows (`super::collect` refuses a setting with fewer than two). The figures of
 //! all settings leave out a setting without rows.
 
-use super::chart::{Figure, Panel, Series, Style};
+use super::engine::{Figure, LegendPlace, Panel, Series, Style, format_tick};
 use super::{FigureData, SettingSweep};
-use crate::figures::plotting::format_tick;
 use crate::experiments::sweep::Row;
 
 /// The x axis of the figures over SWA.
@@ -84,6 +83,7 @@ pub fn joint_angles(data: &FigureData) -> Figure {
         panels,
         columns,
         size,
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -161,6 +161,7 @@ pub fn torque_joint_angle(data: &FigureData) -> Figure {
         panels,
         columns: 3,
         size: (1800, 1050),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -196,6 +197,7 @@ pub fn normalised(data: &FigureData) -> Figure {
         ],
         columns: 2,
         size: (1600, 760),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -240,6 +242,7 @@ pub fn steering_torque(data: &FigureData) -> Figure {
         ],
         columns: 2,
         size: (1400, 1000),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -251,6 +254,7 @@ fn per_joint(sweep: &SettingSweep, name: &'static str, title: &str, panel: impl 
         panels: (0..4).map(panel).collect(),
         columns: 2,
         size: (1400, 1000),
+        legend: LegendPlace::PerPanel,
     }
 }
 
@@ -318,9 +322,7 @@ fn normalise(values: &[f64], origin: f64) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use std::path::PathBuf;
-
-    use super::super::chart::{self, plot_areas};
+    use super::super::engine::shown;
     use super::*;
     use crate::model::params::Params;
     /// The figure data of the three shoulder settings over −60…60° in 5° steps, as
@@ -465,48 +467,36 @@ mod tests {
         assert!(torque_joint_angle(&data).panels.iter().all(|p| p.series.iter().all(|s| s.style == Style::Solid && s.x.len() == 13)));
     }
 
-    /// A fresh folder for the drawing test; `ARM_DYNAMICS_FIGURES_DIR` names one to keep instead.
-    fn out_dir() -> (PathBuf, bool) {
-        match std::env::var_os("ARM_DYNAMICS_FIGURES_DIR") {
-            Some(dir) => (PathBuf::from(dir), true),
-            None => (std::env::temp_dir().join(format!("arm-dynamics-sweep-figures-{}", std::process::id())), false),
-        }
-    }
-
     #[test]
-    fn every_figure_is_drawn_with_ink_in_every_panel() {
+    fn every_figure_shows_its_series_named_on_axes_that_hold_them() {
         let data = figure_data();
         let figures = all(&data);
         let names: Vec<&str> = figures.iter().map(|f| f.name).collect();
         // The sweep's charts are the first seven of the `--only` names, in that order.
         assert_eq!(names, crate::figures::NAMES[..7]);
-        let (dir, keep) = out_dir();
-        std::fs::create_dir_all(&dir).unwrap();
         for fig in &figures {
-            let [png, svg] = chart::draw(&dir, fig).unwrap();
-            assert_eq!(png, dir.join(format!("{}.png", fig.name)));
-            assert!(std::fs::read_to_string(&svg).unwrap().contains(&fig.panels[0].title), "{}", fig.name);
-            let image = image::open(&png).unwrap().to_rgb8();
-            assert_eq!(image.dimensions(), fig.size, "{}", fig.name);
-            for ((x, y), panel) in plot_areas(fig).unwrap().into_iter().zip(&fig.panels) {
-                let inked = inked(&image, &x, &y);
-                assert!(inked > 300, "{}: panel `{}` has {inked} curve pixels", fig.name, panel.title);
+            let shown = shown(fig).unwrap_or_else(|e| panic!("{}: {e}", fig.name));
+            assert_eq!((shown.title.as_str(), shown.panels.len()), (fig.title.as_str(), fig.panels.len()));
+            for (p, panel) in shown.panels.iter().zip(&fig.panels) {
+                let legend: Vec<&str> = p.legend.iter().map(|e| e.text.as_str()).collect();
+                let labels: Vec<&str> = panel.series.iter().map(|s| s.label.as_str()).collect();
+                assert_eq!(legend, labels, "{}: panel `{}` names each curve", fig.name, panel.title);
+                assert_eq!((p.x_label.as_str(), p.y_label.as_str()), (panel.x_label.as_str(), panel.y_label.as_str()));
+                assert!(!p.x.log && !p.y.log && p.x.ticks.len() >= 3 && p.y.ticks.len() >= 3, "{}: `{}`", fig.name, panel.title);
+                for (s, curve) in panel.series.iter().zip(&p.curves) {
+                    // Every point of the rows is drawn (none is lost), inside the axes.
+                    assert_eq!(curve.runs.concat(), s.x.iter().copied().zip(s.y.iter().copied()).collect::<Vec<_>>());
+                    for &(x, y) in curve.runs.concat().iter() {
+                        assert!(p.x.range.contains(&x) || x == p.x.range.end, "{}: `{}` x {x} out of {:?}", fig.name, s.label, p.x.range);
+                        assert!(p.y.range.contains(&y), "{}: `{}` y {y} out of {:?}", fig.name, s.label, p.y.range);
+                    }
+                }
             }
         }
-        if !keep {
-            std::fs::remove_dir_all(&dir).unwrap();
-        }
-    }
-
-    /// The pixels strictly inside the rectangle that are neither white nor grey (grid lines, text).
-    fn inked(image: &image::RgbImage, x: &std::ops::Range<i32>, y: &std::ops::Range<i32>) -> usize {
-        let mut n = 0;
-        for py in y.start + 2..y.end - 2 {
-            for px in x.start + 2..x.end - 2 {
-                let [r, g, b] = image.get_pixel(px as u32, py as u32).0;
-                n += usize::from(r.max(g).max(b) - r.min(g).min(b) > 40);
-            }
-        }
-        n
+        // The SWA axis of the joint angles, in full; the steering torque's y axis around ±3 N·m.
+        let angles = shown(&joint_angles(&data)).unwrap();
+        assert_eq!(angles.panels[0].x.labels(), ["−60", "−40", "−20", "0", "20", "40", "60"]);
+        let torque = shown(&steering_torque(&data)).unwrap();
+        assert_eq!((torque.panels[0].y.range.clone(), torque.panels[0].y.step), (-3.3..3.3, Some(1.0)));
     }
 }

@@ -10,12 +10,12 @@
 //! 3. [`fit`]: J_arm, b_arm, c_arm of H_adm(jω) = jω / (c_arm − J_tot ω² + j b_tot ω)
 //!    with J_tot = J_arm + J_str and b_tot = b_arm + b_str, by Levenberg–Marquardt
 //!    on the log gain and the phase over the band where the coherence is high.
-//! 4. [`plot`]: the Bode plot (gain, phase, coherence; measured against fitted)
-//!    as PNG and SVG.
+//!
+//! It computes and writes tables; the Bode plots of what it found are figures
+//! (`crate::figures::bode`).
 
 pub mod fit;
 pub mod log;
-pub mod plot;
 pub mod welch;
 
 /// One curve of a Bode plot: a measured FRF and the fitted model at the same frequencies.
@@ -265,19 +265,25 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), IdentifyError> {
     f.commit().map_err(err)
 }
 
-/// Identifies every log and writes, into `dir`: per log `<stem>_frf.csv`,
-/// `<stem>_fit.json` and the Bode plot `<stem>_bode.png`/`.svg`; with more
-/// than one log, `fits.csv` (one row per log, ordered by SWA) and
-/// `bode_all.png`/`.svg`. Returns the identifications and the files written.
-/// The first log that fails stops the run with its error.
-pub fn run(
-    logs: &[Log],
-    welch: &WelchOptions,
-    options: &FitOptions,
-    dir: &Path,
-) -> Result<(Vec<Identification>, Vec<PathBuf>), IdentifyError> {
+/// What [`write_tables`] wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tables {
+    /// The identifications, in the order of the logs.
+    pub results: Vec<Identification>,
+    /// The stem each log's files are named by (`rig_45` for `rig_45.csv`).
+    pub stems: Vec<String>,
+    /// The logs in order of their mean SWA (the order of `fits.csv`).
+    pub by_swa: Vec<usize>,
+    /// The files written: per log its `_frf.csv` and `_fit.json`, then `fits.csv`.
+    pub files: Vec<PathBuf>,
+}
+
+/// Identifies every log and writes, into `dir`: per log `<stem>_frf.csv` and
+/// `<stem>_fit.json`; with more than one log, `fits.csv` (one row per log,
+/// ordered by SWA). The first log that fails stops the run with its error.
+pub fn write_tables(logs: &[Log], welch: &WelchOptions, options: &FitOptions, dir: &Path) -> Result<Tables, IdentifyError> {
     let mut results = Vec::new();
-    let mut written = Vec::new();
+    let mut files = Vec::new();
     let write_err =
         |path: &Path, e: &dyn std::fmt::Display| IdentifyError::Write { path: path.display().to_string(), error: e.to_string() };
     let stems: Vec<String> =
@@ -291,43 +297,38 @@ pub fn run(
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| write_err(dir, &e))?;
-    let f_max = options.band.1.max(20.0) * 1.25;
-    for (log, stem) in logs.iter().zip(stems) {
+    for (log, stem) in logs.iter().zip(&stems) {
         let id = identify(log, welch, options)?;
         let csv = dir.join(format!("{stem}_frf.csv"));
         write_text(&csv, &id.frf_csv())?;
         let json = dir.join(format!("{stem}_fit.json"));
         write_text(&json, &(serde_json::to_string_pretty(&id.json()).map_err(|e| write_err(&json, &e))? + "\n"))?;
-        let label = id.swa_deg.map_or_else(|| stem.clone(), |a| format!("SWA {a:.0}°"));
-        let plot_stem = dir.join(format!("{stem}_bode"));
-        let files = plot::bode(&plot_stem, &format!("Arm admittance H_adm: {stem}"), &[id.bode(&label, f_max)])
-            .map_err(|e| write_err(&plot_stem, &e))?;
-        written.extend([csv, json]);
-        written.extend(files);
+        files.extend([csv, json]);
         results.push(id);
     }
+    let mut by_swa: Vec<usize> = (0..results.len()).collect();
+    by_swa.sort_by(|&a, &b| results[a].swa_deg.unwrap_or(f64::NAN).total_cmp(&results[b].swa_deg.unwrap_or(f64::NAN)));
     if results.len() > 1 {
-        let mut order: Vec<usize> = (0..results.len()).collect();
-        order.sort_by(|&a, &b| results[a].swa_deg.unwrap_or(f64::NAN).total_cmp(&results[b].swa_deg.unwrap_or(f64::NAN)));
         let mut table = format!("{TABLE_HEADER}\n");
-        for &i in &order {
+        for &i in &by_swa {
             table.push_str(&results[i].table_row());
             table.push('\n');
         }
         let path = dir.join("fits.csv");
         write_text(&path, &table)?;
-        written.push(path);
-        let series: Vec<BodeSeries> = order
-            .iter()
-            .map(|&i| {
-                let id = &results[i];
-                let label = id.swa_deg.map_or_else(|| id.source.clone(), |a| format!("SWA {a:.0}°"));
-                id.bode(&label, f_max)
-            })
-            .collect();
-        let stem = dir.join("bode_all");
-        let files = plot::bode(&stem, "Arm admittance H_adm against SWA", &series).map_err(|e| write_err(&stem, &e))?;
-        written.extend(files);
+        files.push(path);
     }
-    Ok((results, written))
+    Ok(Tables { results, stems, by_swa, files })
+}
+
+/// The `frf` command's files, tables and Bode plots: a shim kept only until the command calls
+/// `crate::figures::bode::write_identification` itself (identification does not plot); remove
+/// it then.
+pub fn run(
+    logs: &[Log],
+    welch: &WelchOptions,
+    options: &FitOptions,
+    dir: &Path,
+) -> Result<(Vec<Identification>, Vec<PathBuf>), IdentifyError> {
+    crate::figures::bode::write_identification(logs, welch, options, dir)
 }

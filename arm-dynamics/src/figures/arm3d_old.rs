@@ -35,7 +35,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::FigureData;
 use crate::model::generated::{self as arm, NB, NPX, NQ, NX};
-use crate::figures::plotting::{self, Drawing, FAMILY, PlotError, format_tick};
+use crate::figures::engine::backend::{self as plotting, Drawing, FAMILY, PlotError};
+use crate::figures::engine::format_tick;
 use crate::model::wheel::{Hand, Wheel};
 
 /// The file stem of the figure: `arm_3d.png`, `arm_3d.svg`.
@@ -845,10 +846,10 @@ mod tests {
         crate::figures::collect(&Params::default(), &crate::figures::SweepRange { from: -60.0, to: 60.0, step: 5.0 }).unwrap()
     }
 
-    use crate::figures::plotting::test_support::{clean, files_in};
+    use crate::figures::engine::backend::test_support::{clean, files_in};
 
     fn scratch(test: &str) -> PathBuf {
-        crate::figures::plotting::test_support::scratch("arm3d", test)
+        crate::figures::engine::backend::test_support::scratch("arm3d", test)
     }
 
     fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {

@@ -1,6 +1,5 @@
-//! What every figure of the crate shares: the embedded font, the error type, the palette, tick
-//! labels and axes with chosen ticks, and the writing of a figure as PNG and SVG, whole or not
-//! at all.
+//! The backend every figure of the crate is drawn on: the embedded font, the error type, the
+//! palette, and the writing of a figure as PNG and SVG, whole or not at all.
 //!
 //! Everything is pure Rust (plotters): the text is drawn with the DejaVu Sans embedded in the
 //! crate ([`register_font`], licence in `assets/DejaVuSans.LICENSE`), so no system font or
@@ -11,19 +10,16 @@
 
 use std::ffi::OsString;
 use std::io::Write;
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::output::AtomicFile;
 
 /// DejaVu Sans (licence in `assets/DejaVuSans.LICENSE`).
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 
 /// The font family every figure's text asks for; [`register_font`] puts DejaVu Sans behind it.
 pub const FAMILY: &str = "sans-serif";
@@ -103,13 +99,6 @@ pub fn with_suffix(stem: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(name)
 }
 
-/// A tick label: as few digits as the value needs, with a true minus ("0.5", "2", "−135", "0.25").
-pub fn format_tick(v: f64) -> String {
-    let v = if v.abs() < 1e-9 { 0.0 } else { v };
-    let text = format!("{v:.3}");
-    text.trim_end_matches('0').trim_end_matches('.').replace('-', "−")
-}
-
 /// A figure that can be drawn on any plotters backend (the PNG's and the SVG's).
 pub trait Drawing {
     /// The figure's size [px].
@@ -166,62 +155,57 @@ fn write_svg(drawing: &impl Drawing, path: &Path) -> Result<AtomicFile, PlotErro
     Ok(file)
 }
 
-/// A chart axis: its range and the values that get a tick label and a grid line.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Axis {
-    /// The range shown.
-    pub range: Range<f64>,
-    /// The values with a tick label and a grid line.
-    pub ticks: Vec<f64>,
-    /// Grid lines without a label (for example the 2…9 of each decade on a log axis).
-    pub minor: Vec<f64>,
-}
-
-impl Axis {
-    /// The axis as a logarithmic plotters coordinate with these ticks.
-    pub fn log(&self) -> Ticked<LogCoord<f64>> {
-        Ticked { inner: self.range.clone().log_scale().into(), axis: self.clone() }
-    }
-
-    /// The axis as a linear plotters coordinate with these ticks.
-    pub fn linear(&self) -> Ticked<RangedCoordf64> {
-        Ticked { inner: self.range.clone().into(), axis: self.clone() }
-    }
-}
-
-/// A plotters coordinate with the ticks of an [`Axis`]. (plotters' own `WithKeyPoints` has no
-/// label formatter over an `f64` range, so the mesh could not be drawn with it.)
-pub struct Ticked<R> {
-    inner: R,
-    axis: Axis,
-}
-
-impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
-    type FormatOption = DefaultFormatting;
-    type ValueType = f64;
-
-    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        self.inner.map(value, limit)
-    }
-
-    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() { self.axis.minor.clone() } else { self.axis.ticks.clone() }
-    }
-
-    fn range(&self) -> Range<f64> {
-        self.inner.range()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    use test_support::{clean, files_in, scratch};
+
+    /// A line in the first colour and a line of text.
+    struct Sample;
+
+    impl Drawing for Sample {
+        fn size(&self) -> (u32, u32) {
+            (400, 200)
+        }
+
+        fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+            root.fill(&WHITE)?;
+            root.draw(&PathElement::new(vec![(20, 150), (380, 150)], colour(0).stroke_width(3)))?;
+            let font = TextStyle::from((FAMILY, 30.0).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+            root.draw_text("Ag −60°", &font, (20, 60))
+        }
+    }
+
+    /// The one test that looks at pixels: the backend writes both files whole, the embedded font
+    /// draws text, and what is drawn lands in the image.
+    #[test]
+    fn the_png_and_the_svg_are_written_whole_with_the_embedded_font() {
+        let dir = scratch("backend", "sample");
+        let [png, svg] = write_png_svg(&dir.join("run.v2"), &Sample).unwrap();
+        assert_eq!((png.clone(), svg.clone()), (dir.join("run.v2.png"), dir.join("run.v2.svg")), "a dot in the stem is kept");
+        assert_eq!(files_in(&dir), ["run.v2.png", "run.v2.svg"], "no partial file is left");
+        let image = image::load_from_memory_with_format(&std::fs::read(&png).unwrap(), image::ImageFormat::Png).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), (400, 200));
+        let c = colour(0);
+        let line = (20..380).filter(|&x| (148..=152).any(|y| image.get_pixel(x, y).0 == [c.0, c.1, c.2])).count();
+        assert!(line > 350, "the line: {line} columns");
+        // The text: dark glyph pixels in its band, none elsewhere above the line.
+        let dark = |ys: std::ops::Range<u32>| ys.flat_map(|y| (0..400).map(move |x| (x, y))).filter(|&(x, y)| image.get_pixel(x, y).0[0] < 100).count();
+        assert!(dark(40..80) > 300 && dark(0..30) == 0, "glyphs: {} in the text's band", dark(40..80));
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>") && text.contains("Ag −60°"), "{text}");
+        assert_eq!(colour(12), PALETTE[2]);
+        clean(&dir);
+    }
 
     #[test]
-    fn tick_labels_are_short_with_a_true_minus() {
-        assert_eq!([format_tick(0.5), format_tick(20.0), format_tick(-135.0), format_tick(1e-17)], ["0.5", "20", "−135", "0"]);
-        assert_eq!(with_suffix(Path::new("/tmp/run.v2"), ".png"), Path::new("/tmp/run.v2.png"));
-        assert_eq!(colour(12), PALETTE[2]);
+    fn a_failed_drawing_leaves_no_file() {
+        let dir = scratch("backend", "missing");
+        let err = write_png_svg(&dir.join("no-such-folder").join("x"), &Sample).unwrap_err();
+        assert!(err.to_string().contains("no-such-folder/x.png"), "{err}");
+        assert!(files_in(&dir).is_empty());
+        clean(&dir);
     }
 }
 
