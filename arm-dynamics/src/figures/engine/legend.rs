@@ -44,38 +44,35 @@ pub struct Entry {
     pub text: String,
     /// The key.
     pub key: Key,
+    /// The palette index of its colour: a shared legend gives each a row of its own.
+    pub group: usize,
 }
 
-/// The entries of a panel with the palette index of each: per series its line, then its band
-/// if it has one with finite ends.
-fn indexed(panel: &Panel) -> Vec<(usize, Entry)> {
+/// A panel's own legend, in the order of its series: per series its line, then its band if it
+/// has one with finite ends.
+pub fn panel_entries(panel: &Panel) -> Vec<Entry> {
     let mut entries = Vec::new();
     for (s, ink) in panel.series.iter().zip(series_colours(panel)) {
-        entries.push((ink.index, Entry { text: s.label.clone(), key: Key::Line { style: s.style, colour: ink.rgb } }));
+        entries.push(Entry { text: s.label.clone(), key: Key::Line { style: s.style, colour: ink.rgb }, group: ink.index });
         if let Some(band) = s.band.as_ref().filter(|b| b.from.is_finite() && b.to.is_finite()) {
-            entries.push((ink.index, Entry { text: band.label.clone(), key: Key::Band { colour: ink.rgb } }));
+            entries.push(Entry { text: band.label.clone(), key: Key::Band { colour: ink.rgb }, group: ink.index });
         }
     }
     entries
-}
-
-/// A panel's own legend, in the order of its series.
-pub fn panel_entries(panel: &Panel) -> Vec<Entry> {
-    indexed(panel).into_iter().map(|(_, e)| e).collect()
 }
 
 /// The legend of panels that share one: every distinct entry, ordered by colour (lines before
 /// bands, otherwise in order of appearance), so that a measurement, its fit and its band stand
 /// together.
 pub fn shared_entries(panels: &[Panel]) -> Vec<Entry> {
-    let mut all: Vec<(usize, Entry)> = Vec::new();
-    for (index, entry) in panels.iter().flat_map(indexed) {
-        if !all.iter().any(|(_, e)| *e == entry) {
-            all.push((index, entry));
+    let mut all: Vec<Entry> = Vec::new();
+    for entry in panels.iter().flat_map(panel_entries) {
+        if !all.contains(&entry) {
+            all.push(entry);
         }
     }
-    all.sort_by_key(|(index, e)| (*index, matches!(e.key, Key::Band { .. })));
-    all.into_iter().map(|(_, e)| e).collect()
+    all.sort_by_key(|e| (e.group, matches!(e.key, Key::Band { .. })));
+    all
 }
 
 /// A legend laid out for the width of its area.
@@ -83,9 +80,10 @@ pub struct Strip<'a> {
     layout: Layout,
     font: TextStyle<'static>,
     entries: &'a [Entry],
-    /// The width of a column, the number of columns, the x of the first [px].
+    /// Each entry's row and column.
+    cells: Vec<(usize, usize)>,
+    /// The width of a column and the x of the first [px].
     column: i32,
-    columns: usize,
     left: i32,
     key_width: i32,
     key_gap: i32,
@@ -93,11 +91,13 @@ pub struct Strip<'a> {
 
 impl<'a> Strip<'a> {
     /// Measures the entries and lays them out over the width of `area` (shrunk to it if not even
-    /// one entry fits).
+    /// one entry fits): `by_group`, a row per [`Entry::group`] when those rows fit the width;
+    /// otherwise in as many equal columns as fit, the rows balanced.
     pub fn new<DB: DrawingBackend>(
         area: &DrawingArea<DB, Shift>,
         entries: &'a [Entry],
         layout: Layout,
+        by_group: bool,
     ) -> Result<Self, DrawingAreaErrorKind<DB::ErrorType>> {
         let width = area.dim_in_pixel().0 as i32;
         let mut font = layout.font(Layout::LEGEND_FONT);
@@ -114,12 +114,28 @@ impl<'a> Strip<'a> {
             (key_width, key_gap, gap) = ((f64::from(key_width) * f) as i32, (f64::from(key_gap) * f) as i32, (f64::from(gap) * f) as i32);
             column = ((f64::from(column) * f) as i32).max(1);
         }
-        let fit = (((width + gap) / column).max(1) as usize).min(entries.len().max(1));
-        let rows = entries.len().div_ceil(fit).max(1);
-        let columns = entries.len().div_ceil(rows).max(1);
+        // By group: entry i's row is its group's rank, its column its place in the group.
+        let mut grouped = Vec::with_capacity(entries.len());
+        for (i, e) in entries.iter().enumerate() {
+            let cell = match (i.checked_sub(1).map(|j| &entries[j]), grouped.last()) {
+                (Some(previous), Some(&(row, col))) if previous.group == e.group => (row, col + 1),
+                (Some(_), Some(&(row, _))) => (row + 1, 0),
+                _ => (0, 0),
+            };
+            grouped.push(cell);
+        }
+        let group_columns = grouped.iter().map(|&(_, c)| c + 1).max().unwrap_or(1);
+        let (cells, columns) = if by_group && group_columns as i32 * column - gap <= width {
+            (grouped, group_columns)
+        } else {
+            let fit = (((width + gap) / column).max(1) as usize).min(entries.len().max(1));
+            let rows = entries.len().div_ceil(fit).max(1);
+            let columns = entries.len().div_ceil(rows).max(1);
+            ((0..entries.len()).map(|i| (i / columns, i % columns)).collect(), columns)
+        };
         let total = columns as i32 * column - gap;
         let left = ((width - total) / 2).max(0);
-        Ok(Strip { layout, font: font.pos(Pos::new(HPos::Left, VPos::Center)), entries, column, columns, left, key_width, key_gap })
+        Ok(Strip { layout, font: font.pos(Pos::new(HPos::Left, VPos::Center)), entries, cells, column, left, key_width, key_gap })
     }
 
     fn row_height(&self) -> u32 {
@@ -128,20 +144,18 @@ impl<'a> Strip<'a> {
 
     /// The rows and a little space below (nothing for no entries).
     pub fn height(&self) -> u32 {
-        if self.entries.is_empty() {
-            return 0;
+        match self.cells.iter().map(|&(row, _)| row + 1).max() {
+            None => 0,
+            Some(rows) => self.row_height() * rows as u32 + self.layout.px(4.0),
         }
-        let rows = self.entries.len().div_ceil(self.columns) as u32;
-        self.row_height() * rows + self.layout.px(4.0)
     }
 
     /// Draws the entries onto `area` (the strip, [`height`](Strip::height) high).
     pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let row_h = self.row_height() as i32;
         let l = self.layout;
-        for (i, e) in self.entries.iter().enumerate() {
-            let (row, column) = ((i / self.columns) as i32, (i % self.columns) as i32);
-            let (x, y) = (self.left + column * self.column, row_h / 2 + row * row_h);
+        for (e, &(row, column)) in self.entries.iter().zip(&self.cells) {
+            let (x, y) = (self.left + column as i32 * self.column, row_h / 2 + row as i32 * row_h);
             let key = vec![(x, y), (x + self.key_width, y)];
             match e.key {
                 Key::Line { style, colour } => match l.dashes(style) {
@@ -168,8 +182,8 @@ mod tests {
     use super::super::figure::{Band, Colour, Series};
     use super::*;
 
-    fn line(text: &str, style: Style, colour: RGBColor) -> Entry {
-        Entry { text: text.into(), key: Key::Line { style, colour } }
+    fn line(text: &str, style: Style, colour: RGBColor, group: usize) -> Entry {
+        Entry { text: text.into(), key: Key::Line { style, colour }, group }
     }
 
     #[test]
@@ -180,10 +194,10 @@ mod tests {
         assert_eq!(
             panel_entries(&panel),
             [
-                line("a", Style::Solid, PALETTE[0]),
-                Entry { text: band.label.clone(), key: Key::Band { colour: PALETTE[0] } },
-                line("b", Style::Solid, PALETTE[1]),
-                line("c", Style::Dashed, PALETTE[0]),
+                line("a", Style::Solid, PALETTE[0], 0),
+                Entry { text: band.label.clone(), key: Key::Band { colour: PALETTE[0] }, group: 0 },
+                line("b", Style::Solid, PALETTE[1], 1),
+                line("c", Style::Dashed, PALETTE[0], 0),
             ]
         );
         let open = Panel::new("p", "x", "y", vec![s("a").with_band(Band { from: f64::NAN, ..band })]);
@@ -208,5 +222,32 @@ mod tests {
         let coherence = Panel::new("coherence", "f", "c", vec![s("0 measured", 0).with_band(band("band 0")), s("1 measured", 1)]);
         let texts: Vec<String> = shared_entries(&[gain, coherence]).into_iter().map(|e| e.text).collect();
         assert_eq!(texts, ["0 measured", "0 fit", "band 0", "1 measured", "1 fit", "band 1"]);
+    }
+
+    #[test]
+    fn a_shared_legend_gives_each_colour_a_row_when_they_fit() {
+        super::super::backend::register_font();
+        let entries: Vec<Entry> = [(0, "0 measured"), (0, "0 fit"), (0, "band"), (1, "1 measured"), (1, "1 fit"), (2, "2 measured")]
+            .into_iter()
+            .map(|(g, t)| line(t, Style::Solid, PALETTE[g], g))
+            .collect();
+        let fig = super::super::figure::Figure {
+            name: "f",
+            title: String::new(),
+            panels: vec![],
+            columns: 1,
+            size: (1000, 800),
+            legend: super::super::figure::LegendPlace::Shared,
+        };
+        let mut buffer = vec![0u8; 1000 * 100 * 3];
+        let area = BitMapBackend::with_buffer(&mut buffer, (1000, 100)).into_drawing_area();
+        let strip = Strip::new(&area, &entries, Layout::of(&fig), true).unwrap();
+        assert_eq!(strip.cells, [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (2, 0)]);
+        let flowing = Strip::new(&area, &entries, Layout::of(&fig), false).unwrap();
+        assert_eq!(flowing.cells.iter().map(|c| c.0).max(), Some(1), "two balanced rows of three");
+        let mut small = vec![0u8; 300 * 100 * 3];
+        let narrow = BitMapBackend::with_buffer(&mut small, (300, 100)).into_drawing_area();
+        let squeezed = Strip::new(&narrow, &entries, Layout::of(&fig), true).unwrap();
+        assert_eq!(squeezed.cells.iter().map(|c| c.1).max(), Some(0), "one column when a group's row does not fit");
     }
 }

@@ -187,7 +187,7 @@ impl<'a> Prepared<'a> {
             body
         } else {
             let pad = l.px(Layout::PANEL_PAD);
-            let strip = Strip::new(&body.margin(0, 0, pad, pad), &self.shown.legend, l)?;
+            let strip = Strip::new(&body.margin(0, 0, pad, pad), &self.shown.legend, l, true)?;
             let (legend, rest) = body.split_vertically(strip.height());
             strip.draw(&legend.margin(0, 0, pad, pad))?;
             rest
@@ -225,7 +225,7 @@ impl<'a> Prepared<'a> {
         let font = fitted(&title, &panel.title, l.font(Layout::PANEL_TITLE_FONT), w)?;
         title.draw_text(&panel.title, &font.pos(Pos::new(HPos::Center, VPos::Center)), (w as i32 / 2, title_h as i32 / 2))?;
 
-        let strip = Strip::new(&rest, &panel.legend, l)?;
+        let strip = Strip::new(&rest, &panel.legend, l, false)?;
         let (legend_area, plot) = rest.split_vertically(strip.height());
         strip.draw(&legend_area)?;
 
