@@ -48,7 +48,9 @@ pub fn figure(name: &'static str, title: impl Into<String>, series: &[BodeSeries
         series.iter().enumerate().map(move |(i, s)| {
             let curve = Series::new(format!("{} measured", s.label), s.freq.clone(), values(s).clone()).with_colour(Colour::Palette(i));
             match s.band.filter(|(a, b)| a.is_finite() && b.is_finite()) {
-                Some((from, to)) => curve.with_band(Band { label: format!("fit band {}–{} Hz", format_2sig(from), format_2sig(to)), from, to }),
+                Some((from, to)) => {
+                    curve.with_band(Band { label: format!("fit band {}–{} Hz", format_2sig(from), format_2sig(to)), from, to })
+                }
                 None => curve,
             }
         })
@@ -56,10 +58,16 @@ pub fn figure(name: &'static str, title: impl Into<String>, series: &[BodeSeries
     let fits = |values: fn(&BodeSeries) -> Option<&Vec<f64>>| {
         series.iter().enumerate().filter_map(move |(i, s)| {
             let model = values(s)?;
-            Some(Series::new(format!("{} fit", s.label), s.freq.clone(), model.clone()).with_style(Style::Dashed).with_colour(Colour::Darker(i)))
+            Some(
+                Series::new(format!("{} fit", s.label), s.freq.clone(), model.clone())
+                    .with_style(Style::Dashed)
+                    .with_colour(Colour::Darker(i)),
+            )
         })
     };
-    let panel = |title: &str, y_label: &str, scale: Scale, curves: Vec<Series>| Panel::new(title, FREQUENCY, y_label, curves).with_scales(Scale::Log, scale);
+    let panel = |title: &str, y_label: &str, scale: Scale, curves: Vec<Series>| {
+        Panel::new(title, FREQUENCY, y_label, curves).with_scales(Scale::Log, scale)
+    };
     Figure {
         name,
         title: title.into(),
@@ -114,7 +122,8 @@ pub fn write_identification(
         files.extend(tables_files.by_ref().take(2));
         let label = id.swa_deg.map_or_else(|| stem.clone(), |a| format!("SWA {a:.0}°"));
         let plot_stem = dir.join(format!("{stem}_bode"));
-        let plot = draw(&plot_stem, &format!("Arm admittance H_adm: {stem}"), &[id.bode(&label, f_max)]).map_err(|e| write_err(&plot_stem, &e))?;
+        let plot =
+            draw(&plot_stem, &format!("Arm admittance H_adm: {stem}"), &[id.bode(&label, f_max)]).map_err(|e| write_err(&plot_stem, &e))?;
         files.extend(plot);
     }
     files.extend(tables_files);
@@ -157,8 +166,7 @@ mod tests {
     /// ripple, fitted exactly over 0.5…8 Hz.
     fn sample(label: &str, (j, b, c): (f64, f64, f64)) -> BodeSeries {
         let n = 200;
-        let freq: Vec<f64> =
-            std::iter::once(0.0).chain((0..n).map(|i| 0.3 * (20.0f64 / 0.3).powf(i as f64 / (n - 1) as f64))).collect();
+        let freq: Vec<f64> = std::iter::once(0.0).chain((0..n).map(|i| 0.3 * (20.0f64 / 0.3).powf(i as f64 / (n - 1) as f64))).collect();
         let model: Vec<(f64, f64)> = freq.iter().map(|&f| admittance(j, b, c, f)).collect();
         BodeSeries {
             label: label.into(),
@@ -182,15 +190,15 @@ mod tests {
         let fig = figure("bode", "Arm admittance", &series);
         let shown = shown(&fig).unwrap();
         let legend: Vec<&str> = shown.legend.iter().map(|e| e.text.as_str()).collect();
-        assert_eq!(legend, [
-            "SWA 0° measured",
-            "SWA 0° fit",
-            "fit band 0.49–7.8 Hz",
-            "SWA 45° measured",
-            "SWA 45° fit",
-            "fit band 0.49–7.8 Hz"
-        ]);
-        assert_eq!((shown.legend[2].key.colour(), shown.legend[5].key.colour()), (PALETTE[0], PALETTE[1]), "each band in its series' colour");
+        assert_eq!(
+            legend,
+            ["SWA 0° measured", "SWA 0° fit", "fit band 0.49–7.8 Hz", "SWA 45° measured", "SWA 45° fit", "fit band 0.49–7.8 Hz"]
+        );
+        assert_eq!(
+            (shown.legend[2].key.colour(), shown.legend[5].key.colour()),
+            (PALETTE[0], PALETTE[1]),
+            "each band in its series' colour"
+        );
         assert_eq!(shown.legend[1].key, shown.panels[0].curves[2].key, "the fit's key is its curve's line");
         assert!(matches!(shown.legend[1].key, Key::Line { style: Style::Dashed, colour } if colour != PALETTE[0]), "darker");
         for (p, y_label) in shown.panels.iter().zip(["|H_adm| [dB re 1 rad/(N·m·s)]", "Phase of H_adm [°]", "Coherence γ² [–]"]) {
@@ -204,7 +212,10 @@ mod tests {
             assert_eq!(curve.runs[0].iter().map(|pt| pt.0).collect::<Vec<_>>(), series[0].freq[1..]);
         }
         let [gain, phase, coherence] = [&shown.panels[0], &shown.panels[1], &shown.panels[2]];
-        assert_eq!(gain.curves.iter().map(|c| c.label.as_str()).collect::<Vec<_>>(), ["SWA 0° measured", "SWA 45° measured", "SWA 0° fit", "SWA 45° fit"]);
+        assert_eq!(
+            gain.curves.iter().map(|c| c.label.as_str()).collect::<Vec<_>>(),
+            ["SWA 0° measured", "SWA 45° measured", "SWA 0° fit", "SWA 45° fit"]
+        );
         assert_eq!(gain.curves[3].runs[0].iter().map(|pt| pt.1).collect::<Vec<_>>(), series[1].model_gain_db.as_ref().unwrap()[1..]);
         assert_eq!(phase.curves[1].runs[0].iter().map(|pt| pt.1).collect::<Vec<_>>(), series[1].phase_deg[1..]);
         assert_eq!(coherence.curves.len(), 2, "no fit of the coherence");

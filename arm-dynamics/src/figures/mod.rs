@@ -17,7 +17,6 @@
 //! - [`bode`]: the Bode figure of any identification, and the `frf` command's
 //!   files with their plots.
 
-#[path = "arm3d_old.rs"]
 pub mod arm3d;
 pub mod bode;
 pub mod dynamics;
@@ -26,11 +25,11 @@ pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
+use crate::experiments::study::SETTINGS;
+use crate::experiments::sweep::Row;
 use crate::experiments::sweep::sweep_rows;
 use crate::model::params::Params;
 use crate::model::posture::{Arm, PostureError};
-use crate::experiments::sweep::Row;
-use crate::experiments::study::SETTINGS;
 
 /// The rows of one shoulder setting's sweep.
 #[derive(Clone, Debug, PartialEq)]

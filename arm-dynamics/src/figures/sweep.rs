@@ -26,7 +26,7 @@ use crate::experiments::sweep::Row;
 const SWA: &str = "Steering wheel angle θ [deg]";
 
 /// The coordinates' symbols, in the order of q.
-const SYMBOLS: [&str; 8] = ["α1", "α4", "β1", "β2", "β3", "β4", "γ2", "γ3"];
+pub(crate) const SYMBOLS: [&str; 8] = ["α1", "α4", "β1", "β2", "β3", "β4", "γ2", "γ3"];
 
 /// The right arm's coordinates and their mirror images on the left, in matching order: shoulder
 /// abduction (locked), shoulder flexion, elbow flexion, humeral rotation.
@@ -35,7 +35,7 @@ const LEFT: [usize; 4] = [1, 5, 4, 7];
 
 /// The free joints whose torque is drawn against their angle: the right arm's shoulder β1,
 /// elbow β2, γ2, then the left arm's β4, β3, γ3.
-const FREE_JOINTS: [usize; 6] = [2, 3, 6, 5, 4, 7];
+pub(crate) const FREE_JOINTS: [usize; 6] = [2, 3, 6, 5, 4, 7];
 
 /// The four joints of the reactions, in the order of `Statics::reactions`, with the frame their
 /// moment is given in.

@@ -97,7 +97,13 @@ impl Axis {
             Scale::Steps { steps, min_span } => stepped(data.unwrap_or((-0.5 * min_span, 0.5 * min_span)), steps, min_span),
             Scale::Fixed { lo, hi, step } => {
                 let (first, last) = tick_indices(&(lo..hi), step);
-                Axis { range: lo..hi, ticks: (first..=last).map(|k| k as f64 * step).collect(), minor: vec![], log: false, step: Some(step) }
+                Axis {
+                    range: lo..hi,
+                    ticks: (first..=last).map(|k| k as f64 * step).collect(),
+                    minor: vec![],
+                    log: false,
+                    step: Some(step),
+                }
             }
             Scale::Log => {
                 let (lo, hi) = data.unwrap_or((1.0, 10.0));
@@ -297,7 +303,10 @@ mod tests {
         assert_eq!(Axis::of(DB, Direction::Y, Some((3.0, 3.0))).range, -4.0..10.0);
         assert_eq!(stepped((0.0, 0.03), &[1.0, 2.0, 5.0], 0.001).ticks.len(), 6);
         let coherence = Axis::of(Scale::Fixed { lo: 0.0, hi: 1.05, step: 0.2 }, Direction::Y, Some((0.3, 0.4)));
-        assert_eq!((coherence.range.clone(), coherence.labels()), (0.0..1.05, ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"].map(String::from).to_vec()));
+        assert_eq!(
+            (coherence.range.clone(), coherence.labels()),
+            (0.0..1.05, ["0.0", "0.2", "0.4", "0.6", "0.8", "1.0"].map(String::from).to_vec())
+        );
     }
 
     #[test]

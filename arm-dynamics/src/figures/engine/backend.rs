@@ -191,7 +191,9 @@ mod tests {
         let line = (20..380).filter(|&x| (148..=152).any(|y| image.get_pixel(x, y).0 == [c.0, c.1, c.2])).count();
         assert!(line > 350, "the line: {line} columns");
         // The text: dark glyph pixels in its band, none elsewhere above the line.
-        let dark = |ys: std::ops::Range<u32>| ys.flat_map(|y| (0..400).map(move |x| (x, y))).filter(|&(x, y)| image.get_pixel(x, y).0[0] < 100).count();
+        let dark = |ys: std::ops::Range<u32>| {
+            ys.flat_map(|y| (0..400).map(move |x| (x, y))).filter(|&(x, y)| image.get_pixel(x, y).0[0] < 100).count()
+        };
         assert!(dark(40..80) > 300 && dark(0..30) == 0, "glyphs: {} in the text's band", dark(40..80));
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>") && text.contains("Ag −60°"), "{text}");

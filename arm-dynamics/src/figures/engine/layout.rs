@@ -166,9 +166,6 @@ mod tests {
         );
         let RGBColor(r, g, b) = PALETTE[3];
         let dark = |c: u8| (f64::from(c) * 0.65).round() as u8;
-        assert_eq!(
-            series_colours(&panel),
-            [Ink { index: 3, rgb: PALETTE[3] }, Ink { index: 3, rgb: RGBColor(dark(r), dark(g), dark(b)) }]
-        );
+        assert_eq!(series_colours(&panel), [Ink { index: 3, rgb: PALETTE[3] }, Ink { index: 3, rgb: RGBColor(dark(r), dark(g), dark(b)) }]);
     }
 }

@@ -114,7 +114,16 @@ fn panel_shown(panel: &Panel, shared: bool) -> Result<PanelShown, String> {
         .collect();
     let bands = band_union(panel.series.iter().filter_map(|s| s.band.as_ref()).map(|b| (b.from, b.to)), &x.range);
     let legend = if shared { vec![] } else { panel_entries(panel) };
-    Ok(PanelShown { title: panel.title.clone(), x_label: panel.x_label.clone(), y_label: panel.y_label.clone(), x, y, legend, bands, curves })
+    Ok(PanelShown {
+        title: panel.title.clone(),
+        x_label: panel.x_label.clone(),
+        y_label: panel.y_label.clone(),
+        x,
+        y,
+        legend,
+        bands,
+        curves,
+    })
 }
 
 /// The finite `bands` clipped to `range`, overlapping ones merged, in order.
@@ -334,11 +343,7 @@ mod tests {
                 panel("Angles", "Joint angle [deg]", vec![wave("β1", |x| -20.0 + 0.3 * x), wave("β2", |x| 5.0 * (x / 20.0).sin())]),
                 panel("Forces", "Reaction force [N]", vec![wave("F_x", |x| x * x / 100.0), wave("F_y", |x| -x / 10.0)]),
                 panel("Small numbers", "τ_γ2 [N·m]", vec![wave("τ_γ2", |x| 1e-3 * x)]),
-                panel(
-                    "Styles",
-                    "M [N·m]",
-                    vec![wave("M_x", |x| x / 60.0), wave("M_y", |x| -x / 60.0).with_style(Style::Dashed)],
-                ),
+                panel("Styles", "M [N·m]", vec![wave("M_x", |x| x / 60.0), wave("M_y", |x| -x / 60.0).with_style(Style::Dashed)]),
             ],
             columns: 2,
             size: DEFAULT_SIZE,
@@ -357,7 +362,10 @@ mod tests {
         assert!(angles.y.range.start < -38.0 && angles.y.range.end > -2.0, "{:?}", angles.y.range);
         let texts: Vec<&str> = angles.legend.iter().map(|e| e.text.as_str()).collect();
         assert_eq!(texts, ["β1", "β2"]);
-        assert_eq!(angles.curves[1].runs, [sample().panels[0].series[1].x.iter().copied().zip(sample().panels[0].series[1].y.iter().copied()).collect::<Vec<_>>()]);
+        assert_eq!(
+            angles.curves[1].runs,
+            [sample().panels[0].series[1].x.iter().copied().zip(sample().panels[0].series[1].y.iter().copied()).collect::<Vec<_>>()]
+        );
         let small = &shown.panels[2];
         assert_eq!(small.y.step, Some(0.02));
         assert_eq!(small.y.labels().first().map(String::as_str), Some("−0.06"));
@@ -371,8 +379,13 @@ mod tests {
         let series = |label: &str, i: usize| Series::new(label, f.clone(), f.iter().map(|v| -v).collect()).with_colour(Colour::Palette(i));
         let band = |from, to| Band { label: format!("band {from}"), from, to };
         let panel = |title: &str| {
-            Panel::new(title, "Frequency [Hz]", "y", vec![series("a", 0).with_band(band(0.5, 2.0)), series("b", 1).with_band(band(1.0, 99.0))])
-                .with_scales(Scale::Log, Scale::Linear)
+            Panel::new(
+                title,
+                "Frequency [Hz]",
+                "y",
+                vec![series("a", 0).with_band(band(0.5, 2.0)), series("b", 1).with_band(band(1.0, 99.0))],
+            )
+            .with_scales(Scale::Log, Scale::Linear)
         };
         let fig = Figure {
             name: "shared",
