@@ -1,8 +1,8 @@
 //! The figures are drawn from the sweep's own rows: the numbers behind every
 //! curve are those `driver-arm sweep` writes.
 
-use arm_dynamics::figures::{self, SweepRange};
 use arm_dynamics::experiments::sweep::write_sweep;
+use arm_dynamics::figures::{self, SweepRange};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
 
@@ -39,4 +39,136 @@ fn the_figure_data_are_the_sweep_rows() {
         forces.panels.iter().flat_map(|p| &p.series).any(|s| s.x == xs && s.y == fz),
         "the right shoulder's F_z curve is the rows' reactions[0].force[2]"
     );
+}
+
+use arm_dynamics::experiments::rig::Rig;
+use arm_dynamics::experiments::stiffness;
+use arm_dynamics::figures::engine::{Key, Shown, Style, shown};
+use arm_dynamics::figures::{arm3d, dynamics};
+
+/// The texts of a legend.
+fn texts(legend: &[arm_dynamics::figures::engine::Entry]) -> Vec<&str> {
+    legend.iter().map(|e| e.text.as_str()).collect()
+}
+
+/// Every drawn point of every curve lies on its panel's axes.
+fn on_axes(shown: &Shown) {
+    for p in &shown.panels {
+        for c in &p.curves {
+            for &(x, y) in c.runs.iter().flatten() {
+                assert!(p.x.range.start <= x && x <= p.x.range.end, "`{}` of `{}`: x {x} off {:?}", c.label, p.title, p.x.range);
+                assert!(p.y.range.start <= y && y <= p.y.range.end, "`{}` of `{}`: y {y} off {:?}", c.label, p.title, p.y.range);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_sweep_charts_show_the_rows_on_swa_axes() {
+    let params = Params::default();
+    let data = figures::collect(&params, &SweepRange { from: -60.0, to: 60.0, step: 5.0 }).unwrap();
+    let main = &data.sweeps[data.main].rows;
+    let swa: Vec<f64> = main.iter().map(|r| r.swa_deg).collect();
+    for fig in figures::sweep::all(&data) {
+        let s = shown(&fig).unwrap();
+        on_axes(&s);
+        assert!(s.legend.is_empty(), "{}: a legend per panel", fig.name);
+        for (p, panel) in s.panels.iter().zip(&fig.panels) {
+            assert_eq!(texts(&p.legend), panel.series.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(), "{}", fig.name);
+        }
+    }
+    // The reaction forces: F_x, F_y, F_z at each joint over −60°…60°, the curve the rows' values.
+    let forces = shown(figures::sweep::all(&data).iter().find(|f| f.name == "reaction_forces").unwrap()).unwrap();
+    assert_eq!(forces.panels.len(), 4);
+    for (j, p) in forces.panels.iter().enumerate() {
+        assert_eq!((p.x.range.clone(), p.x_label.as_str()), (-60.0..60.0, "Steering wheel angle θ [deg]"));
+        assert_eq!(texts(&p.legend), ["F_x", "F_y", "F_z"]);
+        for (k, c) in p.curves.iter().enumerate() {
+            let expected: Vec<(f64, f64)> = swa.iter().zip(main).map(|(&x, r)| (x, r.statics.reactions[j].force[k])).collect();
+            assert_eq!(c.runs, [expected], "joint {j}, F_{k}");
+        }
+    }
+    // The joint angles: right arm solid, its mirror joints dashed in the same colours.
+    let angles = shown(&figures::sweep::joint_angles(&data)).unwrap();
+    let keys: Vec<Key> = angles.panels[0].legend.iter().map(|e| e.key).collect();
+    assert_eq!(texts(&angles.panels[0].legend), ["α1", "β1", "β2", "γ2", "α4", "β4", "β3", "γ3"]);
+    for i in 0..4 {
+        match (keys[i], keys[i + 4]) {
+            (Key::Line { style: Style::Solid, colour: a }, Key::Line { style: Style::Dashed, colour: b }) => assert_eq!(a, b),
+            other => panic!("{other:?}"),
+        }
+    }
+}
+
+#[test]
+fn the_stiffness_figure_shows_the_linearised_arm_for_each_setting() {
+    let data = figures::collect(&Params::default(), &SweepRange { from: -60.0, to: 60.0, step: 10.0 }).unwrap();
+    let fig = dynamics::stiffness(&data, -90.0, 90.0, 45.0);
+    let s = shown(&fig).unwrap();
+    on_axes(&s);
+    let settings = ["α1 = 0°, α4 = 0°", "α1 = -10°, α4 = 10°", "α1 = -20°, α4 = 20°"];
+    let rows = stiffness::table(&data.params, &Rig::default(), &solver::sweep::grid(-90.0, 90.0, 45.0));
+    let y_labels: Vec<&str> = s.panels.iter().map(|p| p.y_label.as_str()).collect();
+    assert_eq!(y_labels, ["J_arm [kg·m²]", "b_arm [N·m·s/rad]", "c_arm [N·m/rad]", "f_n [Hz]"]);
+    for p in &s.panels {
+        assert_eq!(texts(&p.legend), settings);
+        assert!(p.x.range.start < -90.0 && p.x.range.end > 90.0 && p.x.labels().contains(&"0".to_owned()), "{:?}", p.x);
+    }
+    // f_n at α = ∓20°, the README's 1.32 → 1.69 → 2.69 Hz rise, as drawn.
+    let f_n: Vec<f64> =
+        rows.iter().filter_map(|r| r.as_ref().ok()).filter(|r| r.setting == (-20.0, 20.0)).map(|r| r.admittance.f_n).collect();
+    let drawn: Vec<f64> = s.panels[3].curves[2].runs.concat().iter().map(|p| p.1).collect();
+    assert_eq!(drawn, f_n);
+    assert!(drawn.windows(2).skip(2).all(|w| w[1] > w[0]), "rises from 0° to 90°: {drawn:?}");
+}
+
+#[test]
+fn the_rig_and_bode_figures_show_the_run_and_its_identification() {
+    let data = figures::collect(&Params::default(), &SweepRange { from: -60.0, to: 60.0, step: 10.0 }).unwrap();
+    let run = dynamics::rig_run(&data, 45.0).unwrap();
+    let rig = shown(&dynamics::rig_time(&run, (-20.0, 20.0))).unwrap();
+    on_axes(&rig);
+    assert_eq!(texts(&rig.panels[0].legend), ["M_dist (motor excitation)", "M_driver (hands on the wheel)"]);
+    assert_eq!(rig.panels.iter().map(|p| p.x.range.clone()).collect::<Vec<_>>(), [0.0..20.0, 0.0..20.0, 0.0..20.0]);
+    let omega: Vec<f64> = rig.panels[2].curves[0].runs.concat().iter().map(|p| p.1).collect();
+    assert_eq!(omega, run.omega);
+
+    let ids = dynamics::identifications(std::slice::from_ref(&run)).unwrap();
+    let bode = shown(&dynamics::bode(&ids)).unwrap();
+    on_axes(&bode);
+    assert_eq!(texts(&bode.legend), ["SWA 45° measured", "SWA 45° fit", "fit band 0.61–20 Hz"]);
+    let id = &ids[0];
+    for (p, y) in bode.panels.iter().zip(["|H_adm| [dB re 1 rad/(N·m·s)]", "Phase of H_adm [°]", "Coherence γ² [–]"]) {
+        assert!(p.x.log && p.legend.is_empty(), "{}", p.title);
+        assert_eq!((p.x_label.as_str(), p.y_label.as_str()), ("Frequency [Hz]", y));
+        // Every measured frequency up to 25 Hz but the DC bin, which a log axis cannot show.
+        let freq: Vec<f64> = p.curves[0].runs.concat().iter().map(|q| q.0).collect();
+        let expected: Vec<f64> = id.adm.freq.iter().copied().filter(|&f| f > 0.0 && f <= 25.0).collect();
+        assert_eq!(freq, expected, "{}", p.title);
+        assert_eq!(p.bands, [id.fit.band_used]);
+    }
+    // The resonance near f_n in the drawn gain, the phase through 0° near it.
+    let gain = &bode.panels[0].curves[0].runs.concat();
+    let peak = gain.iter().fold((0.0, f64::NEG_INFINITY), |m, &q| if q.1 > m.1 { q } else { m });
+    assert!((peak.0 - id.fit.f_n).abs() < 0.15 * id.fit.f_n, "peak at {} Hz, f_n {}", peak.0, id.fit.f_n);
+    assert!(bode.panels[1].y.ticks.contains(&0.0) && bode.panels[1].y.ticks.iter().all(|t| t % 45.0 == 0.0));
+}
+
+#[test]
+fn the_arm_picture_shows_the_posture_of_each_row() {
+    let data = figures::collect(&Params::default(), &SweepRange { from: -60.0, to: 60.0, step: 30.0 }).unwrap();
+    let picture = arm3d::arm_3d(&data).unwrap();
+    let s = arm3d::shown(&picture).unwrap();
+    assert!(s.title.contains("α1 = −20°, α4 = 20°"), "{}", s.title);
+    assert_eq!(s.panels.iter().map(|p| p.title.as_str()).collect::<Vec<_>>(), ["SWA −60°", "SWA −30°", "SWA 0°", "SWA 30°", "SWA 60°"]);
+    assert_eq!(s.legend.len(), 7);
+    for (p, panel) in s.panels.iter().zip(&picture.panels) {
+        let row = data.sweeps[data.main].rows.iter().find(|r| r.swa_deg == panel.swa_deg).unwrap();
+        assert_eq!(panel.q, row.q, "the row's posture, not solved again");
+        assert_eq!(p.angles[0][0], format!("β1 = {:.1}°", row.q[2].to_degrees()).replace('-', "−"));
+        for (hand, grip) in [(2, 0), (3, 1)] {
+            let (a, b) = (p.joints[hand], p.grips[grip]);
+            assert!((a.0 - b.0).abs() <= 1 && (a.1 - b.1).abs() <= 1, "SWA {}: hand {a:?}, grip {b:?}", panel.swa_deg);
+        }
+    }
 }
