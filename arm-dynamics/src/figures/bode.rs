@@ -13,7 +13,7 @@
 //!
 //! with the measurement as a solid line, the fitted model dashed in a darker shade of the same
 //! colour (drawn over every measurement), the band the fit used shaded with its edges in the
-//! series' colour, and one legend under the title ("<label> measured", "<label> fit",
+//! series' colour, and one legend under the title ("`<label> measured`", "`<label> fit`",
 //! "fit band …").
 //!
 //! The identification computes ([`crate::identify`]); this module plots what it computed.

@@ -9,7 +9,7 @@
 //! - the shoulder girdle A–F, the right arm A–B–C and the left arm F–E–D as segments, one
 //!   colour each, the joints as circles (labelled in the first panel), the five segment CoMs as
 //!   small black diamonds;
-//! - the steering wheel rim (spec §3, sampled with [`Wheel::grip`]), its centre, and the grip
+//! - the steering wheel rim (spec §3, sampled with [`Wheel::grip`](crate::model::wheel::Wheel::grip)), its centre, and the grip
 //!   points p_R(θ), p_L(θ) at the panel's SWA as green rings joined by a dashed diameter — the
 //!   hands C and D sit in the rings when the posture satisfies the hand constraints, a visual
 //!   check of the posture;

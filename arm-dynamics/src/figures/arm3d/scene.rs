@@ -41,7 +41,7 @@ pub struct ArmPanel {
     pub swa_deg: f64,
     /// The row's posture q = (α1, α4, β1, β2, β3, β4, γ2, γ3) [rad].
     pub q: [f64; NQ],
-    /// The joints A, B, C, D, E, F (the order of [`JOINT_NAMES`]; C and D are the hands).
+    /// The joints A, B, C, D, E, F (the order of [`JOINT_NAMES`](super::JOINT_NAMES); C and D are the hands).
     pub joints: [[f64; 3]; 6],
     /// The CoMs of the five bodies: girdle, right upper arm, right forearm, left upper arm, left forearm.
     pub coms: [[f64; 3]; NB],
@@ -64,7 +64,7 @@ pub struct ArmPicture {
     pub panels: Vec<ArmPanel>,
     /// The projection.
     pub view: View,
-    /// The figure size [px] (at least [`MIN_SIZE`]).
+    /// The figure size [px] (at least [`MIN_SIZE`](super::MIN_SIZE)).
     pub size: (u32, u32),
 }
 
