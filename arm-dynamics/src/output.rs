@@ -9,6 +9,7 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+
 /// A file being written, renamed into place by [`commit`](AtomicFile::commit).
 pub struct AtomicFile {
     target: PathBuf,
