@@ -9,7 +9,8 @@ use arm_dynamics::cli::args::{self, Command};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::{rig, stiffness, study, sweep};
-use arm_dynamics::identify::{self, log};
+use arm_dynamics::figures::bode;
+use arm_dynamics::identify::log;
 use arm_dynamics::model::{eval, posture::Arm};
 use clap::Parser;
 use solver::model::Described;
@@ -73,7 +74,7 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Frf { logs, frf, out } => {
             let (columns, welch, fit) = (frf.columns(), frf.welch(), frf.fit()?);
             let logs = logs.iter().map(|p| log::read(p, &columns)).collect::<Result<Vec<_>, _>>()?;
-            let (results, written) = identify::run(&logs, &welch, &fit, &out)?;
+            let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
             Target::Stdout.text(&report::fits(&results, &written))
         }
         Command::Stiffness { from, to, step, rig: rig_args, params, out } => {

@@ -13,7 +13,7 @@ use crate::experiments::manoeuvre::ManoeuvreError;
 use crate::experiments::rig::RigError;
 use crate::experiments::study::StudyError;
 use crate::figures::FigureError;
-use crate::figures::plotting::PlotError;
+use crate::figures::engine::PlotError;
 use crate::identify::IdentifyError;
 use crate::identify::fit::FitError;
 use crate::identify::log::LogError;

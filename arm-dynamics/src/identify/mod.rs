@@ -320,15 +320,3 @@ pub fn write_tables(logs: &[Log], welch: &WelchOptions, options: &FitOptions, di
     }
     Ok(Tables { results, stems, by_swa, files })
 }
-
-/// The `frf` command's files, tables and Bode plots: a shim kept only until the command calls
-/// `crate::figures::bode::write_identification` itself (identification does not plot); remove
-/// it then.
-pub fn run(
-    logs: &[Log],
-    welch: &WelchOptions,
-    options: &FitOptions,
-    dir: &Path,
-) -> Result<(Vec<Identification>, Vec<PathBuf>), IdentifyError> {
-    crate::figures::bode::write_identification(logs, welch, options, dir)
-}
