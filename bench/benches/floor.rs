@@ -18,7 +18,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
-    let states = tests::check::states::<8>(0x5eed, 1024);
+    let states = model_check::check::states::<8>(0x5eed, 1024);
     let xs: Vec<[f64; 9]> =
         states.iter().enumerate().map(|(k, (q, _))| std::array::from_fn(|i| if i < 8 { q[i] } else { 0.001 * k as f64 })).collect();
     let mut g = c.benchmark_group("floor");
@@ -50,7 +50,7 @@ unsafe fn in_avx2_kernel(t: Avx2, q: &[f64; 9], out: &mut ([f64; 9], [f64; 9])) 
 }
 
 fn bench_inline(c: &mut Criterion) {
-    let states = tests::check::states::<8>(0x5eed, 1024);
+    let states = model_check::check::states::<8>(0x5eed, 1024);
     let xs: Vec<[f64; 9]> = states.iter().map(|(q, _)| std::array::from_fn(|i| if i < 8 { q[i] } else { 0.3 })).collect();
     let mut k = 0;
     let Some(t) = Avx2::detect() else { return };

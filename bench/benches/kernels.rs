@@ -31,8 +31,8 @@ struct State {
 }
 
 fn states() -> Vec<State> {
-    let mut rng = tests::check::rng(0xbe4c);
-    tests::check::states::<8>(0x5eed, STATES)
+    let mut rng = model_check::check::rng(0xbe4c);
+    model_check::check::states::<8>(0x5eed, STATES)
         .into_iter()
         .map(|(q, qd)| State {
             q,

@@ -5,7 +5,7 @@
 //! First, before anything is timed, the three are checked to give the same
 //! numbers: every output of every kernel at the 1024 seeded states, to 1e-12
 //! relative (|a − b| ≤ 1e-12 (|b| + ‖b‖∞) entry by entry, b the Rust value and
-//! ‖b‖∞ the size of the whole output, as `tests::check::assert_close`); a
+//! ‖b‖∞ the size of the whole output, as `model_check::check::assert_close`); a
 //! difference beyond that panics with the kernel, the tool, the output, the
 //! state and the entry. The worst differences are printed. The C Newton sweep
 //! is checked against the Rust continuation and against the same loop on the
@@ -23,8 +23,8 @@
 //! | `newton_kernel` | `constraints_and_jacobian`, the six free columns copied into a 6 × 6 | `*_newton_kernel` |
 //!
 //! Inputs as in `benches/kernels.rs`: `tests::worked::arm_params()`, 1024
-//! states of `tests::check::states::<8>(0x5eed, 1024)`, θ in ±π/3 from
-//! `tests::check::rng(0xbe4c)` (as there), cycled; parameters, inputs and
+//! states of `model_check::check::states::<8>(0x5eed, 1024)`, θ in ±π/3 from
+//! `model_check::check::rng(0xbe4c)` (as there), cycled; parameters, inputs and
 //! outputs through `black_box`, buffers allocated before the timed loop.
 //!
 //! And the posture, `peers/posture/{rust,casadi,rust-newton}`: the 1201 postures at
@@ -61,7 +61,7 @@ use solver::sweep::grid;
 
 /// States per run (a power of two: the index wraps with a mask).
 const STATES: usize = 1024;
-/// The agreement asked of the three: relative, as `tests::check::assert_close`.
+/// The agreement asked of the three: relative, as `model_check::check::assert_close`.
 const AGREE: f64 = 1e-12;
 /// Newton's tolerance on ‖C‖∞, both sides.
 const TOL: f64 = 1e-12;
@@ -77,8 +77,8 @@ struct State {
 
 /// The states of `benches/kernels.rs`.
 fn states() -> Vec<State> {
-    let mut rng = tests::check::rng(0xbe4c);
-    tests::check::states::<8>(0x5eed, STATES)
+    let mut rng = model_check::check::rng(0xbe4c);
+    model_check::check::states::<8>(0x5eed, STATES)
         .into_iter()
         .map(|(q, qd)| {
             let u = [rng.random_range(-FRAC_PI_3..FRAC_PI_3)];

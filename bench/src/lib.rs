@@ -281,15 +281,15 @@ mod unit {
 
     fn cases() -> Vec<([f64; 8], [f64; 8], f64)> {
         use rand::Rng;
-        let mut rng = ::tests::check::rng(7);
-        ::tests::check::states::<8>(2024, 16)
+        let mut rng = ::model_check::check::rng(7);
+        ::model_check::check::states::<8>(2024, 16)
             .into_iter()
             .map(|(q, qd)| (q, qd, rng.random_range(-std::f64::consts::FRAC_PI_3..std::f64::consts::FRAC_PI_3)))
             .collect()
     }
 
     fn close(what: &str, got: &[f64], want: &[f64], tol: f64) {
-        ::tests::check::assert_close(what, got, want, tol);
+        ::model_check::check::assert_close(what, got, want, tol);
     }
 
     fn setup() -> (Model, NalgebraArm) {
@@ -340,7 +340,7 @@ mod unit {
         for (q, _, _) in cases() {
             let mut t = [[0.0; 8]; 15];
             gen_arm::com_jacobian(&p, &q, &mut t);
-            close("T", &row_major(&arm.com_jacobian(&Q::from(q))), &::tests::check::flat(&t), FD);
+            close("T", &row_major(&arm.com_jacobian(&Q::from(q))), &::model_check::check::flat(&t), FD);
         }
     }
 
@@ -362,7 +362,7 @@ mod unit {
             gen_arm::constraints_and_jacobian(&p, &q, &[theta], &mut c, &mut c_q);
             let (rc, rc_q) = arm.constraints_and_jacobian(&Q::from(q), theta);
             close("C", rc.as_slice(), &c, EXACT);
-            close("C_q", &row_major(&rc_q), &::tests::check::flat(&c_q), FD);
+            close("C_q", &row_major(&rc_q), &::model_check::check::flat(&c_q), FD);
         }
     }
 
@@ -382,7 +382,7 @@ mod unit {
         for (q, _, _) in cases() {
             let mut m = [[0.0; 8]; 8];
             gen_arm::mass_matrix(&p, &q, &mut m);
-            close("M", &row_major(&arm.mass_matrix(&Q::from(q))), &::tests::check::flat(&m), FD);
+            close("M", &row_major(&arm.mass_matrix(&Q::from(q))), &::model_check::check::flat(&m), FD);
         }
     }
 
@@ -395,11 +395,11 @@ mod unit {
             let r = arm.combined(&Q::from(q), &Q::from(qd), theta);
             close("x", r.x.as_slice(), &data.x, EXACT);
             close("C", r.c.as_slice(), &data.c, EXACT);
-            close("T", &row_major(&r.t), &::tests::check::flat(&data.t), FD);
+            close("T", &row_major(&r.t), &::model_check::check::flat(&data.t), FD);
             close("g", r.g.as_slice(), &data.g, FD);
-            close("C_q", &row_major(&r.c_q), &::tests::check::flat(&data.c_q), FD);
+            close("C_q", &row_major(&r.c_q), &::model_check::check::flat(&data.c_q), FD);
             close("C conv", r.c_conv.as_slice(), &data.c_conv, FD);
-            close("M", &row_major(&r.mass), &::tests::check::flat(&data.mass), FD);
+            close("M", &row_major(&r.mass), &::model_check::check::flat(&data.mass), FD);
         }
     }
 

@@ -3,9 +3,9 @@
 //! potential check (V, −∂V/∂q = Q_g, K_g = ∂Q_g/∂q), and the symmetry of the two arms.
 
 use arm_dynamics::model::generated::{self as arm, NPX, NQ};
-use tests::check::{self, assert_close};
-use tests::conformance::{EXACT_TOL, check_model};
-use tests::reference::Reference;
+use model_check::check::{self, assert_close};
+use model_check::conformance::{EXACT_TOL, check_model};
+use model_check::reference::Reference;
 
 #[test]
 fn every_kernel_against_the_reference_and_finite_differences() {

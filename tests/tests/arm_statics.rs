@@ -2,13 +2,13 @@
 //! spec's worked sweep row, against each other (τ_i = e_iᵀ M_P), under mirror
 //! symmetry, and along the branch.
 
+use arm_dynamics::experiments::sweep::{HEADER, Row};
 use arm_dynamics::model::generated::{self as arm, NQ};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::{Arm, natural_branch};
-use arm_dynamics::experiments::sweep::{HEADER, Row};
 use arm_dynamics::model::statics::{JOINTS, statics};
+use model_check::check::assert_close;
 use solver::model::StaticsData;
-use tests::check::assert_close;
 use tests::worked;
 
 fn row_at(arm: &Arm, swa_deg: f64) -> Row {

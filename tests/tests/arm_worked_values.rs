@@ -4,7 +4,7 @@
 //! (q, q̇, SWA), to 1e-12 relative.
 
 use arm_dynamics::model::generated::{self as arm, NC, NQ, NX};
-use tests::check::{assert_close, flat};
+use model_check::check::{assert_close, flat};
 use tests::worked::{self, matrix, num, vector};
 
 const TOL: f64 = 1e-12;

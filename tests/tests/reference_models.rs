@@ -5,11 +5,11 @@
 
 use std::f64::consts::PI;
 
+use model_check::check::{self, assert_close, assert_close_floor, flat};
+use model_check::conformance::{EXACT_TOL, check_model};
+use model_check::reference::Reference;
 use solver::model::{Constraints, Described, Kinematics, MassProperties, PointKinematics, Potential};
-use tests::check::{self, assert_close, assert_close_floor, flat};
-use tests::conformance::{EXACT_TOL, check_model};
 use tests::models::{double_pendulum, four_bar, pendulum};
-use tests::reference::Reference;
 
 #[test]
 fn pendulum_closed_form() {

@@ -2,11 +2,11 @@
 //! reference, finite differences and second formulations. A model generated
 //! for a new topology can be checked with one call to [`check_model`].
 
-use nalgebra::{Matrix3, Vector3};
-use solver::model::{
+use model_runtime::model::{
     AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, Potential, StaticsData,
     StaticsKernel, TmtData,
 };
+use nalgebra::{Matrix3, Vector3};
 
 use crate::check::{self, assert_close, assert_close_floor, flat};
 use crate::reference::Reference;

@@ -2,9 +2,9 @@
 //! that follow from the step; and [`check_potential`], the conformance check
 //! of the `Potential` kernels (V and K_g).
 
+use model_runtime::model::{MassProperties, Potential};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
-use solver::model::{MassProperties, Potential};
 
 use crate::conformance::{EXACT_TOL, FD_TOL};
 use crate::reference::Reference;
