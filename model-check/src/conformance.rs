@@ -16,7 +16,10 @@ pub const FD_TOL: f64 = 1e-7;
 /// Two exact evaluations of the same quantity in different orders.
 pub const EXACT_TOL: f64 = 1e-12;
 
-/// Every kernel trait of a generated model.
+/// Every kernel trait of a generated model, so that [`check_model`] has one
+/// bound. Every model `model-gen` writes with all its kernels implements it;
+/// one generated with a subset (`Config::kernels`) does not, and is checked
+/// with the pieces of [`crate::check`] instead.
 pub trait GeneratedModel<
     const NQ: usize,
     const NU: usize,
@@ -88,6 +91,20 @@ fn matrix_times<const N: usize, const C: usize, const R: usize>(
 /// against central differences; M̄ against Tᵀ M T + Σ J_ωᵀ R I Rᵀ J_ω of the
 /// reference; Q_g against −∂V/∂q; h against the Lagrange form; J_ω against
 /// the skew part of Ṙ Rᵀ; and the combined kernel against the separate ones, bit for bit.
+/// [`crate::check::check_potential`] checks V and K_g at the same states.
+///
+/// `reference` is the same topology file with the same parameter values,
+/// `Reference::new(&topology, &model.to_array())`: the check is then of the
+/// generator, not of the numbers chosen. The states are seeded by `seed`, so
+/// a failure is reproducible; `count` of them, drawn over the whole range
+/// (angles in [−π, π], rates in [−2, 2] rad/s), so that a kernel that is wrong
+/// away from one posture is caught too.
+///
+/// # Panics
+///
+/// At the first quantity that disagrees, with its name, the entry, both values
+/// and the tolerance; and if the reference's body count does not match the
+/// model's angular velocity rows (a reference of another topology).
 pub fn check_model<
     M,
     const NQ: usize,
