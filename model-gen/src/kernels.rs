@@ -4,6 +4,121 @@ use crate::expr::ExprId;
 use crate::kinematics::Derived;
 use crate::topology::Topology;
 
+/// A trait of the runtime crate's `model` module that generated code implements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Trait {
+    /// `Kinematics<NQ, NX>`: the CoMs.
+    Kinematics,
+    /// `PointKinematics<NQ, NPX>`: the named points.
+    PointKinematics,
+    /// `Frames<NQ, NB>`: body frames and joint axes.
+    Frames,
+    /// `AngularKinematics<NQ, NW>`: angular velocities of the bodies with inertia.
+    AngularKinematics,
+    /// `Constraints<NQ, NU, NC>`.
+    Constraints,
+    /// `MassProperties<NQ>`: M̄, Q_g, h.
+    MassProperties,
+    /// `Potential<NQ>`: V and K_g.
+    Potential,
+    /// `Combined<NQ, NU, NX, NC>`: the one-pass kernels.
+    Combined,
+    /// `StaticsKernel<NQ, NU, NX, NPX, NC, NB>`.
+    StaticsKernel,
+}
+
+impl Trait {
+    /// Every trait, in the order the implementations are emitted.
+    pub const ALL: [Trait; 9] = [
+        Trait::Kinematics,
+        Trait::PointKinematics,
+        Trait::Frames,
+        Trait::AngularKinematics,
+        Trait::Constraints,
+        Trait::MassProperties,
+        Trait::Potential,
+        Trait::Combined,
+        Trait::StaticsKernel,
+    ];
+
+    /// Its name in the runtime crate.
+    pub fn name(self) -> &'static str {
+        match self {
+            Trait::Kinematics => "Kinematics",
+            Trait::PointKinematics => "PointKinematics",
+            Trait::Frames => "Frames",
+            Trait::AngularKinematics => "AngularKinematics",
+            Trait::Constraints => "Constraints",
+            Trait::MassProperties => "MassProperties",
+            Trait::Potential => "Potential",
+            Trait::Combined => "Combined",
+            Trait::StaticsKernel => "StaticsKernel",
+        }
+    }
+
+    /// The kernels its methods call, in the order of [`KERNELS`]: the trait is
+    /// implemented when all of them are emitted.
+    pub fn kernels(self) -> impl Iterator<Item = &'static str> {
+        KERNELS.iter().filter(move |k| k.implements == self).map(|k| k.name)
+    }
+}
+
+/// One row of [`KERNELS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KernelEntry {
+    /// The function's name.
+    pub name: &'static str,
+    /// The trait whose method forwards to it.
+    pub implements: Trait,
+    /// Whether the file has its sparsity pattern, `<NAME>_NONZEROS` (the
+    /// kernels with one matrix output, joint axes apart).
+    pub sparsity: bool,
+}
+
+const fn entry(name: &'static str, implements: Trait, sparsity: bool) -> KernelEntry {
+    KernelEntry { name, implements, sparsity }
+}
+
+/// Every kernel, in the order they are emitted, with the trait that needs it
+/// and whether it has a sparsity pattern: the one list that [`kernels`], the
+/// selection of [`crate::Options::kernels`], the sparsity patterns and the
+/// trait implementations of `emit` follow (and that the trait table of the
+/// `emit` docs and the traits of `model_runtime::model` are tested against).
+pub const KERNELS: [KernelEntry; 27] = [
+    entry("com_positions", Trait::Kinematics, false),
+    entry("com_jacobian", Trait::Kinematics, true),
+    entry("com_positions_and_jacobian", Trait::Kinematics, false),
+    entry("com_convective", Trait::Kinematics, false),
+    entry("point_positions", Trait::PointKinematics, false),
+    entry("point_jacobians", Trait::PointKinematics, true),
+    entry("point_convective", Trait::PointKinematics, false),
+    entry("body_frames", Trait::Frames, false),
+    entry("joint_axes", Trait::Frames, false),
+    entry("angular_velocity_jacobian", Trait::AngularKinematics, true),
+    entry("angular_convective", Trait::AngularKinematics, false),
+    entry("constraints", Trait::Constraints, false),
+    entry("constraint_jacobian", Trait::Constraints, true),
+    entry("constraints_and_jacobian", Trait::Constraints, false),
+    entry("constraints_and_jacobians", Trait::Constraints, false),
+    entry("constraints_jacobian_and_convective", Trait::Constraints, false),
+    entry("constraint_convective", Trait::Constraints, false),
+    entry("constraint_input_jacobian", Trait::Constraints, true),
+    entry("constraint_bias", Trait::Constraints, false),
+    entry("mass_matrix", Trait::MassProperties, true),
+    entry("generalized_gravity", Trait::MassProperties, false),
+    entry("potential_energy", Trait::Potential, false),
+    entry("gravity_stiffness", Trait::Potential, true),
+    entry("inertial_bias", Trait::MassProperties, false),
+    entry("statics", Trait::StaticsKernel, false),
+    entry("tmt_terms", Trait::Combined, false),
+    entry("evaluate", Trait::Combined, false),
+];
+
+/// The row of [`KERNELS`] of the kernel `name`.
+pub fn entry_of(name: &str) -> Option<&'static KernelEntry> {
+    KERNELS.iter().find(|k| k.name == name)
+}
+
 /// A run-time argument of a kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Arg {
@@ -293,4 +408,92 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         data: Some("KernelData<NQ, NU, NX, NC>"),
     });
     list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{KERNELS, Trait};
+    use crate::{Options, generate};
+
+    /// A one-body pendulum with parameter defaults, shared by the crate's tests.
+    const PENDULUM: &str = include_str!("../tests/data/pendulum.toml");
+
+    /// The method names of the items `impl`/`trait` of `file` named `name`, sorted;
+    /// `constraint_jacobian_nonzeros` (a constant of the file, no kernel) left out.
+    fn methods(items: &[syn::Item], name: &str) -> Option<Vec<String>> {
+        let mut found = None;
+        for item in items {
+            let fns: Vec<String> = match item {
+                syn::Item::Impl(i) if i.trait_.as_ref().is_some_and(|t| t.0.segments.last().is_some_and(|s| s.ident == name)) => {
+                    i.items.iter().filter_map(|m| if let syn::ImplItem::Fn(f) = m { Some(f.sig.ident.to_string()) } else { None }).collect()
+                }
+                syn::Item::Trait(t) if t.ident == name => t
+                    .items
+                    .iter()
+                    .filter_map(|m| if let syn::TraitItem::Fn(f) = m { Some(f.sig.ident.to_string()) } else { None })
+                    .collect(),
+                _ => continue,
+            };
+            assert!(found.is_none(), "`{name}` twice");
+            let mut fns: Vec<String> = fns.into_iter().filter(|f| f != "constraint_jacobian_nonzeros").collect();
+            fns.sort();
+            found = Some(fns);
+        }
+        found
+    }
+
+    fn table(t: Trait) -> Vec<String> {
+        let mut v: Vec<String> = t.kernels().map(str::to_owned).collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn the_kernels_are_those_of_the_table_in_its_order() {
+        let file = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap();
+        let emitted: Vec<&str> = file.kernels.iter().map(|k| k.name).collect();
+        let listed: Vec<&str> = KERNELS.iter().map(|k| k.name).collect();
+        assert_eq!(emitted, listed);
+        // Each trait has kernels, and each is listed once in `Trait::ALL`.
+        for (i, t) in Trait::ALL.iter().enumerate() {
+            assert!(t.kernels().next().is_some(), "{t:?} has no kernels");
+            assert!(!Trait::ALL[..i].contains(t));
+        }
+        assert!(KERNELS.iter().all(|k| Trait::ALL.contains(&k.implements)));
+    }
+
+    #[test]
+    fn the_emitted_implementations_call_the_kernels_of_the_table() {
+        let file = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap();
+        let items = syn::parse_file(&file.content).unwrap().items;
+        for t in Trait::ALL {
+            assert_eq!(methods(&items, t.name()), Some(table(t)), "impl {}", t.name());
+        }
+        // A sparsity pattern for exactly the kernels the table says.
+        for k in KERNELS {
+            let constant = format!("pub const {}_NONZEROS:", k.name.to_uppercase());
+            assert_eq!(file.content.contains(&constant), k.sparsity, "{constant}");
+        }
+    }
+
+    #[test]
+    fn the_runtime_traits_have_the_methods_of_the_table() {
+        let runtime = syn::parse_file(include_str!("../../model-runtime/src/model.rs")).unwrap().items;
+        for t in Trait::ALL {
+            assert_eq!(methods(&runtime, t.name()), Some(table(t)), "trait {}", t.name());
+        }
+    }
+
+    #[test]
+    fn the_trait_table_of_the_docs_is_the_table() {
+        let docs = include_str!("emit/mod.rs");
+        let rows: Vec<&str> = docs.lines().filter(|l| l.starts_with("//! | `")).collect();
+        assert_eq!(rows.len(), Trait::ALL.len(), "{rows:#?}");
+        for (row, t) in rows.iter().zip(Trait::ALL) {
+            let names: Vec<&str> = row.split('`').skip(1).step_by(2).collect();
+            assert_eq!(names[0], t.name(), "{row}");
+            let kernels: Vec<&str> = t.kernels().collect();
+            assert_eq!(names[1..], kernels[..], "{row}");
+        }
+    }
 }

@@ -105,7 +105,7 @@ pub fn generate_topology(topo: &Topology, options: &Options) -> Result<Generated
 /// The kernels named in `names` (all of them for `None`), in emission order.
 fn select(all: Vec<kernels::Kernel>, names: Option<&[String]>) -> Result<Vec<kernels::Kernel>, Error> {
     let Some(names) = names else { return Ok(all) };
-    let known: Vec<&str> = all.iter().map(|k| k.name).collect();
+    let known: Vec<&str> = kernels::KERNELS.iter().map(|k| k.name).collect();
     if let Some(unknown) = names.iter().find(|n| !known.contains(&n.as_str())) {
         let list = known.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
         return Err(Error::Config(format!(

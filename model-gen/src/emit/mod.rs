@@ -6,17 +6,21 @@
 //!
 //! | trait | kernels |
 //! |---|---|
-//! | `Kinematics` | `com_positions`, `com_jacobian`, `com_convective` |
+//! | `Kinematics` | `com_positions`, `com_jacobian`, `com_positions_and_jacobian`, `com_convective` |
 //! | `PointKinematics` | `point_positions`, `point_jacobians`, `point_convective` |
 //! | `Frames` | `body_frames`, `joint_axes` |
 //! | `AngularKinematics` | `angular_velocity_jacobian`, `angular_convective` |
-//! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraint_convective`, `constraint_input_jacobian`, `constraints_and_jacobians`, `constraint_bias` |
+//! | `Constraints` | `constraints`, `constraint_jacobian`, `constraints_and_jacobian`, `constraints_and_jacobians`, `constraints_jacobian_and_convective`, `constraint_convective`, `constraint_input_jacobian`, `constraint_bias` |
 //! | `MassProperties` | `mass_matrix`, `generalized_gravity`, `inertial_bias` |
 //! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
-//! | `Combined` | `evaluate`, `tmt_terms` |
+//! | `Combined` | `tmt_terms`, `evaluate` |
 //! | `StaticsKernel` | `statics` |
 //!
-//! The kernels themselves are listed in `kernels::kernels`; the matrix kernels
+//! This table is [`crate::kernels::KERNELS`] written out (a test holds the two
+//! together, and the implementations emitted against both); `Described`, the
+//! names and operation counts, is implemented always.
+//!
+//! The kernels themselves are built in `kernels::kernels`; the matrix kernels
 //! also get their sparsity pattern (`COM_JACOBIAN_NONZEROS`, …,
 //! `GRAVITY_STIFFNESS_NONZEROS`).
 //!
@@ -41,7 +45,7 @@ use quote::{format_ident, quote};
 
 use crate::error::Error;
 use crate::expr::Arena;
-use crate::kernels::{Kernel, Output};
+use crate::kernels::{Kernel, Output, Trait};
 use crate::kinematics::Derived;
 use crate::topology::Topology;
 
@@ -156,16 +160,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let mut sparsity: Vec<syn::Item> = Vec::new();
     for ek in &emitted {
         let k = &ek.kernel;
-        if !matches!(
-            k.name,
-            "com_jacobian"
-                | "point_jacobians"
-                | "angular_velocity_jacobian"
-                | "constraint_jacobian"
-                | "constraint_input_jacobian"
-                | "mass_matrix"
-                | "gravity_stiffness"
-        ) {
+        if !crate::kernels::entry_of(k.name).is_some_and(|e| e.sparsity) {
             continue;
         }
         let o = &k.outputs[0];
@@ -267,9 +262,9 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
-    let impls: [(&[&str], TokenStream); 10] = [
+    let impls: [(Option<Trait>, TokenStream); 10] = [
         (
-            &["com_positions", "com_jacobian", "com_convective", "com_positions_and_jacobian"],
+            Some(Trait::Kinematics),
             quote! {
                 impl #rt::model::Kinematics<NQ, NX> for Model {
                     #[inline]
@@ -284,7 +279,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["point_positions", "point_jacobians", "point_convective"],
+            Some(Trait::PointKinematics),
             quote! {
                 impl #rt::model::PointKinematics<NQ, NPX> for Model {
                     #[inline]
@@ -297,7 +292,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["body_frames", "joint_axes"],
+            Some(Trait::Frames),
             quote! {
                 impl #rt::model::Frames<NQ, NB> for Model {
                     #[inline]
@@ -308,7 +303,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["angular_velocity_jacobian", "angular_convective"],
+            Some(Trait::AngularKinematics),
             quote! {
                 impl #rt::model::AngularKinematics<NQ, NW> for Model {
                     #[inline]
@@ -319,16 +314,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &[
-                "constraints",
-                "constraint_jacobian",
-                "constraints_and_jacobian",
-                "constraint_convective",
-                "constraints_jacobian_and_convective",
-                "constraint_input_jacobian",
-                "constraints_and_jacobians",
-                "constraint_bias",
-            ],
+            Some(Trait::Constraints),
             quote! {
                 impl #rt::model::Constraints<NQ, NU, NC> for Model {
                     #[inline]
@@ -353,7 +339,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["mass_matrix", "generalized_gravity", "inertial_bias"],
+            Some(Trait::MassProperties),
             quote! {
                 impl #rt::model::MassProperties<NQ> for Model {
                     #[inline]
@@ -366,7 +352,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["potential_energy", "gravity_stiffness"],
+            Some(Trait::Potential),
             quote! {
                 impl #rt::model::Potential<NQ> for Model {
                     #[inline]
@@ -381,7 +367,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["evaluate", "tmt_terms"],
+            Some(Trait::Combined),
             quote! {
                 impl #rt::model::Combined<NQ, NU, NX, NC> for Model {
                     #[inline]
@@ -392,7 +378,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &["statics"],
+            Some(Trait::StaticsKernel),
             quote! {
                 impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
                     #[inline]
@@ -401,7 +387,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
         (
-            &[],
+            None,
             quote! {
                 impl #rt::model::Described for Model {
                     const DESCRIPTION: &'static #rt::model::ModelDescription = &DESCRIPTION;
@@ -409,8 +395,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             },
         ),
     ];
-    let tail: TokenStream =
-        impls.into_iter().filter(|(needs, _)| needs.iter().all(|n| emitted.iter().any(|k| k.kernel.name == *n))).map(|(_, t)| t).collect();
+    let emits = |name: &str| emitted.iter().any(|k| k.kernel.name == name);
+    let tail: TokenStream = impls.into_iter().filter(|(needs, _)| needs.is_none_or(|t| t.kernels().all(emits))).map(|(_, t)| t).collect();
     // The kernels are already trees; only the rest of the file goes through the parser.
     let parse = |tokens| syn::parse2::<syn::File>(tokens).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() });
     let mut file = parse(head)?;

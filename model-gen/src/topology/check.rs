@@ -27,9 +27,9 @@ const RESERVED: &[&str] = &["ground", "pi", "sin", "cos", "sqrt"];
 
 const RUST_KEYWORDS: &[&str] = &[
     "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn", "for", "gen", "if",
-    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "static", "struct", "super", "trait", "true",
-    "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override", "priv", "try", "typeof",
-    "unsized", "virtual", "yield", "union",
+    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static", "struct", "super", "trait",
+    "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override", "priv", "try",
+    "typeof", "unsized", "virtual", "yield", "union",
 ];
 
 /// Which symbols a formula may use.
@@ -75,7 +75,14 @@ impl<'a> Checker<'a> {
             && n.chars().next().is_some_and(|c| c.is_ascii_lowercase() || c == '_')
             && n.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
             && !n.starts_with("__");
-        if !ok {
+        if n == "_" {
+            // A pattern, not a name: `pub _: f64` does not parse, and `pub const _` is an unnamed constant.
+            self.err(
+                name.span(),
+                format!("`_` is not an identifier and cannot name a {what}"),
+                Some("names become Rust identifiers and index constants: choose a name with a letter in it".into()),
+            );
+        } else if !ok {
             let fixed: String = n.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
             let fixed = if fixed.chars().next().is_some_and(|c| c.is_ascii_digit()) { format!("_{fixed}") } else { fixed };
             self.err(
@@ -175,7 +182,7 @@ impl<'a> Checker<'a> {
             .iter()
             .map(|(k, _)| (k, SymKind::Parameter, "parameter"))
             .chain(inputs.iter().map(|(k, _)| (k, SymKind::Input, "input")))
-            .chain(raw.coordinates.get_ref().iter().map(|k| (k, SymKind::Coordinate, "coordinate")))
+            .chain(raw.coordinates.get_ref().iter().map(|k| (&k.name, SymKind::Coordinate, "coordinate")))
             .chain(defs.iter().map(|(k, _)| (k, SymKind::Definition, "definition")))
             .collect();
         for &(n, kind, what) in &all {
@@ -360,10 +367,16 @@ impl<'a> Checker<'a> {
         let mut coordinates = Vec::new();
         for (i, c) in raw.coordinates.get_ref().iter().enumerate() {
             match &uses[i] {
-                Some(u) => coordinates.push(Coordinate { name: c.get_ref().clone(), body: u.body, rotation: u.rotation, axis: u.axis }),
+                Some(u) => coordinates.push(Coordinate {
+                    name: c.name.get_ref().clone(),
+                    doc: c.doc.clone(),
+                    body: u.body,
+                    rotation: u.rotation,
+                    axis: u.axis,
+                }),
                 None => self.err(
-                    c.span(),
-                    format!("the coordinate `{}` drives no rotation", c.get_ref()),
+                    c.name.span(),
+                    format!("the coordinate `{}` drives no rotation", c.name.get_ref()),
                     Some("use it in the `rotations` of a body, as [\"x\", \"name\"], or remove it from `coordinates`".into()),
                 ),
             }
@@ -721,7 +734,7 @@ struct Names<'r> {
 impl<'r> Names<'r> {
     fn new(raw: &'r RawFile) -> Self {
         let bodies: Vec<&str> = raw.bodies.iter().map(|b| b.get_ref().name.get_ref().as_str()).collect();
-        let coordinates: Vec<&str> = raw.coordinates.get_ref().iter().map(|c| c.get_ref().as_str()).collect();
+        let coordinates: Vec<&str> = raw.coordinates.get_ref().iter().map(|c| c.name.get_ref().as_str()).collect();
         let points: Vec<&str> = raw.points.iter().map(|p| p.get_ref().name.get_ref().as_str()).collect();
         let index = |v: &[&'r str]| v.iter().enumerate().map(|(i, n)| (*n, i)).collect::<HashMap<&'r str, usize>>();
         Names {

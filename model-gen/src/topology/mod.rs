@@ -5,7 +5,9 @@
 //! ```toml
 //! name = "pendulum"                 # a snake_case identifier: the generated file's name
 //! doc = "A point mass on a rod."
-//! coordinates = ["phi"]             # the generalized coordinates q, in this order
+//! coordinates = [                   # the generalized coordinates q, in this order:
+//!     { name = "phi", doc = "the rod's angle from the vertical" },   # with a doc,
+//! ]                                 # or a bare name, coordinates = ["phi"]
 //! gravity = [0, 0, "-g"]            # world gravity vector (default: none)
 //!
 //! [parameters]                      # run-time constants: fields of the generated `Model`
@@ -21,6 +23,7 @@
 //!
 //! [[bodies]]
 //! name = "rod"
+//! doc = "the rod and its bob"      # (bodies, points, constraints: optional docs)
 //! parent = "ground"                 # `ground` or another body
 //! joint = [0, 0, 0]                 # joint point in the parent's frame (default: origin)
 //! rotations = [["y", "phi"]]        # elementary rotations applied in order: axis, coordinate
@@ -42,6 +45,32 @@
 //!
 //! Every mistake is reported with the file, line and column, and what to write
 //! instead; validation goes on after the first so that all are listed.
+//!
+//! # Names in the generated code
+//!
+//! Every name is a snake_case identifier (lower-case letters, digits and `_`,
+//! not a Rust keyword, not `_` alone) and unique among its kind (coordinates,
+//! inputs, parameters and definitions share one namespace). Beside the name
+//! lists (`COORDINATES`, …) the generated module has one module of index
+//! constants per kind, named the SCREAMING_SNAKE of the name as written, each
+//! with the `doc` of the file:
+//!
+//! | module | constant | value |
+//! |---|---|---|
+//! | `q` | `q::PHI` | the index into q (and q̇, τ, the columns of T and C_q) |
+//! | `u` | `u::THETA` | the index into u (and u̇, the columns of C_u) |
+//! | `param` | `param::L` | the index into `Model::to_array`, `PARAMETERS` |
+//! | `body` | `body::ROD` | the index into `BODIES` (its CoM is x[3 b..3 b + 3]) |
+//! | `point` | `point::TIP` | the index into `POINTS` (it is at p[3 i..3 i + 3]) |
+//! | `constraint` | `constraint::HOLD` | the first row of C of that constraint |
+//! | `constraint_row` | `constraint_row::HOLD_X` | one row of C: the constraint's name, `_`, its component |
+//!
+//! Upper-casing is one-to-one on such names, so two constants of one module
+//! differ whenever their names do; and the rows cannot collide either, since a
+//! row constant ends in exactly one `_X`, `_Y` or `_Z` that takes it back to
+//! its constraint (`hold_x`'s row x is `HOLD_X_X`, `hold`'s is `HOLD_X`). The
+//! first rows and the rows live in two modules so that a constraint named
+//! `hold_x` cannot meet the row x of `hold`.
 
 mod check;
 mod raw;
@@ -92,6 +121,8 @@ pub struct Declared {
 pub struct Coordinate {
     /// Its name.
     pub name: String,
+    /// What it is (may be empty).
+    pub doc: String,
     /// The body whose joint it rotates.
     pub body: usize,
     /// The position of its rotation in that body's `rotations`.

@@ -11,7 +11,7 @@ pub(super) struct RawFile {
     pub(super) name: Spanned<String>,
     #[serde(default)]
     pub(super) doc: String,
-    pub(super) coordinates: Spanned<Vec<Spanned<String>>>,
+    pub(super) coordinates: Spanned<Vec<RawCoordinate>>,
     #[serde(default)]
     pub(super) gravity: Option<Spanned<Vec<Spanned<RawFormula>>>>,
     #[serde(default)]
@@ -26,6 +26,62 @@ pub(super) struct RawFile {
     pub(super) points: Vec<Spanned<RawPoint>>,
     #[serde(default)]
     pub(super) constraints: Vec<Spanned<RawConstraint>>,
+}
+
+/// A coordinate as written: its name alone (`"beta1"`) or a table with its
+/// documentation (`{ name = "beta1", doc = "right shoulder flexion" }`).
+///
+/// Deserialized by hand, not as an untagged enum: serde buffers the content of
+/// an untagged enum, which loses the spans of the name.
+pub(super) struct RawCoordinate {
+    pub(super) name: Spanned<String>,
+    pub(super) doc: String,
+}
+
+impl<'de> Deserialize<'de> for RawCoordinate {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        // The span of a bare name comes from `Spanned` around the whole value.
+        let value: Spanned<CoordinateForm> = Deserialize::deserialize(d)?;
+        let span = value.span();
+        Ok(match value.into_inner() {
+            CoordinateForm::Name(name) => RawCoordinate { name: Spanned::new(span, name), doc: String::new() },
+            CoordinateForm::Table { name, doc } => RawCoordinate { name, doc },
+        })
+    }
+}
+
+enum CoordinateForm {
+    Name(String),
+    Table { name: Spanned<String>, doc: String },
+}
+
+impl<'de> Deserialize<'de> for CoordinateForm {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = CoordinateForm;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a coordinate: a name, or a table { name = \"…\", doc = \"…\" }")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<CoordinateForm, E> {
+                Ok(CoordinateForm::Name(v.to_owned()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<CoordinateForm, A::Error> {
+                let (mut name, mut doc) = (None, None);
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        // (TOML itself refuses a key given twice.)
+                        "name" => name = Some(map.next_value::<Spanned<String>>()?),
+                        "doc" => doc = Some(map.next_value::<String>()?),
+                        other => return Err(serde::de::Error::unknown_field(other, &["name", "doc"])),
+                    }
+                }
+                let name = name.ok_or_else(|| serde::de::Error::missing_field("name"))?;
+                Ok(CoordinateForm::Table { name, doc: doc.unwrap_or_default() })
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 #[derive(Deserialize, Clone)]
