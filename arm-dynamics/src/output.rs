@@ -9,7 +9,6 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-
 /// A file being written, renamed into place by [`commit`](AtomicFile::commit).
 pub struct AtomicFile {
     target: PathBuf,

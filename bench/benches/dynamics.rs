@@ -15,9 +15,9 @@
 use std::hint::black_box;
 use std::ops::ControlFlow;
 
+use arm_dynamics::experiments::rig::{Excitation, Rig, WHEEL};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
-use arm_dynamics::experiments::rig::{Excitation, Rig, WHEEL};
 use criterion::{Criterion, criterion_group, criterion_main};
 use solver::dynamics::{Dae, Integrator, RunOptions, Stepper, Terms, accelerations, simulate};
 use solver::linearize::linearize;

@@ -10,13 +10,13 @@
 
 use std::hint::black_box;
 
+use arm_dynamics::experiments::rig::{self, Excitation, Rig};
 use arm_dynamics::identify::fit::{FitOptions, fit};
 use arm_dynamics::identify::identify;
 use arm_dynamics::identify::log::Log;
 use arm_dynamics::identify::welch::{WelchOptions, spectra};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
-use arm_dynamics::experiments::rig::{self, Excitation, Rig};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {

@@ -17,10 +17,10 @@
 
 use std::hint::black_box;
 
+use arm_dynamics::experiments::study::SETTINGS;
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
 use arm_dynamics::model::statics::statics;
-use arm_dynamics::experiments::study::SETTINGS;
 use criterion::{Criterion, criterion_group, criterion_main};
 use solver::model::StaticsData;
 use solver::newton::NewtonOptions;

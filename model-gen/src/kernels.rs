@@ -203,16 +203,14 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "com_positions",
             "x(q): the CoM of every body, stacked (x₁, y₁, z₁, x₂, …) in body order.\n\n\
-             x_b = O_b + R_b · com_b, with R_b the product of the elementary rotations from the ground \
-             (thesis ch. 4 eq. 2–7 and A-3; spec §1).",
+             x_b = O_b + R_b · com_b, with R_b the product of the elementary rotations from the ground.",
             &[Q],
             vec![out("out", &[nx], &d.com)],
         ),
         k(
             "com_jacobian",
             "T = ∂x/∂q, the TMT transformation matrix (NX × NQ, row-major).\n\n\
-             Derived symbolically; the structural zeros are listed in `COM_JACOBIAN_NONZEROS` \
-             (thesis eq. 10, 17).",
+             Derived symbolically; the structural zeros are listed in `COM_JACOBIAN_NONZEROS`.",
             &[Q],
             vec![out("out", &[nx, nq], &d.com_jacobian)],
         ),
@@ -225,7 +223,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "com_convective",
             "g = (∂(T q̇)/∂q) q̇, the convective CoM acceleration: ẍ = T q̈ + g.\n\n\
-             Computed as the second directional derivative of x along q̇ (no third-order tensor); spec §6.",
+             Computed as the second directional derivative of x along q̇ (no third-order tensor).",
             &[Q, Qd],
             vec![out("out", &[nx], &d.com_convective)],
         ),
@@ -239,8 +237,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "body_frames",
-            "The rotation R_b (body to world, row-major) and the joint point O_b of every body \
-             (thesis eq. 1, A-1, A-2).",
+            "The rotation R_b (body to world, row-major) and the joint point O_b of every body.",
             &[Q],
             vec![out("rotations", &[nb, three, three], &rot), out("origins", &[nb, three], &orig)],
         ),
@@ -264,7 +261,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "constraints",
-            "C(q, u) = point − target, the constraint vector (thesis eq. 23–27, 39; spec §3).",
+            "C(q, u) = point − target, the constraint vector: one row per constrained component, in `CONSTRAINT_ROWS` order.",
             &[Q, U],
             vec![out("out", &[nc], &d.constraints)],
         ),
@@ -298,45 +295,45 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "constraint_convective",
-            "(∂(C_q q̇)/∂q) q̇, the convective term of the constraints with the inputs held (thesis eq. 22, 31; spec §6).",
+            "(∂(C_q q̇)/∂q) q̇, the convective term of the constraints with the inputs held.",
             &[Q, Qd, U],
             vec![out("out", &[nc], &d.constraint_convective)],
         ),
         k(
             "constraint_input_jacobian",
-            "C_u = ∂C/∂u (NC × NU, row-major): for the arm, C_θ.",
+            "C_u = ∂C/∂u (NC × NU, row-major): how the constraints move with the inputs.",
             &[Q, U],
             vec![out("out", &[nc, nu], &d.constraint_input_jacobian)],
         ),
         k(
             "constraint_bias",
             "d²C/dt² at q̈ = 0 and ü = 0 with q and u both moving: (∂(C_q q̇)/∂q) q̇ + 2 (∂(C_q q̇)/∂u) u̇ + (∂(C_u u̇)/∂u) u̇.\n\n\
-             The acceleration-level constraint is C_q q̈ + C_u ü = −bias; with q̇ = 0 and u̇ = θ̇ this is C_θθ θ̇² (thesis eq. 22).",
+             The acceleration-level constraint is C_q q̈ + C_u ü = −bias; with q̇ = 0 the bias is (∂(C_u u̇)/∂u) u̇.",
             &[Q, Qd, U, Ud],
             vec![out("out", &[nc], &d.constraint_bias)],
         ),
         k(
             "mass_matrix",
-            "M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b, the generalized mass matrix (NQ × NQ, symmetric; thesis eq. 10, 19).",
+            "M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b, the generalized mass matrix (NQ × NQ, symmetric).",
             &[Q],
             vec![out("out", &[nq, nq], &d.mass_matrix)],
         ),
         k(
             "generalized_gravity",
-            "Q_g = Tᵀ f, the generalized force of gravity, f = m_b · gravity at every CoM (thesis eq. 9, 12).",
+            "Q_g = Tᵀ f, the generalized force of gravity, f = m_b · gravity at every CoM.",
             &[Q],
             vec![out("out", &[nq], &d.gravity)],
         ),
         k(
             "potential_energy",
-            "V(q) = −Σ_b m_b gravity · x_b, the potential energy of gravity, so that Q_g = −∂V/∂q (thesis eq. 9, 12).\n\n\
+            "V(q) = −Σ_b m_b gravity · x_b, the potential energy of gravity, so that Q_g = −∂V/∂q.\n\n\
              A scalar; V = 0 with every CoM at the world origin.",
             &[Q],
             vec![out("out", &[], &[d.potential_energy])],
         ),
         k(
             "gravity_stiffness",
-            "K_g = ∂Q_g/∂q, the geometric stiffness of gravity (NQ × NQ, row-major, symmetric; thesis eq. 9, 12).\n\n\
+            "K_g = ∂Q_g/∂q, the geometric stiffness of gravity (NQ × NQ, row-major, symmetric).\n\n\
              K_g = −∂²V/∂q², derived symbolically from Q_g, so that Q_g(q + δq) ≈ Q_g(q) + K_g δq: the gravity term of a \
              linearisation about an equilibrium (with constraints, the curvature of the constraints under their reaction \
              forces adds to it).",
@@ -346,7 +343,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "inertial_bias",
             "h(q, q̇) = Tᵀ M g + Σ J_bᵀ (I_b ω̇_b + ω_b × I_b ω_b) at q̈ = 0, so that M̄ q̈ + h = Q.\n\n\
-             Equal to the Lagrange form h_i = (∂M̄_ij/∂q_k − ½ ∂M̄_jk/∂q_i) q̇_j q̇_k of thesis eq. 20–21.",
+             Equal to the Lagrange form h_i = (∂M̄_ij/∂q_k − ½ ∂M̄_jk/∂q_i) q̇_j q̇_k.",
             &[Q, Qd],
             vec![out("out", &[nq], &d.inertial_bias)],
         ),
@@ -371,8 +368,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
     list.push(Kernel {
         name: "tmt_terms",
         doc: "Every field of `TmtData` in one pass: x, T, g, C, C_q, (∂(C_q q̇)/∂q) q̇ and M̄, the kinematic and mass terms \
-              of a TMT step without the forces.\n\n\
-              The combined kernel of the peer comparison (bench/peers: CasADi's and SymPy's `evaluate` have these outputs)."
+              of a TMT step without the forces."
             .to_owned(),
         args: vec![Q, Qd, U],
         outputs: vec![

@@ -150,10 +150,15 @@ mod tests {
         Options { kernels: Some(names.iter().map(|n| n.to_string()).collect()), ..Options::default() }
     }
 
-    /// The names of the `pub fn`s of `code`, in order.
+    /// The names of the `pub fn`s of `code` (in its `mod kernels`), in order.
     fn public_functions(code: &str) -> Vec<String> {
         let file = syn::parse_file(code).expect("the generated code parses");
-        file.items
+        let kernels = file.items.iter().find_map(|i| match i {
+            syn::Item::Mod(m) if m.ident == "kernels" => m.content.as_ref().map(|c| &c.1),
+            _ => None,
+        });
+        kernels
+            .expect("mod kernels")
             .iter()
             .filter_map(|i| match i {
                 syn::Item::Fn(f) if matches!(f.vis, syn::Visibility::Public(_)) => Some(f.sig.ident.to_string()),
@@ -196,6 +201,16 @@ mod tests {
         for bad in ["foo bar", "Vec<u8>", "::"] {
             let err = generate("pendulum.toml", PENDULUM, &Options { runtime: bad.to_owned(), ..Options::default() }).unwrap_err();
             assert!(matches!(&err, Error::Config(m) if m == &format!("`{bad}` is not a crate path")), "{bad}: {err}");
+        }
+    }
+
+    #[test]
+    fn the_generated_code_speaks_only_of_its_own_model() {
+        // The kernels' docs are the generator's: no source, bench or model of
+        // this workspace; the model's own `doc` and names are the file's.
+        let code = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap().content;
+        for word in ["thesis", "spec", "§", "peer", "bench", "CasADi", "SymPy", "arm", "wheel", "θ", "driver"] {
+            assert!(!code.contains(word), "`{word}` in\n{}", code.lines().filter(|l| l.contains(word)).collect::<Vec<_>>().join("\n"));
         }
     }
 

@@ -276,3 +276,54 @@ fn garbage_never_panics() {
         }
     }
 }
+
+#[test]
+fn a_documented_coordinate_is_a_table_with_name_and_doc() {
+    let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [{ name = \"a\", doc = \"the upper hinge\" }, \"b\"]");
+    let code = generate("models/arm.toml", &src, &Options::default()).unwrap().content;
+    assert!(code.contains("    /// `a`: the upper hinge\n    pub const A: usize = 0;\n"), "{code}");
+    assert!(code.contains("    /// `b`.\n    pub const B: usize = 1;\n"), "{code}");
+}
+
+#[test]
+fn a_coordinate_table_names_its_mistakes_where_they_are() {
+    // A name in a table is checked as a bare one, at its own span.
+    let src =
+        with("coordinates = [\"a\", \"b\"]", "coordinates = [{ name = \"a\" }, { name = \"b\", doc = \"lower\" }, { name = \"cc\" }]");
+    let (line, col, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the coordinate `cc` drives no rotation");
+    assert_eq!((line, col), (line_of(&src, "\"cc\""), src.lines().nth(line - 1).unwrap().find("\"cc\"").unwrap() + 1));
+
+    let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [{ name = \"a\", unit = \"rad\" }, \"b\"]");
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert!(msg.contains("unknown field `unit`") && msg.contains("`name`") && msg.contains("`doc`"), "{msg}");
+    assert_eq!(line, line_of(&src, "unit = "));
+    assert!(help.contains("remove the key"), "{help}");
+
+    let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [{ doc = \"the upper hinge\" }, \"b\"]");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert!(msg.contains("missing field `name`"), "{msg}");
+    assert!(help.contains("add the key"), "{help}");
+
+    let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [1, \"b\"]");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("a coordinate: a name, or a table"), "{msg}");
+}
+
+#[test]
+fn an_underscore_alone_is_no_name() {
+    // It would be `pub const _: usize` (an unnamed constant) and `pub _: f64` (no field).
+    let src = with("m = 1.0", "_ = 1.0");
+    let src = src.replace("mass = \"m\"", "mass = \"_\"");
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "`_` is not an identifier and cannot name a parameter");
+    assert_eq!((line, col), (line_of(&src, "_ = 1.0"), 1));
+    assert!(help.contains("letter"), "{help}");
+}
+
+#[test]
+fn self_is_reserved() {
+    let src = with("name = \"tip\"", "name = \"self\"").replace("point = \"tip\"", "point = \"self\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "`self` is reserved and cannot name a point");
+}

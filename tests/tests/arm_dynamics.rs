@@ -7,12 +7,12 @@
 
 use std::ops::ControlFlow;
 
+use arm_dynamics::experiments::manoeuvre::{Manoeuvre, ManoeuvreError};
+use arm_dynamics::experiments::rig::{self, Excitation, Preload, Rig, RigSample, WHEEL};
 use arm_dynamics::model::generated::{NC, NQ, NU, NX};
 use arm_dynamics::model::impedance::Impedance;
-use arm_dynamics::experiments::manoeuvre::{Manoeuvre, ManoeuvreError};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::{Arm, FREE};
-use arm_dynamics::experiments::rig::{self, Excitation, Preload, Rig, RigSample, WHEEL};
 use arm_dynamics::model::statics::statics;
 use solver::dynamics::{Dae, Integrator, RunOptions, Terms, accelerations, simulate};
 use solver::model::{MassProperties, Potential, StaticsData};

@@ -2,10 +2,10 @@
 //! spec's worked sweep row, against each other (τ_i = e_iᵀ M_P), under mirror
 //! symmetry, and along the branch.
 
+use arm_dynamics::experiments::sweep::{HEADER, Row};
 use arm_dynamics::model::generated::{self as arm, NQ};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::{Arm, natural_branch};
-use arm_dynamics::experiments::sweep::{HEADER, Row};
 use arm_dynamics::model::statics::{JOINTS, statics};
 use solver::model::StaticsData;
 use tests::check::assert_close;

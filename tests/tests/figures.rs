@@ -1,8 +1,8 @@
 //! The figures are drawn from the sweep's own rows: the numbers behind every
 //! curve are those `driver-arm sweep` writes.
 
-use arm_dynamics::figures::{self, SweepRange};
 use arm_dynamics::experiments::sweep::write_sweep;
+use arm_dynamics::figures::{self, SweepRange};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
 

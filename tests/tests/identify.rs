@@ -1,13 +1,13 @@
 //! The identification round trip (spec §7): logs from a known inertia–spring–
 //! damper, and from the 3-D rig simulation, give their parameters back.
 
+use arm_dynamics::experiments::rig::{self, Excitation, Rig, RigSample};
 use arm_dynamics::identify::fit::FitOptions;
 use arm_dynamics::identify::log::{self, Columns, Log};
 use arm_dynamics::identify::welch::WelchOptions;
 use arm_dynamics::identify::{self, Identification};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
-use arm_dynamics::experiments::rig::{self, Excitation, Rig, RigSample};
 use rand::{Rng, SeedableRng};
 
 /// J_tot θ̈ + b_tot θ̇ + c θ = M(t) under the thesis's sweep, by RK4 at 1 kHz

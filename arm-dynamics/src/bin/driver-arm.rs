@@ -4,15 +4,15 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use arm_dynamics::model::generated::NQ;
-use arm_dynamics::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
 use arm_dynamics::experiments::manoeuvre::Manoeuvre;
-use arm_dynamics::experiments::sweep::{angle_ranges, write_sweep};
-use arm_dynamics::output::AtomicFile;
-use arm_dynamics::model::params::Params;
-use arm_dynamics::model::posture::Arm;
 use arm_dynamics::experiments::rig::{self, B_STR, Excitation, J_STR, Preload, Rig};
 use arm_dynamics::experiments::study::{self, Table};
+use arm_dynamics::experiments::sweep::{angle_ranges, write_sweep};
+use arm_dynamics::model::generated::NQ;
+use arm_dynamics::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
+use arm_dynamics::model::params::Params;
+use arm_dynamics::model::posture::Arm;
+use arm_dynamics::output::AtomicFile;
 use clap::{Parser, Subcommand};
 use solver::model::Described;
 
@@ -350,7 +350,9 @@ fn run(command: Command) -> Result<(), String> {
         Command::Manoeuvre { amplitude, frequency, duration, dt, arm, out } => {
             let arm = Arm::new(arm.params()?);
             let m = Manoeuvre { amplitude_deg: amplitude, frequency_hz: frequency, duration_s: duration, dt };
-            let rows = write_csv(out.as_deref(), &arm_dynamics::experiments::manoeuvre::header(), |w| m.run(&arm, |s| writeln!(w, "{}", s.csv())))?;
+            let rows = write_csv(out.as_deref(), &arm_dynamics::experiments::manoeuvre::header(), |w| {
+                m.run(&arm, |s| writeln!(w, "{}", s.csv()))
+            })?;
             if let Some(path) = out {
                 eprintln!("wrote {rows} rows to {}", path.display());
             }

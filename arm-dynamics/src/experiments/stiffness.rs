@@ -3,10 +3,10 @@
 //! observation (the eigenfrequency drops with SWA, above all from 45° to 90°;
 //! thesis ch. 4 §4.4, figure 15).
 
-use crate::model::params::Params;
-use crate::model::posture::Arm;
 use crate::experiments::rig::{Admittance, Rig, RigError};
 use crate::experiments::study::SETTINGS;
+use crate::model::params::Params;
+use crate::model::posture::Arm;
 
 /// The CSV header of the stiffness table.
 pub const HEADER: &str = "alpha1_deg,alpha4_deg,swa_deg,j_arm,b_arm,c_arm,c_joints,c_gravity,c_preload,f_n_hz,zeta";

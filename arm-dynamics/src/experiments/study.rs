@@ -11,12 +11,12 @@ use std::path::{Path, PathBuf};
 
 use solver::sweep::{grid, sweep_many};
 
-use crate::model::generated::NQ;
+use crate::experiments::sweep::Row;
 use crate::experiments::sweep::{SweepReport, write_sweep};
-use crate::output::AtomicFile;
+use crate::model::generated::NQ;
 use crate::model::params::Params;
 use crate::model::posture::{Arm, PostureError};
-use crate::experiments::sweep::Row;
+use crate::output::AtomicFile;
 
 /// The shoulder settings of the thesis, degrees.
 pub const SETTINGS: [(f64, f64); 3] = [(0.0, 0.0), (-10.0, 10.0), (-20.0, 20.0)];

@@ -34,8 +34,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::FigureData;
-use crate::model::generated::{self as arm, NB, NPX, NQ, NX};
 use crate::figures::plotting::{self, Drawing, FAMILY, PlotError, format_tick};
+use crate::model::generated::{self as arm, NB, NPX, NQ, NX};
 use crate::model::wheel::{Hand, Wheel};
 
 /// The file stem of the figure: `arm_3d.png`, `arm_3d.svg`.

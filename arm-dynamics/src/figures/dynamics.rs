@@ -9,13 +9,13 @@ use std::path::{Path, PathBuf};
 
 use super::FigureData;
 use super::chart::{Figure, Panel, Series, Style};
+use crate::experiments::rig::{self, Excitation, Rig, RigError};
+use crate::experiments::stiffness;
 use crate::identify::fit::FitOptions;
 use crate::identify::log::Log;
 use crate::identify::welch::WelchOptions;
 use crate::identify::{self, Identification};
 use crate::model::posture::Arm;
-use crate::experiments::rig::{self, Excitation, Rig, RigError};
-use crate::experiments::stiffness;
 
 /// The SWAs of the thesis's rig experiment [deg].
 pub const RIG_ANGLES: [f64; 3] = [0.0, 45.0, 90.0];
@@ -126,7 +126,10 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
     }
     Figure {
         name: "stiffness",
-        title: format!("The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)", crate::model::impedance::DEFAULT_STIFFNESS),
+        title: format!(
+            "The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)",
+            crate::model::impedance::DEFAULT_STIFFNESS
+        ),
         panels,
         columns: 2,
         size: (1400, 1000),

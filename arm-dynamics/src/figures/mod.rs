@@ -21,11 +21,11 @@ pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
+use crate::experiments::study::SETTINGS;
+use crate::experiments::sweep::Row;
 use crate::experiments::sweep::sweep_rows;
 use crate::model::params::Params;
 use crate::model::posture::{Arm, PostureError};
-use crate::experiments::sweep::Row;
-use crate::experiments::study::SETTINGS;
 
 /// The rows of one shoulder setting's sweep.
 #[derive(Clone, Debug, PartialEq)]

@@ -20,8 +20,8 @@
 
 use super::chart::{Figure, Panel, Series, Style};
 use super::{FigureData, SettingSweep};
-use crate::figures::plotting::format_tick;
 use crate::experiments::sweep::Row;
+use crate::figures::plotting::format_tick;
 
 /// The x axis of the figures over SWA.
 const SWA: &str = "Steering wheel angle θ [deg]";

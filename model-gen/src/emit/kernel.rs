@@ -163,18 +163,6 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
     };
     let names = || arg_names.iter().map(|n| ast::name(n));
     let doc = || ast::docs(&kernel.doc);
-    let allow = || {
-        ast::list_attr(
-            "allow",
-            quote!(
-                clippy::approx_constant,
-                clippy::too_many_lines,
-                clippy::unreadable_literal,
-                clippy::similar_names,
-                clippy::too_many_arguments
-            ),
-        )
-    };
     let items = if !angles.is_empty() {
         // Written once, compiled twice: inside a function compiled for AVX2 (where the
         // vector sines and cosines inline) and portably; the choice is made at run time.
@@ -190,9 +178,9 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         let with_trig = |ty: Type| std::iter::once(ast::arg("trig", ty)).chain(args()).collect();
         let forward = ast::call(ast::name(&body_fn), std::iter::once(ast::name("trig")).chain(names()));
         vec![
-            ast::function(doc().chain([ast::word_attr("inline"), allow()]).collect(), true, false, kernel.name, args(), dispatch),
+            ast::function(doc().chain([ast::word_attr("inline")]).collect(), true, false, kernel.name, args(), dispatch),
             ast::function(
-                vec![ast::doc(&avx2_doc), x86_64(), ast::list_attr("target_feature", quote!(enable = "avx2")), allow()],
+                vec![ast::doc(&avx2_doc), x86_64(), ast::list_attr("target_feature", quote!(enable = "avx2"))],
                 false,
                 true,
                 &avx2,
@@ -200,7 +188,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
                 vec![Stmt::Expr(forward, None)],
             ),
             ast::function(
-                vec![ast::doc(&body_doc), ast::list_attr("inline", quote!(always)), allow()],
+                vec![ast::doc(&body_doc), ast::list_attr("inline", quote!(always))],
                 false,
                 false,
                 &body_fn,
@@ -209,7 +197,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
             ),
         ]
     } else {
-        vec![ast::function(doc().chain([allow()]).collect(), true, false, kernel.name, args(), body)]
+        vec![ast::function(doc().collect(), true, false, kernel.name, args(), body)]
     };
     (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }, items)
 }
@@ -258,7 +246,8 @@ mod tests {
             .or_else(|| code.find(&format!("pub fn {name}(")))
             .unwrap_or_else(|| panic!("no `{name}` in\n{code}"));
         let open = start + code[start..].find("{\n").expect("the body") + 2;
-        let len = code[open..].find("\n}\n").expect("the end of the function");
+        // The kernels are items of `mod kernels`, one level in.
+        let len = code[open..].find("\n    }\n").expect("the end of the function");
         code[open..open + len].to_owned()
     }
 

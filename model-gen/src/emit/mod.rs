@@ -206,6 +206,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         if topo.doc.is_empty() { "" } else { topo.doc.as_str() }
     ));
 
+    let indices = index_modules(topo);
     let description = description(topo, d, &emitted, &rt_path);
     let rt = &runtime;
     let head = quote! {
@@ -237,6 +238,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const POINTS: [&str; #npoints] = #point_names;
         /// The rows of C, as `constraint.component`.
         pub const CONSTRAINT_ROWS: [&str; NC] = #row_names;
+
+        #indices
     };
     let model = quote! {
 
@@ -403,7 +406,41 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     file.items.extend(sparsity);
     file.items.extend(parse(model)?.items);
     file.items.push(description);
-    file.items.extend(kernel_fns.into_iter().flatten());
+    // The kernels in a module of their own, for one `allow` instead of one per
+    // function: the file is `include!`d, where an inner attribute of the file
+    // would not be allowed. The lints are those of machine-written arithmetic:
+    // long functions of many arguments, `similar_names` for the temporaries
+    // `t12` and `t21`, `unreadable_literal` and `approx_constant` for the
+    // constants as the topology file spells them.
+    let mut kernels_mod = match parse(quote! {
+        #[allow(
+            clippy::approx_constant,
+            clippy::too_many_lines,
+            clippy::unreadable_literal,
+            clippy::similar_names,
+            clippy::too_many_arguments,
+            clippy::wildcard_imports
+        )]
+        mod kernels {
+            use super::*;
+        }
+    })?
+    .items
+    .pop()
+    {
+        Some(syn::Item::Mod(m)) => m,
+        _ => unreachable!("the tokens are a module"),
+    };
+    if let Some((_, items)) = &mut kernels_mod.content {
+        items.extend(kernel_fns.into_iter().flatten());
+    }
+    file.items.push(syn::Item::Mod(kernels_mod));
+    file.items.extend(
+        parse(quote!(
+            pub use kernels::*;
+        ))?
+        .items,
+    );
     file.items.extend(parse(tail)?.items);
     let body = prettyplease::unparse(&file);
     let header = format!(
@@ -422,6 +459,71 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         emitted.len()
     );
     Ok((header + &body, emitted))
+}
+
+/// The modules of index constants, `q::BETA1` and the like (the scheme is in
+/// the docs of [`crate::topology`]): each name in SCREAMING_SNAKE with its
+/// position, documented with the file's `doc`.
+fn index_modules(topo: &Topology) -> TokenStream {
+    // Entries: (name as written, doc, index); a row is named `constraint.component`.
+    let module = |name: &str, doc: &str, entries: Vec<(String, String, usize)>| {
+        let name = format_ident!("{}", name);
+        let doc = doc_attrs(doc);
+        let constants = entries.into_iter().map(|(n, text, i)| {
+            let c = format_ident!("{}", n.replace('.', "_").to_uppercase());
+            let text = if text.is_empty() { format!("`{n}`.") } else { format!("`{n}`: {text}") };
+            let doc = doc_attrs(&text);
+            let i = Literal::usize_unsuffixed(i);
+            quote!(#doc pub const #c: usize = #i;)
+        });
+        quote! {
+            #doc
+            pub mod #name {
+                #(#constants)*
+            }
+        }
+    };
+    let with_unit = |d: &crate::topology::Declared| if d.unit.is_empty() { d.doc.clone() } else { format!("{} [{}]", d.doc, d.unit) };
+    let coordinates = topo.coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
+    let inputs = topo.inputs.iter().enumerate().map(|(i, c)| (c.name.clone(), with_unit(c), i)).collect();
+    let parameters = topo.parameters.iter().enumerate().map(|(i, c)| (c.name.clone(), with_unit(c), i)).collect();
+    let bodies = topo.bodies.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
+    let points = topo.points.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
+    let mut first = 0;
+    let mut constraints = Vec::new();
+    let mut rows = Vec::new();
+    for c in &topo.constraints {
+        constraints.push((c.name.clone(), c.doc.clone(), first));
+        for (k, &axis) in c.components.iter().enumerate() {
+            let axis = ["x", "y", "z"][axis];
+            let doc = if c.doc.is_empty() {
+                format!("the {axis} row of `{}`.", c.name)
+            } else {
+                format!("the {axis} row of `{}`, {}", c.name, c.doc)
+            };
+            rows.push((format!("{}.{axis}", c.name), doc, first + k));
+        }
+        first += c.components.len();
+    }
+    [
+        module(
+            "q",
+            "Indices into q, the generalized coordinates (and into q̇, the generalized forces, the columns of T and C_q): `q[q::NAME]`.",
+            coordinates,
+        ),
+        module("u", "Indices into u, the inputs (and into u̇, the columns of C_u): `u[u::NAME]`.", inputs),
+        module("param", "Indices into `Model::to_array` and `PARAMETERS`.", parameters),
+        module(
+            "body",
+            "Indices into `BODIES`: the CoM of body `b` is `x[3 * b..3 * b + 3]`, its frame `rotations[b]`, `origins[b]`.",
+            bodies,
+        ),
+        module("point", "Indices into `POINTS`: point `i` is `p[3 * i..3 * i + 3]` of the point kernels.", points),
+        module("constraint", "The first row of C of each constraint (its rows follow, one per component).", constraints),
+        module("constraint_row", "Each row of C: the constraint's name and its component (`HAND_X` is the x row of `hand`).", rows),
+    ]
+    .into_iter()
+    .collect()
 }
 
 /// `DESCRIPTION`, as a tree: a few hundred lines of struct literals.
@@ -507,4 +609,172 @@ fn description(topo: &Topology, d: &Derived, emitted: &[EmittedKernel], rt: &Run
     let value = ast::struct_lit(info("ModelDescription"), fields, true);
     let attrs = ast::docs("Names, tree, kernels and operation counts of this model.").collect();
     ast::public_const(attrs, "DESCRIPTION", ast::type_path(info("ModelDescription")), value)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Options, generate};
+
+    /// Two links, two points and two constraints whose row names come close:
+    /// `hold` (rows x, z) and `hold_x` (row y).
+    const LINKS: &str = r#"
+name = "links"
+coordinates = [{ name = "a", doc = "the first hinge" }, "b"]
+
+[parameters]
+l = { doc = "link length", unit = "m", default = 1.0 }
+m = 2.0
+
+[inputs]
+s = { doc = "target", unit = "m" }
+
+[[bodies]]
+name = "first"
+doc = "the first link"
+parent = "ground"
+rotations = [["z", "a"]]
+com = ["l/2", 0, 0]
+mass = "m"
+
+[[bodies]]
+name = "second"
+parent = "first"
+joint = ["l", 0, 0]
+rotations = [["z", "b"]]
+com = ["l/2", 0, 0]
+mass = "m"
+
+[[points]]
+name = "elbow"
+body = "second"
+at = [0, 0, 0]
+
+[[points]]
+name = "tip"
+doc = "the free end"
+body = "second"
+at = ["l", 0, 0]
+
+[[constraints]]
+name = "hold"
+doc = "the tip on the line"
+point = "tip"
+target = ["s", 0, 0]
+components = "xz"
+
+[[constraints]]
+name = "hold_x"
+point = "elbow"
+target = [0, "s", 0]
+components = "y"
+"#;
+
+    /// The constants of `pub mod <module>` of `code`, as (name, value, doc).
+    fn constants(code: &str, module: &str) -> Vec<(String, usize, String)> {
+        let file = syn::parse_file(code).unwrap();
+        let m = file
+            .items
+            .iter()
+            .find_map(|i| match i {
+                syn::Item::Mod(m) if m.ident == module && matches!(m.vis, syn::Visibility::Public(_)) => Some(m),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("no `pub mod {module}`"));
+        let doc = |attrs: &[syn::Attribute]| -> String {
+            attrs
+                .iter()
+                .filter_map(|a| match &a.meta {
+                    syn::Meta::NameValue(nv) if nv.path.is_ident("doc") => match &nv.value {
+                        syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(s), .. }) => Some(s.value().trim().to_owned()),
+                        _ => None,
+                    },
+                    _ => None,
+                })
+                .collect()
+        };
+        assert!(!doc(&m.attrs).is_empty(), "`{module}` has no doc");
+        m.content
+            .as_ref()
+            .map(|(_, items)| {
+                items
+                    .iter()
+                    .map(|i| match i {
+                        syn::Item::Const(c) => {
+                            let syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(v), .. }) = &*c.expr else { panic!("not a number") };
+                            (c.ident.to_string(), v.base10_parse().unwrap(), doc(&c.attrs))
+                        }
+                        _ => panic!("`{module}` holds more than constants"),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    fn named(v: &[(String, usize, String)]) -> Vec<(&str, usize)> {
+        v.iter().map(|(n, i, _)| (n.as_str(), *i)).collect()
+    }
+
+    #[test]
+    fn every_name_has_its_index_constant_with_its_doc() {
+        let code = generate("links.toml", LINKS, &Options::default()).unwrap().content;
+        let q = constants(&code, "q");
+        assert_eq!(named(&q), [("A", 0), ("B", 1)]);
+        assert_eq!((q[0].2.as_str(), q[1].2.as_str()), ("`a`: the first hinge", "`b`."));
+        let u = constants(&code, "u");
+        assert_eq!(named(&u), [("S", 0)]);
+        assert_eq!(u[0].2, "`s`: target [m]");
+        let p = constants(&code, "param");
+        assert_eq!(named(&p), [("L", 0), ("M", 1)]);
+        assert_eq!(p[0].2, "`l`: link length [m]");
+        let b = constants(&code, "body");
+        assert_eq!(named(&b), [("FIRST", 0), ("SECOND", 1)]);
+        assert_eq!(b[0].2, "`first`: the first link");
+        assert_eq!(named(&constants(&code, "point")), [("ELBOW", 0), ("TIP", 1)]);
+        // First rows, and each row as `constraint.component`: `hold`'s row x and
+        // the constraint `hold_x` are two constants of two modules.
+        assert_eq!(named(&constants(&code, "constraint")), [("HOLD", 0), ("HOLD_X", 2)]);
+        let rows = constants(&code, "constraint_row");
+        assert_eq!(named(&rows), [("HOLD_X", 0), ("HOLD_Z", 1), ("HOLD_X_Y", 2)]);
+        assert_eq!(rows[1].2, "`hold.z`: the z row of `hold`, the tip on the line");
+        assert_eq!(rows[2].2, "`hold_x.y`: the y row of `hold_x`.");
+        // The constants agree with the name lists they index.
+        assert!(code.contains(r#"pub const CONSTRAINT_ROWS: [&str; NC] = ["hold.x", "hold.z", "hold_x.y"];"#), "{code}");
+        assert!(code.contains(r#"pub const POINTS: [&str; 2] = ["elbow", "tip"];"#), "{code}");
+    }
+
+    #[test]
+    fn a_model_without_inputs_or_constraints_has_empty_index_modules() {
+        let code = generate("pendulum.toml", include_str!("../../tests/data/pendulum.toml"), &Options::default()).unwrap().content;
+        assert!(constants(&code, "u").is_empty());
+        assert!(constants(&code, "constraint").is_empty() && constants(&code, "constraint_row").is_empty());
+        assert_eq!(named(&constants(&code, "q")), [("PHI", 0)]);
+    }
+
+    #[test]
+    fn the_kernels_share_one_allow_in_a_module_of_their_own() {
+        let code = generate("links.toml", LINKS, &Options::default()).unwrap().content;
+        assert_eq!(code.matches("#[allow(").count(), 1, "{code}");
+        let file = syn::parse_file(&code).unwrap();
+        // No function at the top: the kernels are in `mod kernels`, re-exported.
+        assert!(!file.items.iter().any(|i| matches!(i, syn::Item::Fn(_))));
+        let kernels = file
+            .items
+            .iter()
+            .find_map(|i| match i {
+                syn::Item::Mod(m) if m.ident == "kernels" => Some(m),
+                _ => None,
+            })
+            .expect("mod kernels");
+        assert!(kernels.attrs.iter().any(|a| a.path().is_ident("allow")));
+        let public = kernels
+            .content
+            .as_ref()
+            .unwrap()
+            .1
+            .iter()
+            .filter(|i| matches!(i, syn::Item::Fn(f) if matches!(f.vis, syn::Visibility::Public(_))))
+            .count();
+        assert_eq!(public, crate::kernels::KERNELS.len());
+        assert!(code.contains("\npub use kernels::*;\n"));
+    }
 }
