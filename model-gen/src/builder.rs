@@ -14,7 +14,9 @@
 //! }
 //! ```
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use crate::error::Error;
 use crate::{GeneratedFile, Options, generate};
@@ -66,6 +68,10 @@ impl Config {
     /// Generates the code of the topology file at `path` (relative to the
     /// crate, in a build script) and writes `<model name>.rs` to the output
     /// directory, unless an identical file is there already. Returns the path written.
+    ///
+    /// Two files whose models have one `name` would write one output file:
+    /// the second is an [`Error::SameModelName`] that names both (whichever
+    /// `Config` of the build script compiles it).
     pub fn compile(&self, path: impl AsRef<Path>) -> Result<PathBuf, Error> {
         let path = path.as_ref();
         if self.rerun_if_changed {
@@ -76,18 +82,22 @@ impl Config {
             path: path.to_owned(),
             source,
         })?;
-        let file = generate(&display_name(path), &source, &self.options)?;
-        self.write(&file)
+        let name = display_name(path);
+        let file = generate(&name, &source, &self.options)?;
+        self.write(&name, &file)
     }
 
     /// Like [`compile`](Self::compile), from a topology held in memory (a
     /// template filled in by the build script); `name` names it in messages and in the header.
     pub fn compile_str(&self, name: &str, source: &str) -> Result<PathBuf, Error> {
         let file = generate(name, source, &self.options)?;
-        self.write(&file)
+        self.write(name, &file)
     }
 
-    fn write(&self, file: &GeneratedFile) -> Result<PathBuf, Error> {
+    /// Writes `file`, generated from the source named `source`, unless another
+    /// source of this process wrote the same path before
+    /// ([`Error::SameModelName`]: two models of one `name`).
+    fn write(&self, source: &str, file: &GeneratedFile) -> Result<PathBuf, Error> {
         let dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR")
@@ -95,8 +105,31 @@ impl Config {
                 .ok_or_else(|| Error::Config("OUT_DIR is not set: call from a build script, or set Config::out_dir".into()))?,
         };
         let target = dir.join(&file.file_name);
+        claim(&target, &file.model, source)?;
         write_file_if_changed(&target, file.content.as_bytes())?;
         Ok(target)
+    }
+}
+
+/// The output files written by this process, each with the source it came
+/// from. A build script is one process, and its `Config`s all write to one
+/// `OUT_DIR`; so the record is the process's, not one `Config`'s, and two
+/// `Config`s cannot write one file from two models unnoticed either.
+static WRITTEN: Mutex<BTreeMap<PathBuf, String>> = Mutex::new(BTreeMap::new());
+
+/// Records that `source` writes `target`: an error if another source did.
+/// The same source may be generated again (it rewrites its own file).
+fn claim(target: &Path, model: &str, source: &str) -> Result<(), Error> {
+    let mut written = WRITTEN.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    match written.get(target) {
+        Some(first) if first != source => {
+            Err(Error::SameModelName { model: model.to_owned(), first: first.clone(), second: source.to_owned(), path: target.to_owned() })
+        }
+        Some(_) => Ok(()),
+        None => {
+            written.insert(target.to_owned(), source.to_owned());
+            Ok(())
+        }
     }
 }
 
@@ -125,4 +158,48 @@ fn display_name(path: &Path) -> String {
         _ => path,
     };
     rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Config;
+    use crate::Error;
+
+    /// A one-body pendulum with parameter defaults, shared by the crate's tests.
+    const PENDULUM: &str = include_str!("../tests/data/pendulum.toml");
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("model-gen-builder-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn two_models_of_one_name_are_an_error_naming_both_files() {
+        let dir = scratch("same-name");
+        let mut config = Config::new();
+        config.out_dir(&dir).emit_rerun_if_changed(false);
+        let path = config.compile_str("models/pendulum.toml", PENDULUM).unwrap();
+        assert_eq!(path, dir.join("pendulum.rs"));
+        // The same source again rewrites its own file.
+        config.compile_str("models/pendulum.toml", PENDULUM).unwrap();
+        let first = std::fs::read_to_string(&path).unwrap();
+
+        // Another file with the same `name`, through another `Config` too.
+        let other = PENDULUM.replace("m = 2.0", "m = 3.0");
+        let mut second = Config::new();
+        second.out_dir(&dir).emit_rerun_if_changed(false);
+        let err = second.compile_str("models/heavy_pendulum.toml", &other).unwrap_err();
+        let Error::SameModelName { model, first: a, second: b, path: p } = &err else { panic!("{err}") };
+        assert_eq!((model.as_str(), a.as_str(), b.as_str(), p), ("pendulum", "models/pendulum.toml", "models/heavy_pendulum.toml", &path));
+        let message = err.to_string();
+        assert!(message.contains("`models/pendulum.toml` and `models/heavy_pendulum.toml` both define the model `pendulum`"), "{message}");
+        assert!(message.contains("another `name`"), "{message}");
+        // And the first file stays as it was.
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), first);
+
+        // In another directory the name is free.
+        let elsewhere = scratch("same-name-elsewhere");
+        second.out_dir(&elsewhere).compile_str("models/heavy_pendulum.toml", &other).unwrap();
+    }
 }

@@ -115,6 +115,22 @@ pub enum Error {
     /// A setting of the builder is missing or wrong.
     #[error("{0}")]
     Config(String),
+    /// Two topology files of one build name their models alike, so both would
+    /// be written to the same `<name>.rs` and the last would silently win.
+    #[error(
+        "error: `{first}` and `{second}` both define the model `{model}`, and both would be written to `{}`\n  = help: give one of the two models another `name`",
+        path.display()
+    )]
+    SameModelName {
+        /// The models' name.
+        model: String,
+        /// The file generated first, as named to the generator.
+        first: String,
+        /// The file generated second.
+        second: String,
+        /// The output file both would write.
+        path: PathBuf,
+    },
     /// The emitted Rust did not parse: a bug of the generator, please report it.
     #[error("internal error: the generated code of `{model}` does not parse ({message})")]
     Emit {

@@ -71,6 +71,14 @@
 //! its constraint (`hold_x`'s row x is `HOLD_X_X`, `hold`'s is `HOLD_X`). The
 //! first rows and the rows live in two modules so that a constraint named
 //! `hold_x` cannot meet the row x of `hold`.
+//!
+//! The names stay as written everywhere (the fields of `Model`, the name
+//! lists, `DESCRIPTION`, the locals of the kernels), with one exception: inside
+//! a kernel, a symbol named like one of the kernel's arguments (`m`, `q`, `qd`,
+//! `u`, `ud`, `data`, or an output such as `out`, `x`, `g`, `c`) is bound to
+//! that name with a suffix (`let u_2 = u[0];`, `let g_2 = m.g;`). A local of
+//! the argument's own name would shadow the argument, which the kernel still
+//! reads (`u[1]`) or writes (`g[3] = …`) after the bindings.
 
 mod check;
 mod raw;
