@@ -1,108 +1,63 @@
-//! The hasher of the generator's maps: the multiply-rotate hash of rustc
-//! (`FxHasher`), written here rather than taken as a dependency.
+//! The hash maps of the generator: rustc's multiply-rotate hash (`FxHasher`,
+//! from the `rustc-hash` crate).
 //!
 //! The keys are small and trusted (expression ids, nodes, names from the
 //! topology file), so the DoS resistance of the standard SipHash buys nothing,
 //! and hashing was a visible part of the generation time: hash-consing every
 //! node, the derivative memo tables, and the scheduling of every kernel.
 //!
-//! Each map still starts from a random seed, as the standard maps do, so that
-//! no output can come to depend on the iteration order of a map unnoticed:
-//! generating twice must give the same bytes (`tests/tests/generated_code.rs`).
+//! `rustc_hash::FxBuildHasher` has no seed: every map of every run hashes
+//! alike, so generating twice gives the same bytes even if some output
+//! followed the iteration order of a map. The crate's own unit tests
+//! therefore build every map with a fresh random seed instead
+//! ([`FxBuildHasher`] under `cfg(test)`), and `tests::output_follows_no_map_order`
+//! generates the arm and a chain again and again under those seeds: equal
+//! bytes there mean no map order reaches the output.
 
 use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasher, Hasher, RandomState};
 
-/// A `HashMap` with [`FxHasher`].
+/// A `HashMap` with the Fx hash.
 pub type FxHashMap<K, V> = HashMap<K, V, FxBuildHasher>;
-/// A `HashSet` with [`FxHasher`].
+/// A `HashSet` with the Fx hash.
 pub type FxHashSet<K> = HashSet<K, FxBuildHasher>;
 
-/// Makes the [`FxHasher`]s of one map, all from the map's random seed.
+/// Makes the hashers of one map: `rustc_hash`'s, unseeded.
+#[cfg(not(test))]
+pub type FxBuildHasher = rustc_hash::FxBuildHasher;
+
+/// Makes the hashers of one map, in the crate's unit tests: each map from a
+/// random seed of its own, so that iteration orders differ from map to map
+/// and from run to run.
+#[cfg(test)]
 #[derive(Clone, Debug)]
 pub struct FxBuildHasher {
-    seed: u64,
+    seed: usize,
 }
 
+#[cfg(test)]
 impl Default for FxBuildHasher {
     fn default() -> Self {
-        FxBuildHasher { seed: RandomState::new().hash_one(0u64) }
+        use std::hash::BuildHasher;
+        // The standard library's per-map random keys, as a seed.
+        FxBuildHasher { seed: std::hash::RandomState::new().hash_one(0u64) as usize }
     }
 }
 
-impl BuildHasher for FxBuildHasher {
-    type Hasher = FxHasher;
+#[cfg(test)]
+impl std::hash::BuildHasher for FxBuildHasher {
+    type Hasher = rustc_hash::FxHasher;
 
-    fn build_hasher(&self) -> FxHasher {
-        FxHasher { hash: self.seed }
-    }
-}
-
-/// The hash of rustc: each word rotated into the state, then multiplied.
-#[derive(Clone, Copy, Debug)]
-pub struct FxHasher {
-    hash: u64,
-}
-
-/// An odd constant with its bits well spread (rustc's).
-const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-
-impl FxHasher {
-    #[inline]
-    fn add(&mut self, word: u64) {
-        self.hash = (self.hash.rotate_left(5) ^ word).wrapping_mul(SEED);
-    }
-}
-
-impl Hasher for FxHasher {
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for c in &mut chunks {
-            self.add(u64::from_le_bytes(c.try_into().unwrap_or_else(|_| unreachable!("chunks of 8"))));
-        }
-        let rest = chunks.remainder();
-        if !rest.is_empty() {
-            let mut word = [0u8; 8];
-            word[..rest.len()].copy_from_slice(rest);
-            self.add(u64::from_le_bytes(word));
-        }
-    }
-
-    #[inline]
-    fn write_u8(&mut self, i: u8) {
-        self.add(u64::from(i));
-    }
-
-    #[inline]
-    fn write_u16(&mut self, i: u16) {
-        self.add(u64::from(i));
-    }
-
-    #[inline]
-    fn write_u32(&mut self, i: u32) {
-        self.add(u64::from(i));
-    }
-
-    #[inline]
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-
-    #[inline]
-    fn write_usize(&mut self, i: usize) {
-        self.add(i as u64);
-    }
-
-    #[inline]
-    fn finish(&self) -> u64 {
-        self.hash
+    fn build_hasher(&self) -> rustc_hash::FxHasher {
+        rustc_hash::FxHasher::with_seed(self.seed)
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::FxHashMap;
+    use std::hash::BuildHasher;
+
+    use super::{FxBuildHasher, FxHashMap};
+    use crate::{Options, generate};
 
     #[test]
     fn maps_find_what_they_hold() {
@@ -112,5 +67,33 @@ mod tests {
         }
         assert!((0..1000).all(|i| m[&format!("t{i}")] == i));
         assert_eq!(m.get("t1000"), None);
+    }
+
+    #[test]
+    fn each_map_of_the_tests_has_its_own_seed() {
+        // Were the seeds equal, the determinism test below would prove nothing.
+        let hashes: Vec<u64> = (0..8).map(|_| FxBuildHasher::default().hash_one("alpha1")).collect();
+        assert!(hashes.windows(2).any(|w| w[0] != w[1]), "{hashes:?}");
+        // And iteration orders differ with them.
+        let order = |_| -> Vec<u32> {
+            let m: FxHashMap<u32, ()> = (0..64).map(|k| (k, ())).collect();
+            m.keys().copied().collect()
+        };
+        let orders: Vec<Vec<u32>> = (0..8).map(order).collect();
+        assert!(orders.windows(2).any(|w| w[0] != w[1]));
+    }
+
+    #[test]
+    fn output_follows_no_map_order() {
+        let arm = include_str!("../../arm-dynamics/models/driver_arm.toml");
+        let first = generate("models/driver_arm.toml", arm, &Options::default()).unwrap().content;
+        for _ in 0..3 {
+            assert!(generate("models/driver_arm.toml", arm, &Options::default()).unwrap().content == first);
+        }
+        let four_bar = include_str!("../../tests/models/four_bar.toml");
+        let first = generate("four_bar.toml", four_bar, &Options::default()).unwrap().content;
+        for _ in 0..3 {
+            assert!(generate("four_bar.toml", four_bar, &Options::default()).unwrap().content == first);
+        }
     }
 }
