@@ -38,8 +38,10 @@ fn the_compiled_model_comes_from_the_current_file() {
 
 #[test]
 fn generation_is_deterministic() {
-    // Every generation uses fresh hash maps with fresh random seeds, so equal
-    // bytes mean no map iteration order reaches the output.
+    // Generating again gives the same bytes. The maps of a normal build hash
+    // without a seed (rustc-hash), so this alone would not see an output that
+    // follows a map's iteration order: model-gen's unit tests, whose maps each
+    // get a random seed, check that (`hash::tests::output_follows_no_map_order`).
     let src = arm_source();
     let first = generate("models/driver_arm.toml", &src, &Options::default()).unwrap().content;
     for _ in 0..3 {
@@ -71,20 +73,21 @@ fn kernels_are_straight_line_code() {
     let body_of = |signature: &str| -> Option<&str> {
         let start = fixture.find(signature)?;
         let f = &fixture[start..];
-        // The body ends at the first closing brace in column 0 (or is `{}` for an empty output).
-        let end = [f.find("\n}\n"), f.find("{}\n")].into_iter().flatten().min().expect("function end");
+        // The kernels are the items of `mod kernels`, indented once: the body ends
+        // at the first closing brace in column 4 (or is `{}` for an empty output).
+        let end = [f.find("\n    }\n"), f.find("{}\n")].into_iter().flatten().min().expect("function end");
         Some(&f[..end])
     };
     let mut kernels = 0;
     for k in arm_dynamics::model::generated::Model::DESCRIPTION.kernels {
         let name = k.name;
-        let body = match body_of(&format!("\nfn {name}_with(")) {
+        let body = match body_of(&format!("\n    fn {name}_with(")) {
             Some(body) => {
-                let dispatch = body_of(&format!("\npub fn {name}(")).expect("the dispatcher");
+                let dispatch = body_of(&format!("\n    pub fn {name}(")).expect("the dispatcher");
                 assert!(dispatch.contains("::model_runtime::trig::Avx2::detect()") && dispatch.matches("if ").count() == 1, "{dispatch}");
                 body
             }
-            None => body_of(&format!("\npub fn {name}(")).unwrap_or_else(|| panic!("kernel `{name}` not found")),
+            None => body_of(&format!("\n    pub fn {name}(")).unwrap_or_else(|| panic!("kernel `{name}` not found")),
         };
         kernels += 1;
         for banned in
@@ -94,4 +97,25 @@ fn kernels_are_straight_line_code() {
         }
     }
     assert_eq!(kernels, arm_dynamics::model::generated::Model::DESCRIPTION.kernels.len());
+}
+
+/// The index constants of the compiled arm against its name lists: each names
+/// the entry it indexes.
+#[test]
+fn the_arm_names_its_indices() {
+    use arm_dynamics::model::generated::{self as arm, body, constraint, constraint_row, param, point, q, u};
+    let coordinates = [q::ALPHA1, q::ALPHA4, q::BETA1, q::BETA2, q::BETA3, q::BETA4, q::GAMMA2, q::GAMMA3];
+    assert_eq!(coordinates.map(|i| arm::COORDINATES[i]), ["alpha1", "alpha4", "beta1", "beta2", "beta3", "beta4", "gamma2", "gamma3"]);
+    assert_eq!(arm::INPUTS[u::THETA], "theta");
+    assert_eq!([param::L1, param::R_SW, param::G].map(|i| arm::PARAMETERS[i]), ["l1", "r_sw", "g"]);
+    let model = arm_dynamics::model::params::Params::default().model();
+    assert_eq!(model.to_array()[param::R_SW], model.r_sw);
+    assert_eq!([body::GIRDLE, body::FOREARM_R, body::UPPER_ARM_L].map(|i| arm::BODIES[i]), ["girdle", "forearm_r", "upper_arm_l"]);
+    assert_eq!([point::HAND_R, point::HAND_L, point::ELBOW_R, point::ELBOW_L].map(|i| arm::POINTS[i]), arm::POINTS);
+    assert_eq!((constraint::HAND_R, constraint::HAND_L), (0, 3));
+    assert_eq!([constraint_row::HAND_R_X, constraint_row::HAND_L_Z].map(|i| arm::CONSTRAINT_ROWS[i]), ["hand_r.x", "hand_l.z"]);
+    // Every coordinate carries the doc of the topology file.
+    let fixture = std::fs::read_to_string(FIXTURE).unwrap();
+    assert!(fixture.contains("    /// `beta1`: right shoulder flexion"), "no doc on q::BETA1");
+    assert!(fixture.contains("    /// `gamma3`: left humeral rotation"), "no doc on q::GAMMA3");
 }
