@@ -127,7 +127,7 @@ fn kernels(c: &mut Criterion) {
             black_box((&mut cc, &mut c_q));
         },
         |s| {
-            ncc = black_box(r).constraints_and_jacobian(&s.nq, s.u[0]);
+            ncc = black_box(r).constraints_and_jacobian(&s.nq, s.u[arm::u::THETA]);
             black_box(&mut ncc);
         },
     );
@@ -172,7 +172,7 @@ fn kernels(c: &mut Criterion) {
             black_box(&mut data);
         },
         |s| {
-            ndata = black_box(r).combined(&s.nq, &s.nqd, s.u[0]);
+            ndata = black_box(r).combined(&s.nq, &s.nqd, s.u[arm::u::THETA]);
             black_box(&mut ndata);
         },
     );

@@ -192,7 +192,7 @@ const TOOLS: [Tool; 2] = [
 
 /// A tool's outputs of `kernel` at `s`, in the order of [`rust_outputs`].
 fn tool_outputs(tool: &Tool, kernel: &str, p: &[f64; 21], s: &State) -> Outputs {
-    let theta = s.u[0];
+    let theta = s.u[arm::u::THETA];
     match kernel {
         "com" => {
             let (mut x, mut t) = ([f64::NAN; 15], [[f64::NAN; 8]; 15]);
@@ -416,11 +416,11 @@ fn main() {
         let newton_iterations = rust_newton_sweep(&m, &start.q, &legs, Some(&mut same_algorithm));
         let mut worst = 0.0f64;
         for (k, ((a, b), n)) in ours.iter().zip(&theirs).zip(&same_algorithm).enumerate() {
-            for i in 0..8 {
+            for i in 0..arm::NQ {
                 let d = (n[i] - b[i]).abs();
                 assert!(d <= POSTURE_AGREE, "posture {k}: q[{i}] {} (Rust Newton) against {} (newton.c), difference {d:e}", n[i], b[i]);
             }
-            for i in 0..8 {
+            for i in 0..arm::NQ {
                 let d = (a[i] - b[i]).abs();
                 assert!(d <= POSTURE_AGREE, "posture {k}: q[{i}] {} (Rust) against {} (newton.c), difference {d:e}", a[i], b[i]);
                 worst = worst.max(d);
@@ -544,11 +544,11 @@ fn kernels(c: &mut Criterion, m: &Model, p: &[f64; 21], s: &[State]) {
             black_box(&mut r);
         },
         |s| {
-            casadi::constraints(black_box(p), &s.q, &s.qd, s.u[0], &mut rc.0, &mut rc.1, &mut rc.2);
+            casadi::constraints(black_box(p), &s.q, &s.qd, s.u[arm::u::THETA], &mut rc.0, &mut rc.1, &mut rc.2);
             black_box(&mut rc);
         },
         |s| {
-            sympy::constraints(black_box(p), &s.q, &s.qd, s.u[0], &mut rs.0, &mut rs.1, &mut rs.2);
+            sympy::constraints(black_box(p), &s.q, &s.qd, s.u[arm::u::THETA], &mut rs.0, &mut rs.1, &mut rs.2);
             black_box(&mut rs);
         },
     );
@@ -583,11 +583,11 @@ fn kernels(c: &mut Criterion, m: &Model, p: &[f64; 21], s: &[State]) {
             black_box(&mut data);
         },
         |s| {
-            casadi::evaluate(black_box(p), &s.q, &s.qd, s.u[0], &mut ce);
+            casadi::evaluate(black_box(p), &s.q, &s.qd, s.u[arm::u::THETA], &mut ce);
             black_box(&mut ce);
         },
         |s| {
-            sympy::evaluate(black_box(p), &s.q, &s.qd, s.u[0], &mut se);
+            sympy::evaluate(black_box(p), &s.q, &s.qd, s.u[arm::u::THETA], &mut se);
             black_box(&mut se);
         },
     );
@@ -605,11 +605,11 @@ fn kernels(c: &mut Criterion, m: &Model, p: &[f64; 21], s: &[State]) {
             black_box(&mut rn);
         },
         |s| {
-            casadi::newton_kernel(black_box(p), &s.q, s.u[0], &mut cn.0, &mut cn.1);
+            casadi::newton_kernel(black_box(p), &s.q, s.u[arm::u::THETA], &mut cn.0, &mut cn.1);
             black_box(&mut cn);
         },
         |s| {
-            sympy::newton_kernel(black_box(p), &s.q, s.u[0], &mut sn.0, &mut sn.1);
+            sympy::newton_kernel(black_box(p), &s.q, s.u[arm::u::THETA], &mut sn.0, &mut sn.1);
             black_box(&mut sn);
         },
     );

@@ -18,6 +18,7 @@
 use std::hint::black_box;
 
 use arm_dynamics::experiments::study::SETTINGS;
+use arm_dynamics::model::generated::{q, u};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
 use arm_dynamics::model::statics::statics;
@@ -33,7 +34,7 @@ fn thesis_sweep(arm: &Arm, angles: &[f64]) -> f64 {
     let mut sum = 0.0;
     arm.sweep(angles, |swa, r| -> Result<(), ()> {
         if let Ok(q) = r {
-            sum += statics(&arm.params, &arm.model, q, swa, &mut data).tau[2];
+            sum += statics(&arm.params, &arm.model, q, swa, &mut data).tau[q::BETA1];
         }
         Ok(())
     })
@@ -47,7 +48,7 @@ fn posture_sweep(arm: &Arm, angles: &[f64]) -> f64 {
     let mut sum = 0.0;
     arm.sweep(angles, |_, r| -> Result<(), ()> {
         if let Ok(q) = r {
-            sum += q[2];
+            sum += q[q::BETA1];
         }
         Ok(())
     })
@@ -84,7 +85,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 k = (k + 1) % (solved.len() - 1);
                 let mut s = solved[k];
-                let target = solved[k + 1].u[0];
+                let target = solved[k + 1].u[u::THETA];
                 let info = cont.advance(&mut s, black_box(target));
                 black_box((s, info))
             })
@@ -101,7 +102,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 k = (k + 1) % (solved.len() - 1);
                 let mut s = solved[k];
-                let info = cont.advance(&mut s, black_box(solved[k + 1].u[0]));
+                let info = cont.advance(&mut s, black_box(solved[k + 1].u[u::THETA]));
                 black_box((statics(&arm.params, &arm.model, &s.q, angles[k + 1], &mut data), info))
             })
         });

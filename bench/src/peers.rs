@@ -184,7 +184,7 @@ tool!(
 );
 
 /// Newton (`newton.c`) on the CasADi kernel (f) at `theta` from `q`, which
-/// is overwritten with the solution (q[0], q[1] held): dense 6 × 6 LU with
+/// is overwritten with the solution (α1 and α4 held): dense 6 × 6 LU with
 /// partial pivoting, no line search, until ‖C‖∞ ≤ `tol`. The iterations, or
 /// `None` if it failed within `max_iter`.
 pub fn newton_posture(p: &[f64; 21], q: &mut [f64; 8], theta: f64, tol: f64, max_iter: i32) -> Option<usize> {

@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 
 use arm_dynamics::experiments::manoeuvre::{Manoeuvre, ManoeuvreError};
 use arm_dynamics::experiments::rig::{self, Excitation, Preload, Rig, RigSample, WHEEL};
-use arm_dynamics::model::generated::{NC, NQ, NU, NX};
+use arm_dynamics::model::generated::{NC, NQ, NU, NX, u};
 use arm_dynamics::model::impedance::Impedance;
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::{Arm, FREE};
@@ -98,8 +98,8 @@ fn linearised_admittance_three_ways() {
         let a = rig.admittance(&arm).unwrap();
         let q = arm.posture(swa).unwrap();
         let u = [f64::to_radians(swa)];
-        let t = posture_tangent(&arm.model, &FREE, &q, &u, 0, &Default::default()).unwrap();
-        for k in 0..6 {
+        let t = posture_tangent(&arm.model, &FREE, &q, &u, u::THETA, &Default::default()).unwrap();
+        for k in 0..FREE.len() {
             assert!((t[k] - a.mode[k]).abs() < 1e-9 * t[k].abs().max(1.0), "mode {k} at {swa}°: {} vs {}", a.mode[k], t[k]);
         }
         let mut v = [0.0; NQ];
@@ -143,8 +143,8 @@ fn preload_stiffness_matches_the_path_derivative() {
         let mut t = Terms::default();
         sys.terms(0.0, &z, &[0.0; 7], &mut t);
         let u = [deg.to_radians()];
-        let tan = posture_tangent(&arm.model, &FREE, &q, &u, 0, &Default::default()).unwrap();
-        (0..6).map(|k| tan[k] * t.force[k]).sum::<f64>() + t.force[WHEEL]
+        let tan = posture_tangent(&arm.model, &FREE, &q, &u, u::THETA, &Default::default()).unwrap();
+        (0..FREE.len()).map(|k| tan[k] * t.force[k]).sum::<f64>() + t.force[WHEEL]
     };
     assert!(force_at(swa).abs() < 1e-9, "an equilibrium: F = {}", force_at(swa));
     let h = 1e-3;
@@ -239,7 +239,7 @@ fn manoeuvre_inverse_dynamics() {
     }
     impl Loads<NQ, NU> for Applied {
         fn inputs(&self, t: f64, u: &mut [f64; NU], ud: &mut [f64; NU], udd: &mut [f64; NU]) {
-            (u[0], ud[0], udd[0]) = self.path.path(t);
+            (u[u::THETA], ud[u::THETA], udd[u::THETA]) = self.path.path(t);
         }
         fn forces(&self, _: f64, _: &[f64; NQ], _: &[f64; NQ], _: &[f64; NU], _: &[f64; NU], on_q: &mut [f64; NQ], _: &mut [f64; NU]) {
             *on_q = self.tau;
@@ -315,7 +315,7 @@ fn rig_potential_is_gravity_plus_springs() {
         })
         .sum();
     assert!(l.bias != 0.0 && springs != 0.0, "both parts are exercised");
-    let want = arm.model.potential_energy(&c.q) + springs - l.bias * c.u[0];
+    let want = arm.model.potential_energy(&c.q) + springs - l.bias * c.u[u::THETA];
     let v = sys.potential(0.0, &z).unwrap();
     assert!((v - want).abs() < 1e-12 * want.abs().max(1.0), "{v} vs {want}");
 }

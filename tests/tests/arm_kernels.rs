@@ -2,7 +2,7 @@
 //! rotation chains, central differences at 1e-7, second formulations) and the
 //! potential check (V, −∂V/∂q = Q_g, K_g = ∂Q_g/∂q), and the symmetry of the two arms.
 
-use arm_dynamics::model::generated::{self as arm, NPX, NQ};
+use arm_dynamics::model::generated::{self as arm, NPX, NQ, point, q};
 use tests::check::{self, assert_close};
 use tests::conformance::{EXACT_TOL, check_model};
 use tests::reference::Reference;
@@ -23,15 +23,16 @@ fn the_two_arms_are_mirror_images() {
     for (q, _) in check::states::<NQ>(7, 50) {
         // Right arm angles (α1, β1, β2, γ2) → left arm (−α1, β1, β2, −γ2).
         let mut mirrored = q;
-        mirrored[1] = -q[0]; // α4
-        mirrored[5] = q[2]; // β4
-        mirrored[4] = q[3]; // β3
-        mirrored[7] = -q[6]; // γ3
+        mirrored[q::ALPHA4] = -q[q::ALPHA1];
+        mirrored[q::BETA4] = q[q::BETA1];
+        mirrored[q::BETA3] = q[q::BETA2];
+        mirrored[q::GAMMA3] = -q[q::GAMMA2];
         let (mut a, mut b) = ([0.0; NPX], [0.0; NPX]);
         arm::point_positions(&m, &q, &mut a);
         arm::point_positions(&m, &mirrored, &mut b);
-        // The left hand (D, points 3..6) of the mirrored posture is the mirror of the right hand (C, 0..3).
-        let want = [a[0], m.l1 - a[1], a[2]];
-        assert_close("mirrored hand", &b[3..6], &want, EXACT_TOL);
+        // The left hand D of the mirrored posture is the mirror of the right hand C.
+        let (c, d) = (3 * point::HAND_R, 3 * point::HAND_L);
+        let want = [a[c], m.l1 - a[c + 1], a[c + 2]];
+        assert_close("mirrored hand", &b[d..d + 3], &want, EXACT_TOL);
     }
 }

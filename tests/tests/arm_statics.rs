@@ -3,7 +3,7 @@
 //! symmetry, and along the branch.
 
 use arm_dynamics::experiments::sweep::{HEADER, Row};
-use arm_dynamics::model::generated::{self as arm, NQ};
+use arm_dynamics::model::generated::{self as arm, NQ, q};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::{Arm, natural_branch};
 use arm_dynamics::model::statics::{JOINTS, statics};
@@ -70,7 +70,7 @@ fn left_and_right_are_mirror_images() {
         let arm = Arm::new(Params::default().with_shoulders(a1, a4));
         for swa in [5.0, 20.0, 40.0, 60.0] {
             let (l, r) = (row_at(&arm, swa), row_at(&arm, -swa));
-            let pairs = [(5, 2, 1.0), (4, 3, 1.0), (7, 6, -1.0), (1, 0, -1.0)];
+            let pairs = [(q::BETA4, q::BETA1, 1.0), (q::BETA3, q::BETA2, 1.0), (q::GAMMA3, q::GAMMA2, -1.0), (q::ALPHA4, q::ALPHA1, -1.0)];
             for (left, right, sign) in pairs {
                 assert_close("mirrored angle", &[l.q[left]], &[sign * r.q[right]], 1e-10);
                 assert_close("mirrored torque", &[l.statics.tau[left]], &[sign * r.statics.tau[right]], 1e-9);

@@ -3,7 +3,7 @@
 //! implementation of `shared/spec/driver-arm.md`): one evaluation at a given
 //! (q, q̇, SWA), to 1e-12 relative.
 
-use arm_dynamics::model::generated::{self as arm, NC, NQ, NX};
+use arm_dynamics::model::generated::{self as arm, NC, NQ, NX, constraint, point, u};
 use tests::check::{assert_close, flat};
 use tests::worked::{self, matrix, num, vector};
 
@@ -40,7 +40,8 @@ fn hands_and_constraints() {
     let r = &worked::values()["eval"]["result"];
     let mut p = [0.0; arm::NPX];
     arm::point_positions(&m, &q, &mut p);
-    assert_close("hands (C, D)", &p[..6], &vector(&r["hands"]), TOL);
+    let hands: Vec<f64> = [point::HAND_R, point::HAND_L].iter().flat_map(|&i| p[3 * i..3 * i + 3].to_vec()).collect();
+    assert_close("hands (C, D)", &hands, &vector(&r["hands"]), TOL);
     let mut c = [0.0; NC];
     let mut c_q = [[0.0; NQ]; NC];
     arm::constraints_and_jacobian(&m, &q, &u, &mut c, &mut c_q);
@@ -72,7 +73,7 @@ fn static_joint_torques() {
     let m = worked::arm_params();
     let (q, _, u) = eval_point();
     let (m_max, theta_max) = (num(&v["params"]["M_max"]), num(&v["params"]["theta_max_deg"]).to_radians());
-    let m_str = m_max * u[0] / theta_max;
+    let m_str = m_max * u[u::THETA] / theta_max;
     let mut qg = [0.0; NQ];
     arm::generalized_gravity(&m, &q, &mut qg);
     let mut c_u = [[0.0; 1]; NC];
@@ -82,11 +83,12 @@ fn static_joint_torques() {
     let mut tau = [0.0; NQ];
     for i in 0..NQ {
         let mut qext = qg[i];
-        for row in 0..6 {
-            // Rows 0..3: the right hand C, rows 3..6: the left hand D (points and constraints alike).
-            let tangent = -c_u[row][0] / m.r_sw;
-            let force = -(m_str / (2.0 * m.r_sw)) * tangent;
-            qext += jp[row][i] * force;
+        for (hand, rows) in [(point::HAND_R, constraint::HAND_R), (point::HAND_L, constraint::HAND_L)] {
+            for k in 0..3 {
+                let tangent = -c_u[rows + k][u::THETA] / m.r_sw;
+                let force = -(m_str / (2.0 * m.r_sw)) * tangent;
+                qext += jp[3 * hand + k][i] * force;
+            }
         }
         tau[i] = -qext;
     }

@@ -9,6 +9,7 @@ use solver::model::{Constraints, MassProperties, Potential};
 use solver::multibody::{Dof, Multibody, NoLoads};
 use solver::newton::NewtonOptions;
 use solver::posture::solve_posture;
+use tests::models::four_bar::q::{Q1, Q2, Q3};
 use tests::models::{four_bar, pendulum};
 
 /// The complete elliptic integral of the first kind, by the arithmetic–geometric mean.
@@ -34,7 +35,7 @@ fn crossings(samples: &[(f64, f64)]) -> Vec<f64> {
 #[test]
 fn generated_pendulum_period_and_energy() {
     let p = pendulum::Model::default();
-    let sys = Multibody::new(&p, [Dof::Coordinate(0)], [0.0], [], [], NoLoads).unwrap();
+    let sys = Multibody::new(&p, [Dof::Coordinate(pendulum::q::PHI)], [0.0], [], [], NoLoads).unwrap();
     let phi0 = 1.0;
     let (mut z, mut zd) = ([phi0], [0.0]);
     let mut samples = Vec::new();
@@ -54,13 +55,15 @@ fn generated_pendulum_period_and_energy() {
 
 /// A closed configuration of the four-bar near crank angle q1.
 fn four_bar_closed(p: &four_bar::Model, q1: f64) -> [f64; 3] {
-    let mut q = [q1, 1.2, 1.9];
-    solve_posture(p, &[1, 2], &mut q, &[], &NewtonOptions::default()).unwrap();
+    let mut q = [0.0; 3];
+    (q[Q1], q[Q2], q[Q3]) = (q1, 1.2, 1.9);
+    solve_posture(p, &[Q2, Q3], &mut q, &[], &NewtonOptions::default()).unwrap();
     q
 }
 
 fn four_bar_system(p: &four_bar::Model) -> Multibody<'_, four_bar::Model, NoLoads, 3, 0, 9, 2, 3> {
-    Multibody::new(p, [Dof::Coordinate(0), Dof::Coordinate(1), Dof::Coordinate(2)], [0.0; 3], [], [], NoLoads).unwrap()
+    // The state is q itself: z[Q1] is q1, and so on.
+    Multibody::new(p, [Dof::Coordinate(Q1), Dof::Coordinate(Q2), Dof::Coordinate(Q3)], [0.0; 3], [], [], NoLoads).unwrap()
 }
 
 /// The closed-loop four-bar swinging under gravity for 10 s: energy conserved
@@ -124,12 +127,12 @@ fn four_bar_linearisation_matches_the_simulation_and_the_path() {
         if reduced_force(mid).signum() == reduced_force(lo).signum() { lo = mid } else { hi = mid }
     }
     let q_eq = four_bar_closed(&p, 0.5 * (lo + hi));
-    let r = linearize(&sys, 0.0, &q_eq, 0, 1e-6).unwrap();
+    let r = linearize(&sys, 0.0, &q_eq, Q1, 1e-6).unwrap();
     assert!(r.residual_acceleration < 1e-9, "{r:?}");
     assert!(r.stiffness > 0.0, "a stable equilibrium: {r:?}");
     // Second formulation: c = −dF/dη with F(η) = v(η)ᵀ Q_g along the closed loop.
     let h = 1e-4;
-    let c_path = -(reduced_force(q_eq[0] + h) - reduced_force(q_eq[0] - h)) / (2.0 * h);
+    let c_path = -(reduced_force(q_eq[Q1] + h) - reduced_force(q_eq[Q1] - h)) / (2.0 * h);
     assert!((r.stiffness - c_path).abs() < 1e-6 * r.stiffness, "{} vs {c_path}", r.stiffness);
     // Third, from the generated kernels directly: J = vᵀ M̄ v and
     // c = −vᵀ K_g v + λ₀ᵀ (∂(C_q v)/∂q) v, with λ₀ the loop's load at rest
@@ -148,10 +151,10 @@ fn four_bar_linearisation_matches_the_simulation_and_the_path() {
     assert!((r.stiffness - c_kernels).abs() < 1e-7 * r.stiffness, "{} vs {c_kernels}", r.stiffness);
     // The simulated small oscillation.
     let amplitude = 1e-3;
-    let (mut z, mut zd) = (four_bar_closed(&p, q_eq[0] + amplitude), [0.0; 3]);
+    let (mut z, mut zd) = (four_bar_closed(&p, q_eq[Q1] + amplitude), [0.0; 3]);
     let mut samples = Vec::new();
     simulate(&sys, 0.0, 10.0, &mut z, &mut zd, &RunOptions::new(Integrator::Rk4 { h: 1e-3 }), |s| {
-        samples.push((s.t, s.z[0] - q_eq[0]));
+        samples.push((s.t, s.z[Q1] - q_eq[Q1]));
         ControlFlow::Continue(())
     })
     .unwrap();

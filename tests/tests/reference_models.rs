@@ -13,9 +13,10 @@ use tests::reference::Reference;
 
 #[test]
 fn pendulum_closed_form() {
+    use pendulum::q::PHI;
     let m = pendulum::Model::default();
     for (q, qd) in check::states::<1>(10, 50) {
-        let (s, c) = q[0].sin_cos();
+        let (s, c) = q[PHI].sin_cos();
         let mut x = [0.0; 3];
         m.com_positions(&q, &mut x);
         assert_close("x", &x, &[-m.l * s, 0.0, -m.l * c], EXACT_TOL);
@@ -24,7 +25,7 @@ fn pendulum_closed_form() {
         assert_close("T", &flat(&t), &[-m.l * c, 0.0, m.l * s], EXACT_TOL);
         let mut g = [0.0; 3];
         m.com_convective(&q, &qd, &mut g);
-        assert_close("g", &g, &[m.l * s * qd[0] * qd[0], 0.0, m.l * c * qd[0] * qd[0]], EXACT_TOL);
+        assert_close("g", &g, &[m.l * s * qd[PHI] * qd[PHI], 0.0, m.l * c * qd[PHI] * qd[PHI]], EXACT_TOL);
         let mut mm = [[0.0; 1]; 1];
         m.mass_matrix(&q, &mut mm);
         assert_close("M", &flat(&mm), &[m.m * m.l * m.l + m.i_yy], EXACT_TOL);
@@ -37,7 +38,7 @@ fn pendulum_closed_form() {
         assert_close("K_g", &flat(&k), &[-m.m * m.g * m.l * c], EXACT_TOL);
         let mut h = [0.0; 1];
         m.inertial_bias(&q, &qd, &mut h);
-        assert!(h[0].abs() < 1e-15, "a single hinge has no velocity-dependent force, found {}", h[0]);
+        assert!(h[PHI].abs() < 1e-15, "a single hinge has no velocity-dependent force, found {}", h[PHI]);
         let mut tip = [0.0; 3];
         m.point_positions(&q, &mut tip);
         assert_close("tip", &tip, &[-2.0 * m.l * s, 0.0, -2.0 * m.l * c], EXACT_TOL);
@@ -49,10 +50,11 @@ fn pendulum_closed_form() {
 
 #[test]
 fn double_pendulum_closed_form() {
+    use double_pendulum::q::{Q1, Q2};
     let p = double_pendulum::Model::default();
     let (l1, l2, m1, m2, g) = (p.l1, p.l2, p.m1, p.m2, p.g);
     for (q, qd) in check::states::<2>(12, 50) {
-        let (c2, s2) = (q[1].cos(), q[1].sin());
+        let (c2, s2) = (q[Q2].cos(), q[Q2].sin());
         let mut mm = [[0.0; 2]; 2];
         p.mass_matrix(&q, &mut mm);
         let m11 = m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2);
@@ -61,13 +63,13 @@ fn double_pendulum_closed_form() {
         let mut h = [0.0; 2];
         p.inertial_bias(&q, &qd, &mut h);
         let k = m2 * l1 * l2 * s2;
-        assert_close("h", &h, &[-k * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), k * qd[0] * qd[0]], EXACT_TOL);
+        assert_close("h", &h, &[-k * (2.0 * qd[Q1] * qd[Q2] + qd[Q2] * qd[Q2]), k * qd[Q1] * qd[Q1]], EXACT_TOL);
         let mut qg = [0.0; 2];
         p.generalized_gravity(&q, &mut qg);
-        let s1 = q[0].sin();
-        let s12 = (q[0] + q[1]).sin();
+        let s1 = q[Q1].sin();
+        let s12 = (q[Q1] + q[Q2]).sin();
         assert_close("Q_g", &qg, &[-(m1 + m2) * g * l1 * s1 - m2 * g * l2 * s12, -m2 * g * l2 * s12], EXACT_TOL);
-        let (c1, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let (c1, c12) = (q[Q1].cos(), (q[Q1] + q[Q2]).cos());
         // Sums of two terms: good relative to the size of the terms.
         let size = (m1 + m2) * g * l1 + m2 * g * l2;
         assert_close_floor("V", &[p.potential_energy(&q)], &[-(m1 + m2) * g * l1 * c1 - m2 * g * l2 * c12], EXACT_TOL, size);

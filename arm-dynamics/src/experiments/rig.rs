@@ -17,15 +17,22 @@ use solver::linearize::{LinearizeError, linearize};
 use solver::model::StaticsData;
 use solver::multibody::{Dof, Loads, Multibody};
 
-use crate::model::generated::{self as arm, NC, NQ, NU, NX};
+use crate::model::generated::{self as arm, NC, NQ, NU, NX, q, u};
 use crate::model::impedance::{Impedance, ImpedanceError};
 use crate::model::posture::{Arm, PostureError};
 use crate::model::statics::{driver_torque, statics_with_torque};
 
 /// The state: the six free arm coordinates, then the wheel.
-pub const DOFS: [Dof; 7] =
-    [Dof::Coordinate(2), Dof::Coordinate(3), Dof::Coordinate(4), Dof::Coordinate(5), Dof::Coordinate(6), Dof::Coordinate(7), Dof::Input(0)];
-/// Where θ is in the state.
+pub const DOFS: [Dof; 7] = [
+    Dof::Coordinate(q::BETA1),
+    Dof::Coordinate(q::BETA2),
+    Dof::Coordinate(q::BETA3),
+    Dof::Coordinate(q::BETA4),
+    Dof::Coordinate(q::GAMMA2),
+    Dof::Coordinate(q::GAMMA3),
+    Dof::Input(u::THETA),
+];
+/// Where θ is in the state: after the six arm coordinates.
 pub const WHEEL: usize = 6;
 /// The rig's wheel inertia J_str [kg·m²] (thesis §3.2, spec §7).
 pub const J_STR: f64 = 0.03;
@@ -114,7 +121,7 @@ impl Loads<NQ, NU> for RigLoads {
         for i in 0..NQ {
             on_q[i] = self.tau0[i] - k[i] * (q[i] - self.q0[i]) - b[i] * qd[i];
         }
-        on_u[0] = self.bias + self.excitation.at(t) - self.wheel_damping * ud[0];
+        on_u[u::THETA] = self.bias + self.excitation.at(t) - self.wheel_damping * ud[u::THETA];
     }
 
     /// ½ Σ K (q − q₀)² − τ₀ · (q − q₀) − bias · θ: the springs and the constant torques.
@@ -125,7 +132,7 @@ impl Loads<NQ, NU> for RigLoads {
                 0.5 * self.impedance.stiffness[i] * d * d - self.tau0[i] * d
             })
             .sum();
-        springs - self.bias * u[0]
+        springs - self.bias * u[u::THETA]
     }
 }
 
@@ -249,7 +256,7 @@ impl Rig {
         let (sys, z0) = self.system(arm, Excitation::None)?;
         let r = linearize(&sys, 0.0, &z0, WHEEL, 1e-6)?;
         let mode: [f64; 6] = std::array::from_fn(|k| r.mode[k]);
-        let c_joints: f64 = DOFS[..6]
+        let c_joints: f64 = DOFS[..WHEEL]
             .iter()
             .zip(&mode)
             .map(|(d, v)| match d {

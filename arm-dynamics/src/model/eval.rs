@@ -3,7 +3,7 @@
 use serde_json::{Map, Value, json};
 use solver::model::{KernelData, StaticsData};
 
-use crate::model::generated::{self as arm, NPX, NQ};
+use crate::model::generated::{self as arm, NPX, NQ, point};
 use crate::model::params::Params;
 use crate::model::statics::statics;
 
@@ -25,7 +25,8 @@ pub fn evaluate(p: &Params, q: &[f64; NQ], qd: &[f64; NQ], swa_deg: f64) -> Valu
     out.insert("x".into(), json!(d.x.to_vec()));
     out.insert("T".into(), json!(flat(&d.t)));
     out.insert("g_conv".into(), json!(d.g.to_vec()));
-    out.insert("hands".into(), json!(pts[..6].to_vec()));
+    let hands: Vec<f64> = [point::HAND_R, point::HAND_L].iter().flat_map(|&i| pts[3 * i..3 * i + 3].to_vec()).collect();
+    out.insert("hands".into(), json!(hands));
     out.insert("C".into(), json!(d.c.to_vec()));
     out.insert("C_q".into(), json!(flat(&d.c_q)));
     out.insert("C_conv".into(), json!(d.c_conv.to_vec()));

@@ -12,7 +12,7 @@
 //! thesis would be several times stiffer. Change them with `--stiffness` and
 //! `--damping`.
 
-use crate::model::generated::NQ;
+use crate::model::generated::{NQ, q};
 
 /// Stiffness [N·m/rad] and damping [N·m·s/rad] of each coordinate's joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,8 +50,15 @@ impl Impedance {
     /// The same values for both arms: [shoulder β, humeral rotation γ, elbow β]
     /// for stiffness and damping. The locked shoulder abductions α get none.
     pub fn symmetric(k: [f64; 3], b: [f64; 3]) -> Self {
-        // q = (α1, α4, β1, β2, β3, β4, γ2, γ3)
-        let spread = |v: [f64; 3]| [0.0, 0.0, v[0], v[2], v[2], v[0], v[1], v[1]];
+        let spread = |[shoulder, rotation, elbow]: [f64; 3]| {
+            let mut per_joint = [0.0; NQ];
+            for (joints, value) in [([q::BETA1, q::BETA4], shoulder), ([q::GAMMA2, q::GAMMA3], rotation), ([q::BETA2, q::BETA3], elbow)] {
+                for j in joints {
+                    per_joint[j] = value;
+                }
+            }
+            per_joint
+        };
         Impedance { stiffness: spread(k), damping: spread(b) }
     }
 

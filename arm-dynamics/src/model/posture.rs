@@ -11,11 +11,11 @@ use solver::newton::NewtonError;
 use solver::posture::{Continuation, ContinuationError, State, solve_posture};
 use solver::sweep::{SweepSummary, sweep};
 
-use crate::model::generated::{self as arm, NPX, NQ, NU};
+use crate::model::generated::{self as arm, NPX, NQ, NU, point, q};
 use crate::model::params::Params;
 
 /// The coordinates the posture solve moves: β1, β2, β3, β4, γ2, γ3 (spec §4).
-pub const FREE: [usize; 6] = [2, 3, 4, 5, 6, 7];
+pub const FREE: [usize; 6] = [q::BETA1, q::BETA2, q::BETA3, q::BETA4, q::GAMMA2, q::GAMMA3];
 
 /// Why no posture is returned.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -75,20 +75,22 @@ impl PostureError {
 pub fn natural_branch(model: &arm::Model, q: &[f64; NQ]) -> bool {
     let half_pi = std::f64::consts::FRAC_PI_2;
     let pi = std::f64::consts::PI;
-    let angles_ok = q[3].abs() < half_pi && q[4].abs() < half_pi && q[6] > -pi && q[6] <= pi && q[7] > -pi && q[7] <= pi;
+    let turn = |gamma: f64| gamma > -pi && gamma <= pi;
+    let angles_ok = q[q::BETA2].abs() < half_pi && q[q::BETA3].abs() < half_pi && turn(q[q::GAMMA2]) && turn(q[q::GAMMA3]);
     if !angles_ok {
         return false;
     }
     let mut p = [0.0; NPX];
     arm::point_positions(model, q, &mut p);
-    // Points: hand_r, hand_l, elbow_r, elbow_l; shoulders A = (0, 0, 0), F = (0, l1, 0).
+    // The shoulders are A = (0, 0, 0) and F = (0, l1, 0).
+    let at = |i: usize| &p[3 * i..3 * i + 3];
     let below = |shoulder: [f64; 3], hand: &[f64], elbow: &[f64]| {
         let d = [hand[0] - shoulder[0], hand[1] - shoulder[1], hand[2] - shoulder[2]];
         let e = [elbow[0] - shoulder[0], elbow[1] - shoulder[1], elbow[2] - shoulder[2]];
         let t = (d[0] * e[0] + d[1] * e[1] + d[2] * e[2]) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         e[2] < t * d[2]
     };
-    below([0.0, 0.0, 0.0], &p[0..3], &p[6..9]) && below([0.0, model.l1, 0.0], &p[3..6], &p[9..12])
+    below([0.0, 0.0, 0.0], at(point::HAND_R), at(point::ELBOW_R)) && below([0.0, model.l1, 0.0], at(point::HAND_L), at(point::ELBOW_L))
 }
 
 /// The posture solver of one parameter set: the kernels, the locked
@@ -111,13 +113,16 @@ impl Arm {
     /// 0.5 rad forward, the forearms straight ahead.
     pub fn initial_guess(&self) -> [f64; NQ] {
         let (a1, a4) = self.params.shoulders();
-        [a1, a4, -0.5, 0.0, 0.0, -0.5, 0.0, 0.0]
+        let mut q = [0.0; NQ];
+        (q[q::ALPHA1], q[q::ALPHA4]) = (a1, a4);
+        (q[q::BETA1], q[q::BETA4]) = (-0.5, -0.5);
+        q
     }
 
     /// The natural posture at θ = 0, where every sweep's branch starts.
     pub fn start(&self) -> Result<State<NQ, NU>, PostureError> {
         let mut q = self.initial_guess();
-        let u = [0.0];
+        let u = [0.0; NU];
         solve_posture(&self.model, &FREE, &mut q, &u, &solver::newton::NewtonOptions::default()).map_err(PostureError::NoStart)?;
         if !natural_branch(&self.model, &q) {
             return Err(PostureError::OffBranchAtStart);
@@ -125,11 +130,11 @@ impl Arm {
         Ok(State { q, u })
     }
 
-    /// Runs `f` with the continuation of this arm along θ (input 0), whose branch test is [`natural_branch`].
+    /// Runs `f` with the continuation of this arm along θ, whose branch test is [`natural_branch`].
     pub fn with_continuation<R>(&self, f: impl FnOnce(&Continuation<'_, arm::Model, NQ, NU, 6>) -> R) -> R {
         let model = &self.model;
         let branch = move |q: &[f64; NQ]| natural_branch(model, q);
-        let cont = Continuation::new(model, FREE, 0).with_branch(&branch);
+        let cont = Continuation::new(model, FREE, arm::u::THETA).with_branch(&branch);
         f(&cont)
     }
 
@@ -183,7 +188,7 @@ mod tests {
         arm::constraints(&arm.model, &s.q, &s.u, &mut c);
         assert!(c.iter().all(|v| v.abs() <= 1e-12), "{c:?}");
         assert!(natural_branch(&arm.model, &s.q));
-        assert_eq!((s.q[0], s.q[1]), arm.params.shoulders());
+        assert_eq!((s.q[q::ALPHA1], s.q[q::ALPHA4]), arm.params.shoulders());
     }
 
     #[test]

@@ -17,18 +17,12 @@
 use solver::model::StaticsData;
 use solver::statics::{PointLoad, Reaction, add_generalized_force, joint_reactions};
 
-use crate::model::generated::{self as arm, NB, NC, NPX, NQ, NU, NX};
+use crate::model::generated::{self as arm, NB, NC, NPX, NQ, NU, NX, body, constraint_row, point, u};
 use crate::model::params::Params;
-
-/// Body indices of `models/driver_arm.toml` (checked by a test against `generated::BODIES`).
-const UPPER_ARM_R: usize = 1;
-const FOREARM_R: usize = 2;
-const UPPER_ARM_L: usize = 3;
-const FOREARM_L: usize = 4;
 
 /// The joints reported, in the order of spec §8: (body whose joint it is, name).
 pub const JOINTS: [(usize, &str); 4] =
-    [(UPPER_ARM_R, "shoulder_r"), (FOREARM_R, "elbow_r"), (UPPER_ARM_L, "shoulder_l"), (FOREARM_L, "elbow_l")];
+    [(body::UPPER_ARM_R, "shoulder_r"), (body::FOREARM_R, "elbow_r"), (body::UPPER_ARM_L, "shoulder_l"), (body::FOREARM_L, "elbow_l")];
 
 /// The static state of the arm at one posture.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -70,11 +64,14 @@ pub fn statics_with_torque(
     arm::statics(model, q, &[swa_deg.to_radians()], data);
     // F = −(M_str / 2r) t̂ with t̂ = −C_θ / r: F = (M_str / 2r²) C_θ.
     let k = m_str / (2.0 * p.r_sw * p.r_sw);
-    let f_rh = [k * data.c_u[0][0], k * data.c_u[1][0], k * data.c_u[2][0]];
-    let f_lh = [k * data.c_u[3][0], k * data.c_u[4][0], k * data.c_u[5][0]];
+    let force = |rows: [usize; 3]| rows.map(|r| k * data.c_u[r][u::THETA]);
+    let f_rh = force([constraint_row::HAND_R_X, constraint_row::HAND_R_Y, constraint_row::HAND_R_Z]);
+    let f_lh = force([constraint_row::HAND_L_X, constraint_row::HAND_L_Y, constraint_row::HAND_L_Z]);
+    // Point i is rows 3i..3i + 3 of the point kernels.
+    let rows = |i: usize| 3 * i..3 * i + 3;
     let mut q_ext = data.gravity;
-    add_generalized_force(&mut q_ext, &data.point_jacobians[0..3], &f_rh);
-    add_generalized_force(&mut q_ext, &data.point_jacobians[3..6], &f_lh);
+    add_generalized_force(&mut q_ext, &data.point_jacobians[rows(point::HAND_R)], &f_rh);
+    add_generalized_force(&mut q_ext, &data.point_jacobians[rows(point::HAND_L)], &f_lh);
     let tau = q_ext.map(|v| -v);
 
     let mut loads = [PointLoad { body: 0, at: [0.0; 3], force: [0.0; 3] }; NB + 2];
@@ -82,8 +79,9 @@ pub fn statics_with_torque(
     for (b, (load, mass)) in loads.iter_mut().zip(masses).enumerate() {
         *load = PointLoad { body: b, at: [data.x[3 * b], data.x[3 * b + 1], data.x[3 * b + 2]], force: [0.0, 0.0, -mass * model.g] };
     }
-    loads[NB] = PointLoad { body: FOREARM_R, at: [data.points[0], data.points[1], data.points[2]], force: f_rh };
-    loads[NB + 1] = PointLoad { body: FOREARM_L, at: [data.points[3], data.points[4], data.points[5]], force: f_lh };
+    let at = |i: usize| [data.points[3 * i], data.points[3 * i + 1], data.points[3 * i + 2]];
+    loads[NB] = PointLoad { body: body::FOREARM_R, at: at(point::HAND_R), force: f_rh };
+    loads[NB + 1] = PointLoad { body: body::FOREARM_L, at: at(point::HAND_L), force: f_lh };
     let all = joint_reactions(&PARENTS, &data.origins, &loads);
     let reactions = JOINTS.map(|(b, _)| {
         let r = &data.rotations[b];
@@ -109,14 +107,18 @@ const PARENTS: [Option<usize>; NB] = {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::generated::q;
 
     #[test]
-    fn body_indices_match_the_topology() {
-        assert_eq!(
-            [arm::BODIES[UPPER_ARM_R], arm::BODIES[FOREARM_R], arm::BODIES[UPPER_ARM_L], arm::BODIES[FOREARM_L]],
-            ["upper_arm_r", "forearm_r", "upper_arm_l", "forearm_l"]
-        );
-        assert_eq!(PARENTS, [None, Some(0), Some(1), Some(0), Some(3)]);
+    fn the_tree_is_that_of_the_topology() {
+        let mut want = [None; NB];
+        want[body::UPPER_ARM_R] = Some(body::GIRDLE);
+        want[body::FOREARM_R] = Some(body::UPPER_ARM_R);
+        want[body::UPPER_ARM_L] = Some(body::GIRDLE);
+        want[body::FOREARM_L] = Some(body::UPPER_ARM_L);
+        assert_eq!(PARENTS, want);
+        // The hands are on the forearms their loads are put on.
+        assert_eq!([point::HAND_R, point::HAND_L].map(|i| arm::DESCRIPTION.points[i].body), [body::FOREARM_R, body::FOREARM_L]);
     }
 
     /// All angles zero (upper arms down, forearms forward), no wheel torque:
@@ -131,10 +133,10 @@ mod tests {
         // About the shoulder's y axis (the axis of β1 at q = 0) the forearm weight at
         // r = (cg3, 0, −l2) has the moment (r × F)_y = cg3 m3 g, so τ_β1 = −Q_β1 = −cg3 m3 g.
         let want_beta1 = -p.cg3 * w3;
-        assert!((s.tau[2] - want_beta1).abs() < 1e-12, "{} vs {want_beta1}", s.tau[2]);
-        assert!((s.tau[3] - want_beta1).abs() < 1e-12, "the elbow β2 carries the same moment");
-        assert!((s.tau[5] + p.cg5 * w5).abs() < 1e-12 && (s.tau[4] + p.cg5 * w5).abs() < 1e-12);
-        for i in [0, 1, 6, 7] {
+        assert!((s.tau[q::BETA1] - want_beta1).abs() < 1e-12, "{} vs {want_beta1}", s.tau[q::BETA1]);
+        assert!((s.tau[q::BETA2] - want_beta1).abs() < 1e-12, "the elbow β2 carries the same moment");
+        assert!((s.tau[q::BETA4] + p.cg5 * w5).abs() < 1e-12 && (s.tau[q::BETA3] + p.cg5 * w5).abs() < 1e-12);
+        for i in [q::ALPHA1, q::ALPHA4, q::GAMMA2, q::GAMMA3] {
             assert!(s.tau[i].abs() < 1e-12, "τ[{i}] = {}", s.tau[i]);
         }
         // The shoulder carries the whole arm's weight.

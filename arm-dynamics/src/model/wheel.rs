@@ -75,7 +75,7 @@ impl Wheel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::generated::{self as arm, NC, NPX};
+    use crate::model::generated::{self as arm, NC, NPX, constraint, point, u};
 
     #[test]
     fn up_is_in_the_plane_and_points_up_and_forward() {
@@ -109,11 +109,12 @@ mod tests {
             arm::point_positions(&m, &q, &mut pts);
             let mut c_u = [[0.0; 1]; NC];
             arm::constraint_input_jacobian(&m, &q, &[theta], &mut c_u);
-            for (hand, rows) in [(Hand::Right, 0..3), (Hand::Left, 3..6)] {
+            for (hand, at, rows) in [(Hand::Right, point::HAND_R, constraint::HAND_R), (Hand::Left, point::HAND_L, constraint::HAND_L)] {
                 let (g, t) = (w.grip(hand, theta), w.tangent(hand, theta));
-                for (k, row) in rows.enumerate() {
-                    assert!((pts[row] - c[row] - g[k]).abs() < 1e-15, "{hand:?} θ = {theta}");
-                    assert!((c_u[row][0] + w.radius * t[k]).abs() < 1e-15, "{hand:?} θ = {theta}");
+                for k in 0..3 {
+                    let (p, row) = (3 * at + k, rows + k);
+                    assert!((pts[p] - c[row] - g[k]).abs() < 1e-15, "{hand:?} θ = {theta}");
+                    assert!((c_u[row][u::THETA] + w.radius * t[k]).abs() < 1e-15, "{hand:?} θ = {theta}");
                 }
             }
         }
