@@ -483,7 +483,12 @@ fn index_modules(topo: &Topology) -> TokenStream {
             }
         }
     };
-    let with_unit = |d: &crate::topology::Declared| if d.unit.is_empty() { d.doc.clone() } else { format!("{} [{}]", d.doc, d.unit) };
+    // The unit after a comma: `[m]` would be a broken intra-doc link to `m`.
+    let with_unit = |d: &crate::topology::Declared| match (d.doc.is_empty(), d.unit.is_empty()) {
+        (_, true) => d.doc.clone(),
+        (true, false) => format!("in {}", d.unit),
+        (false, false) => format!("{}, in {}", d.doc, d.unit),
+    };
     let coordinates = topo.coordinates.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
     let inputs = topo.inputs.iter().enumerate().map(|(i, c)| (c.name.clone(), with_unit(c), i)).collect();
     let parameters = topo.parameters.iter().enumerate().map(|(i, c)| (c.name.clone(), with_unit(c), i)).collect();
@@ -722,10 +727,11 @@ components = "y"
         assert_eq!((q[0].2.as_str(), q[1].2.as_str()), ("`a`: the first hinge", "`b`."));
         let u = constants(&code, "u");
         assert_eq!(named(&u), [("S", 0)]);
-        assert_eq!(u[0].2, "`s`: target [m]");
+        assert_eq!(u[0].2, "`s`: target, in m");
         let p = constants(&code, "param");
         assert_eq!(named(&p), [("L", 0), ("M", 1)]);
-        assert_eq!(p[0].2, "`l`: link length [m]");
+        assert_eq!(p[0].2, "`l`: link length, in m");
+        assert_eq!(p[1].2, "`m`.");
         let b = constants(&code, "body");
         assert_eq!(named(&b), [("FIRST", 0), ("SECOND", 1)]);
         assert_eq!(b[0].2, "`first`: the first link");
