@@ -16,6 +16,9 @@
 pub mod peers;
 
 use arm_dynamics::model::generated::Model;
+// The indices of q are the generated model's (the spec's order): the
+// reference shares the coordinate convention, not the kinematics.
+use arm_dynamics::model::generated::q::{ALPHA1, ALPHA4, BETA1, BETA2, BETA3, BETA4, GAMMA2, GAMMA3};
 use nalgebra::{Rotation3, SMatrix, SVector, Vector3};
 
 /// Generalized coordinates q = (α1, α4, β1, β2, β3, β4, γ2, γ3), or their rates.
@@ -94,16 +97,6 @@ fn ry(a: f64) -> Rotation3<f64> {
 fn rz(a: f64) -> Rotation3<f64> {
     Rotation3::from_axis_angle(&Vector3::z_axis(), a)
 }
-
-/// Indices of q.
-const ALPHA1: usize = 0;
-const ALPHA4: usize = 1;
-const BETA1: usize = 2;
-const BETA2: usize = 3;
-const BETA3: usize = 4;
-const BETA4: usize = 5;
-const GAMMA2: usize = 6;
-const GAMMA3: usize = 7;
 
 impl NalgebraArm {
     /// The arm with the parameters of a generated [`Model`] (its `g` is not
