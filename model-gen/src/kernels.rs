@@ -4,6 +4,121 @@ use crate::expr::ExprId;
 use crate::kinematics::Derived;
 use crate::topology::Topology;
 
+/// A trait of the runtime crate's `model` module that generated code implements.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Trait {
+    /// `Kinematics<NQ, NX>`: the CoMs.
+    Kinematics,
+    /// `PointKinematics<NQ, NPX>`: the named points.
+    PointKinematics,
+    /// `Frames<NQ, NB>`: body frames and joint axes.
+    Frames,
+    /// `AngularKinematics<NQ, NW>`: angular velocities of the bodies with inertia.
+    AngularKinematics,
+    /// `Constraints<NQ, NU, NC>`.
+    Constraints,
+    /// `MassProperties<NQ>`: M̄, Q_g, h.
+    MassProperties,
+    /// `Potential<NQ>`: V and K_g.
+    Potential,
+    /// `Combined<NQ, NU, NX, NC>`: the one-pass kernels.
+    Combined,
+    /// `StaticsKernel<NQ, NU, NX, NPX, NC, NB>`.
+    StaticsKernel,
+}
+
+impl Trait {
+    /// Every trait, in the order the implementations are emitted.
+    pub const ALL: [Trait; 9] = [
+        Trait::Kinematics,
+        Trait::PointKinematics,
+        Trait::Frames,
+        Trait::AngularKinematics,
+        Trait::Constraints,
+        Trait::MassProperties,
+        Trait::Potential,
+        Trait::Combined,
+        Trait::StaticsKernel,
+    ];
+
+    /// Its name in the runtime crate.
+    pub fn name(self) -> &'static str {
+        match self {
+            Trait::Kinematics => "Kinematics",
+            Trait::PointKinematics => "PointKinematics",
+            Trait::Frames => "Frames",
+            Trait::AngularKinematics => "AngularKinematics",
+            Trait::Constraints => "Constraints",
+            Trait::MassProperties => "MassProperties",
+            Trait::Potential => "Potential",
+            Trait::Combined => "Combined",
+            Trait::StaticsKernel => "StaticsKernel",
+        }
+    }
+
+    /// The kernels its methods call, in the order of [`KERNELS`]: the trait is
+    /// implemented when all of them are emitted.
+    pub fn kernels(self) -> impl Iterator<Item = &'static str> {
+        KERNELS.iter().filter(move |k| k.implements == self).map(|k| k.name)
+    }
+}
+
+/// One row of [`KERNELS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KernelEntry {
+    /// The function's name.
+    pub name: &'static str,
+    /// The trait whose method forwards to it.
+    pub implements: Trait,
+    /// Whether the file has its sparsity pattern, `<NAME>_NONZEROS` (the
+    /// kernels with one matrix output, joint axes apart).
+    pub sparsity: bool,
+}
+
+const fn entry(name: &'static str, implements: Trait, sparsity: bool) -> KernelEntry {
+    KernelEntry { name, implements, sparsity }
+}
+
+/// Every kernel, in the order they are emitted, with the trait that needs it
+/// and whether it has a sparsity pattern: the one list that [`kernels`], the
+/// selection of [`crate::Options::kernels`], the sparsity patterns and the
+/// trait implementations of `emit` follow (and that the trait table of the
+/// `emit` docs and the traits of `model_runtime::model` are tested against).
+pub const KERNELS: [KernelEntry; 27] = [
+    entry("com_positions", Trait::Kinematics, false),
+    entry("com_jacobian", Trait::Kinematics, true),
+    entry("com_positions_and_jacobian", Trait::Kinematics, false),
+    entry("com_convective", Trait::Kinematics, false),
+    entry("point_positions", Trait::PointKinematics, false),
+    entry("point_jacobians", Trait::PointKinematics, true),
+    entry("point_convective", Trait::PointKinematics, false),
+    entry("body_frames", Trait::Frames, false),
+    entry("joint_axes", Trait::Frames, false),
+    entry("angular_velocity_jacobian", Trait::AngularKinematics, true),
+    entry("angular_convective", Trait::AngularKinematics, false),
+    entry("constraints", Trait::Constraints, false),
+    entry("constraint_jacobian", Trait::Constraints, true),
+    entry("constraints_and_jacobian", Trait::Constraints, false),
+    entry("constraints_and_jacobians", Trait::Constraints, false),
+    entry("constraints_jacobian_and_convective", Trait::Constraints, false),
+    entry("constraint_convective", Trait::Constraints, false),
+    entry("constraint_input_jacobian", Trait::Constraints, true),
+    entry("constraint_bias", Trait::Constraints, false),
+    entry("mass_matrix", Trait::MassProperties, true),
+    entry("generalized_gravity", Trait::MassProperties, false),
+    entry("potential_energy", Trait::Potential, false),
+    entry("gravity_stiffness", Trait::Potential, true),
+    entry("inertial_bias", Trait::MassProperties, false),
+    entry("statics", Trait::StaticsKernel, false),
+    entry("tmt_terms", Trait::Combined, false),
+    entry("evaluate", Trait::Combined, false),
+];
+
+/// The row of [`KERNELS`] of the kernel `name`.
+pub fn entry_of(name: &str) -> Option<&'static KernelEntry> {
+    KERNELS.iter().find(|k| k.name == name)
+}
+
 /// A run-time argument of a kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Arg {
@@ -88,16 +203,14 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "com_positions",
             "x(q): the CoM of every body, stacked (x₁, y₁, z₁, x₂, …) in body order.\n\n\
-             x_b = O_b + R_b · com_b, with R_b the product of the elementary rotations from the ground \
-             (thesis ch. 4 eq. 2–7 and A-3; spec §1).",
+             x_b = O_b + R_b · com_b, with R_b the product of the elementary rotations from the ground.",
             &[Q],
             vec![out("out", &[nx], &d.com)],
         ),
         k(
             "com_jacobian",
             "T = ∂x/∂q, the TMT transformation matrix (NX × NQ, row-major).\n\n\
-             Derived symbolically; the structural zeros are listed in `COM_JACOBIAN_NONZEROS` \
-             (thesis eq. 10, 17).",
+             Derived symbolically; the structural zeros are listed in `COM_JACOBIAN_NONZEROS`.",
             &[Q],
             vec![out("out", &[nx, nq], &d.com_jacobian)],
         ),
@@ -110,7 +223,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "com_convective",
             "g = (∂(T q̇)/∂q) q̇, the convective CoM acceleration: ẍ = T q̈ + g.\n\n\
-             Computed as the second directional derivative of x along q̇ (no third-order tensor); spec §6.",
+             Computed as the second directional derivative of x along q̇ (no third-order tensor).",
             &[Q, Qd],
             vec![out("out", &[nx], &d.com_convective)],
         ),
@@ -124,8 +237,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "body_frames",
-            "The rotation R_b (body to world, row-major) and the joint point O_b of every body \
-             (thesis eq. 1, A-1, A-2).",
+            "The rotation R_b (body to world, row-major) and the joint point O_b of every body.",
             &[Q],
             vec![out("rotations", &[nb, three, three], &rot), out("origins", &[nb, three], &orig)],
         ),
@@ -149,7 +261,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "constraints",
-            "C(q, u) = point − target, the constraint vector (thesis eq. 23–27, 39; spec §3).",
+            "C(q, u) = point − target, the constraint vector: one row per constrained component, in `CONSTRAINT_ROWS` order.",
             &[Q, U],
             vec![out("out", &[nc], &d.constraints)],
         ),
@@ -183,45 +295,45 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ),
         k(
             "constraint_convective",
-            "(∂(C_q q̇)/∂q) q̇, the convective term of the constraints with the inputs held (thesis eq. 22, 31; spec §6).",
+            "(∂(C_q q̇)/∂q) q̇, the convective term of the constraints with the inputs held.",
             &[Q, Qd, U],
             vec![out("out", &[nc], &d.constraint_convective)],
         ),
         k(
             "constraint_input_jacobian",
-            "C_u = ∂C/∂u (NC × NU, row-major): for the arm, C_θ.",
+            "C_u = ∂C/∂u (NC × NU, row-major): how the constraints move with the inputs.",
             &[Q, U],
             vec![out("out", &[nc, nu], &d.constraint_input_jacobian)],
         ),
         k(
             "constraint_bias",
             "d²C/dt² at q̈ = 0 and ü = 0 with q and u both moving: (∂(C_q q̇)/∂q) q̇ + 2 (∂(C_q q̇)/∂u) u̇ + (∂(C_u u̇)/∂u) u̇.\n\n\
-             The acceleration-level constraint is C_q q̈ + C_u ü = −bias; with q̇ = 0 and u̇ = θ̇ this is C_θθ θ̇² (thesis eq. 22).",
+             The acceleration-level constraint is C_q q̈ + C_u ü = −bias; with q̇ = 0 the bias is (∂(C_u u̇)/∂u) u̇.",
             &[Q, Qd, U, Ud],
             vec![out("out", &[nc], &d.constraint_bias)],
         ),
         k(
             "mass_matrix",
-            "M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b, the generalized mass matrix (NQ × NQ, symmetric; thesis eq. 10, 19).",
+            "M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b, the generalized mass matrix (NQ × NQ, symmetric).",
             &[Q],
             vec![out("out", &[nq, nq], &d.mass_matrix)],
         ),
         k(
             "generalized_gravity",
-            "Q_g = Tᵀ f, the generalized force of gravity, f = m_b · gravity at every CoM (thesis eq. 9, 12).",
+            "Q_g = Tᵀ f, the generalized force of gravity, f = m_b · gravity at every CoM.",
             &[Q],
             vec![out("out", &[nq], &d.gravity)],
         ),
         k(
             "potential_energy",
-            "V(q) = −Σ_b m_b gravity · x_b, the potential energy of gravity, so that Q_g = −∂V/∂q (thesis eq. 9, 12).\n\n\
+            "V(q) = −Σ_b m_b gravity · x_b, the potential energy of gravity, so that Q_g = −∂V/∂q.\n\n\
              A scalar; V = 0 with every CoM at the world origin.",
             &[Q],
             vec![out("out", &[], &[d.potential_energy])],
         ),
         k(
             "gravity_stiffness",
-            "K_g = ∂Q_g/∂q, the geometric stiffness of gravity (NQ × NQ, row-major, symmetric; thesis eq. 9, 12).\n\n\
+            "K_g = ∂Q_g/∂q, the geometric stiffness of gravity (NQ × NQ, row-major, symmetric).\n\n\
              K_g = −∂²V/∂q², derived symbolically from Q_g, so that Q_g(q + δq) ≈ Q_g(q) + K_g δq: the gravity term of a \
              linearisation about an equilibrium (with constraints, the curvature of the constraints under their reaction \
              forces adds to it).",
@@ -231,7 +343,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         k(
             "inertial_bias",
             "h(q, q̇) = Tᵀ M g + Σ J_bᵀ (I_b ω̇_b + ω_b × I_b ω_b) at q̈ = 0, so that M̄ q̈ + h = Q.\n\n\
-             Equal to the Lagrange form h_i = (∂M̄_ij/∂q_k − ½ ∂M̄_jk/∂q_i) q̇_j q̇_k of thesis eq. 20–21.",
+             Equal to the Lagrange form h_i = (∂M̄_ij/∂q_k − ½ ∂M̄_jk/∂q_i) q̇_j q̇_k.",
             &[Q, Qd],
             vec![out("out", &[nq], &d.inertial_bias)],
         ),
@@ -256,8 +368,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
     list.push(Kernel {
         name: "tmt_terms",
         doc: "Every field of `TmtData` in one pass: x, T, g, C, C_q, (∂(C_q q̇)/∂q) q̇ and M̄, the kinematic and mass terms \
-              of a TMT step without the forces.\n\n\
-              The combined kernel of the peer comparison (bench/peers: CasADi's and SymPy's `evaluate` have these outputs)."
+              of a TMT step without the forces."
             .to_owned(),
         args: vec![Q, Qd, U],
         outputs: vec![
@@ -293,4 +404,92 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         data: Some("KernelData<NQ, NU, NX, NC>"),
     });
     list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{KERNELS, Trait};
+    use crate::{Options, generate};
+
+    /// A one-body pendulum with parameter defaults, shared by the crate's tests.
+    const PENDULUM: &str = include_str!("../tests/data/pendulum.toml");
+
+    /// The method names of the items `impl`/`trait` of `file` named `name`, sorted;
+    /// `constraint_jacobian_nonzeros` (a constant of the file, no kernel) left out.
+    fn methods(items: &[syn::Item], name: &str) -> Option<Vec<String>> {
+        let mut found = None;
+        for item in items {
+            let fns: Vec<String> = match item {
+                syn::Item::Impl(i) if i.trait_.as_ref().is_some_and(|t| t.0.segments.last().is_some_and(|s| s.ident == name)) => {
+                    i.items.iter().filter_map(|m| if let syn::ImplItem::Fn(f) = m { Some(f.sig.ident.to_string()) } else { None }).collect()
+                }
+                syn::Item::Trait(t) if t.ident == name => t
+                    .items
+                    .iter()
+                    .filter_map(|m| if let syn::TraitItem::Fn(f) = m { Some(f.sig.ident.to_string()) } else { None })
+                    .collect(),
+                _ => continue,
+            };
+            assert!(found.is_none(), "`{name}` twice");
+            let mut fns: Vec<String> = fns.into_iter().filter(|f| f != "constraint_jacobian_nonzeros").collect();
+            fns.sort();
+            found = Some(fns);
+        }
+        found
+    }
+
+    fn table(t: Trait) -> Vec<String> {
+        let mut v: Vec<String> = t.kernels().map(str::to_owned).collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn the_kernels_are_those_of_the_table_in_its_order() {
+        let file = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap();
+        let emitted: Vec<&str> = file.kernels.iter().map(|k| k.name).collect();
+        let listed: Vec<&str> = KERNELS.iter().map(|k| k.name).collect();
+        assert_eq!(emitted, listed);
+        // Each trait has kernels, and each is listed once in `Trait::ALL`.
+        for (i, t) in Trait::ALL.iter().enumerate() {
+            assert!(t.kernels().next().is_some(), "{t:?} has no kernels");
+            assert!(!Trait::ALL[..i].contains(t));
+        }
+        assert!(KERNELS.iter().all(|k| Trait::ALL.contains(&k.implements)));
+    }
+
+    #[test]
+    fn the_emitted_implementations_call_the_kernels_of_the_table() {
+        let file = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap();
+        let items = syn::parse_file(&file.content).unwrap().items;
+        for t in Trait::ALL {
+            assert_eq!(methods(&items, t.name()), Some(table(t)), "impl {}", t.name());
+        }
+        // A sparsity pattern for exactly the kernels the table says.
+        for k in KERNELS {
+            let constant = format!("pub const {}_NONZEROS:", k.name.to_uppercase());
+            assert_eq!(file.content.contains(&constant), k.sparsity, "{constant}");
+        }
+    }
+
+    #[test]
+    fn the_runtime_traits_have_the_methods_of_the_table() {
+        let runtime = syn::parse_file(include_str!("../../model-runtime/src/model.rs")).unwrap().items;
+        for t in Trait::ALL {
+            assert_eq!(methods(&runtime, t.name()), Some(table(t)), "trait {}", t.name());
+        }
+    }
+
+    #[test]
+    fn the_trait_table_of_the_docs_is_the_table() {
+        let docs = include_str!("emit/mod.rs");
+        let rows: Vec<&str> = docs.lines().filter(|l| l.starts_with("//! | `")).collect();
+        assert_eq!(rows.len(), Trait::ALL.len(), "{rows:#?}");
+        for (row, t) in rows.iter().zip(Trait::ALL) {
+            let names: Vec<&str> = row.split('`').skip(1).step_by(2).collect();
+            assert_eq!(names[0], t.name(), "{row}");
+            let kernels: Vec<&str> = t.kernels().collect();
+            assert_eq!(names[1..], kernels[..], "{row}");
+        }
+    }
 }
