@@ -3,6 +3,7 @@
 
 use arm_dynamics::experiments::sweep::write_sweep;
 use arm_dynamics::figures::{self, SweepRange};
+use arm_dynamics::model::generated::q;
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
 
@@ -165,7 +166,7 @@ fn the_arm_picture_shows_the_posture_of_each_row() {
     for (p, panel) in s.panels.iter().zip(&picture.panels) {
         let row = data.sweeps[data.main].rows.iter().find(|r| r.swa_deg == panel.swa_deg).unwrap();
         assert_eq!(panel.q, row.q, "the row's posture, not solved again");
-        assert_eq!(p.angles[0][0], format!("β1 = {:.1}°", row.q[2].to_degrees()).replace('-', "−"));
+        assert_eq!(p.angles[0][0], format!("β1 = {:.1}°", row.q[q::BETA1].to_degrees()).replace('-', "−"));
         for (hand, grip) in [(2, 0), (3, 1)] {
             let (a, b) = (p.joints[hand], p.grips[grip]);
             assert!((a.0 - b.0).abs() <= 1 && (a.1 - b.1).abs() <= 1, "SWA {}: hand {a:?}, grip {b:?}", panel.swa_deg);

@@ -18,24 +18,29 @@
 //! they need its rows (`super::collect` refuses a setting with fewer than two). The figures of
 //! all settings leave out a setting without rows.
 
+use std::sync::LazyLock;
+
 use super::engine::{Figure, LegendPlace, Panel, Series, Style, format_tick};
 use super::{FigureData, SettingSweep};
 use crate::experiments::sweep::Row;
+use crate::model::generated::{COORDINATES, NQ, q};
 
 /// The x axis of the figures over SWA.
 const SWA: &str = "Steering wheel angle θ [deg]";
 
-/// The coordinates' symbols, in the order of q.
-pub(crate) const SYMBOLS: [&str; 8] = ["α1", "α4", "β1", "β2", "β3", "β4", "γ2", "γ3"];
+/// The coordinates' symbols, in the order of q: the generated names with their Greek letter
+/// (`alpha1` → α1, `beta2` → β2, `gamma3` → γ3).
+pub(crate) static SYMBOLS: LazyLock<[String; NQ]> =
+    LazyLock::new(|| COORDINATES.map(|name| name.replacen("alpha", "α", 1).replacen("beta", "β", 1).replacen("gamma", "γ", 1)));
 
 /// The right arm's coordinates and their mirror images on the left, in matching order: shoulder
 /// abduction (locked), shoulder flexion, elbow flexion, humeral rotation.
-const RIGHT: [usize; 4] = [0, 2, 3, 6];
-const LEFT: [usize; 4] = [1, 5, 4, 7];
+const RIGHT: [usize; 4] = [q::ALPHA1, q::BETA1, q::BETA2, q::GAMMA2];
+const LEFT: [usize; 4] = [q::ALPHA4, q::BETA4, q::BETA3, q::GAMMA3];
 
 /// The free joints whose torque is drawn against their angle: the right arm's shoulder β1,
 /// elbow β2, γ2, then the left arm's β4, β3, γ3.
-pub(crate) const FREE_JOINTS: [usize; 6] = [2, 3, 6, 5, 4, 7];
+pub(crate) const FREE_JOINTS: [usize; 6] = [q::BETA1, q::BETA2, q::GAMMA2, q::BETA4, q::BETA3, q::GAMMA3];
 
 /// The four joints of the reactions, in the order of `Statics::reactions`, with the frame their
 /// moment is given in.
@@ -69,7 +74,7 @@ pub fn joint_angles(data: &FigureData) -> Figure {
         .map(|sweep| {
             let rows = &sweep.rows;
             let arm = |joints: [usize; 4], style| {
-                joints.map(|j| Series::new(SYMBOLS[j], swa(rows), column(rows, |r| r.q[j].to_degrees())).with_style(style))
+                joints.map(|j| Series::new(SYMBOLS[j].as_str(), swa(rows), column(rows, |r| r.q[j].to_degrees())).with_style(style))
             };
             let series = arm(RIGHT, Style::Solid).into_iter().chain(arm(LEFT, Style::Dashed)).collect();
             Panel::new(setting_name(sweep.setting), SWA, "Joint angle [deg]", series)
@@ -147,7 +152,7 @@ pub fn torque_joint_angle(data: &FigureData) -> Figure {
                 })
             };
             let series = half(Style::Solid).chain(half(Style::Dashed)).collect();
-            let symbol = SYMBOLS[j];
+            let symbol = SYMBOLS[j].as_str();
             let title = format!("{}: τ_{symbol} over {symbol}", joint_role(j));
             Panel::new(title, format!("{symbol} [deg]"), format!("τ_{symbol} [N·m]"), series)
         })
@@ -341,6 +346,11 @@ mod tests {
     }
 
     #[test]
+    fn the_symbols_are_the_generated_names_in_greek() {
+        assert_eq!(*SYMBOLS, ["α1", "α4", "β1", "β2", "β3", "β4", "γ2", "γ3"]);
+    }
+
+    #[test]
     fn the_joint_angles_are_the_rows_angles_in_degrees() {
         let data = figure_data();
         let fig = joint_angles(&data);
@@ -358,7 +368,7 @@ mod tests {
             }
         }
         // β1 of the −20°/20° setting, and the locked α1 at −20°.
-        assert_eq!(series(&fig, 2, "β1").y, of(&data.sweeps[2].rows, |r| r.q[2].to_degrees()));
+        assert_eq!(series(&fig, 2, "β1").y, of(&data.sweeps[2].rows, |r| r.q[q::BETA1].to_degrees()));
         assert!(series(&fig, 2, "α1").y.iter().all(|a| (a + 20.0).abs() < 1e-9));
     }
 

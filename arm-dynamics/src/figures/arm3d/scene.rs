@@ -6,7 +6,7 @@ use super::projection::View;
 use super::{DEFAULT_SIZE, PANEL_SWA_DEG};
 use crate::figures::FigureData;
 use crate::figures::engine::format_tick;
-use crate::model::generated::{self as arm, NB, NPX, NQ, NX};
+use crate::model::generated::{self as arm, NB, NPX, NQ, NX, body, point};
 use crate::model::wheel::{Hand, Wheel};
 
 /// Indices into [`ArmPanel::joints`].
@@ -16,17 +16,6 @@ pub(super) const C: usize = 2;
 pub(super) const D: usize = 3;
 pub(super) const E: usize = 4;
 pub(super) const F: usize = 5;
-
-/// The points of `models/driver_arm.toml` in `point_positions` (checked by a test against
-/// `generated::POINTS`): C, D, B, E.
-pub(super) const HAND_R: usize = 0;
-pub(super) const HAND_L: usize = 1;
-pub(super) const ELBOW_R: usize = 2;
-pub(super) const ELBOW_L: usize = 3;
-
-/// The bodies whose joints are the shoulders A and F (checked by a test).
-pub(super) const UPPER_ARM_R: usize = 1;
-pub(super) const UPPER_ARM_L: usize = 3;
 
 /// How many points of the rim are drawn (a closed polygon).
 pub(super) const RIM_SAMPLES: usize = 180;
@@ -148,14 +137,14 @@ fn panel(model: &arm::Model, wheel: &Wheel, swa_deg: f64, q: &[f64; NQ]) -> ArmP
     arm::point_positions(model, q, &mut points);
     let mut x = [0.0; NX];
     arm::com_positions(model, q, &mut x);
-    let point = |k: usize| [points[3 * k], points[3 * k + 1], points[3 * k + 2]];
+    let at = |k: usize| [points[3 * k], points[3 * k + 1], points[3 * k + 2]];
     let mut joints = [[0.0; 3]; 6];
-    joints[A] = origins[UPPER_ARM_R];
-    joints[B] = point(ELBOW_R);
-    joints[C] = point(HAND_R);
-    joints[D] = point(HAND_L);
-    joints[E] = point(ELBOW_L);
-    joints[F] = origins[UPPER_ARM_L];
+    joints[A] = origins[body::UPPER_ARM_R];
+    joints[B] = at(point::ELBOW_R);
+    joints[C] = at(point::HAND_R);
+    joints[D] = at(point::HAND_L);
+    joints[E] = at(point::ELBOW_L);
+    joints[F] = origins[body::UPPER_ARM_L];
     let coms = std::array::from_fn(|b| [x[3 * b], x[3 * b + 1], x[3 * b + 2]]);
     let theta = swa_deg.to_radians();
     ArmPanel { swa_deg, q: *q, joints, coms, grips: [wheel.grip(Hand::Right, theta), wheel.grip(Hand::Left, theta)] }
@@ -176,15 +165,6 @@ pub(super) mod tests {
 
     fn distance(a: &[f64; 3], b: &[f64; 3]) -> f64 {
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-    }
-
-    #[test]
-    fn indices_match_the_topology() {
-        assert_eq!(
-            [arm::POINTS[HAND_R], arm::POINTS[HAND_L], arm::POINTS[ELBOW_R], arm::POINTS[ELBOW_L]],
-            ["hand_r", "hand_l", "elbow_r", "elbow_l"]
-        );
-        assert_eq!([arm::BODIES[UPPER_ARM_R], arm::BODIES[UPPER_ARM_L]], ["upper_arm_r", "upper_arm_l"]);
     }
 
     #[test]
