@@ -8,7 +8,7 @@
 //!
 //! Nodes are only created through the smart constructors of
 //! [`simplify`](crate::simplify) (`add`, `mul`, `pow`, `sin`, …), which keep
-//! every node in canonical form; [`Arena::intern`] is private to the crate.
+//! every node in canonical form; `Arena::intern` is private to the crate.
 //!
 //! A text form (s-expressions) is read by [`Arena::parse`] and written by
 //! [`Arena::display`]:

@@ -9,7 +9,7 @@
 //! ```
 //!
 //! and from those, with q̇ the rates and the time derivatives taken at q̈ = 0
-//! (the convective parts) along the tree, Ṙ_b = [ω_b]× R_b:
+//! (the convective parts) along the tree, Ṙ_b = \[ω_b\]× R_b:
 //!
 //! ```text
 //! ω_b = ω_parent + Σ a_i q̇_i                      a_i the world axis of coordinate i

@@ -18,13 +18,13 @@ use crate::model::statics::statics;
 /// The prescribed sine.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Manoeuvre {
-    /// A [deg].
+    /// A \[deg\].
     pub amplitude_deg: f64,
-    /// f [Hz].
+    /// f \[Hz\].
     pub frequency_hz: f64,
-    /// How long [s].
+    /// How long \[s\].
     pub duration_s: f64,
-    /// The sampling step [s].
+    /// The sampling step \[s\].
     pub dt: f64,
 }
 
@@ -38,13 +38,13 @@ impl Default for Manoeuvre {
 /// One sample of the manoeuvre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ManoeuvreSample {
-    /// t [s].
+    /// t \[s\].
     pub t: f64,
-    /// θ [rad].
+    /// θ \[rad\].
     pub theta: f64,
     /// θ̇ [rad/s].
     pub omega: f64,
-    /// q [rad].
+    /// q \[rad\].
     pub q: [f64; NQ],
     /// q̇ [rad/s].
     pub qd: [f64; NQ],
@@ -52,9 +52,9 @@ pub struct ManoeuvreSample {
     pub tau_static: [f64; NQ],
     /// The total torques, static plus M̄ q̈ + h [N·m].
     pub tau: [f64; NQ],
-    /// The wheel's force on the right hand [N].
+    /// The wheel's force on the right hand \[N\].
     pub f_rh: [f64; 3],
-    /// The wheel's force on the left hand [N].
+    /// The wheel's force on the left hand \[N\].
     pub f_lh: [f64; 3],
 }
 
@@ -75,9 +75,9 @@ pub enum ManoeuvreError {
     Unreachable {
         /// The time.
         t: f64,
-        /// The angle asked for [deg].
+        /// The angle asked for \[deg\].
         swa_deg: f64,
-        /// The last angle reached [deg].
+        /// The last angle reached \[deg\].
         last_deg: f64,
     },
     /// The motion became singular or not finite.

@@ -61,18 +61,18 @@ pub enum Excitation {
     Chirp {
         /// A [N·m].
         amplitude: f64,
-        /// f₀ [Hz].
+        /// f₀ \[Hz\].
         f_start: f64,
-        /// f₁ [Hz].
+        /// f₁ \[Hz\].
         f_end: f64,
-        /// T [s].
+        /// T \[s\].
         duration: f64,
     },
     /// A sine A sin(2π f t).
     Sine {
         /// A [N·m].
         amplitude: f64,
-        /// f [Hz].
+        /// f \[Hz\].
         frequency: f64,
     },
 }
@@ -139,7 +139,7 @@ impl Loads<NQ, NU> for RigLoads {
 /// The rig around one steering wheel angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rig {
-    /// The angle the driver holds [deg].
+    /// The angle the driver holds \[deg\].
     pub swa_deg: f64,
     /// J_str [kg·m²].
     pub wheel_inertia: f64,
@@ -182,7 +182,7 @@ pub enum RigError {
 /// J_arm θ̈ + b_arm θ̇ + c_arm θ = (torque on the wheel from outside the arm).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Admittance {
-    /// The angle [deg].
+    /// The angle \[deg\].
     pub swa_deg: f64,
     /// J_arm [kg·m²].
     pub j_arm: f64,
@@ -200,7 +200,7 @@ pub struct Admittance {
     pub j_tot: f64,
     /// b_tot = b_arm + b_str.
     pub b_tot: f64,
-    /// The undamped eigenfrequency √(c_arm/J_tot)/2π [Hz] (NaN when c_arm ≤ 0).
+    /// The undamped eigenfrequency √(c_arm/J_tot)/2π \[Hz\] (NaN when c_arm ≤ 0).
     pub f_n: f64,
     /// The damping ratio b_tot / (2 √(c_arm J_tot)).
     pub zeta: f64,
@@ -286,21 +286,21 @@ impl Rig {
 /// One sample of the rig, the columns of a rig log.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigSample {
-    /// t [s].
+    /// t \[s\].
     pub t: f64,
     /// The motor's excitation [N·m] (without its constant bias).
     pub m_dist: f64,
     /// The torque the hands put on the wheel, −C_θᵀ λ [N·m].
     pub m_driver: f64,
-    /// θ [rad].
+    /// θ \[rad\].
     pub theta: f64,
     /// θ̇ [rad/s].
     pub omega: f64,
-    /// The free arm coordinates (β1, β2, β3, β4, γ2, γ3) [rad].
+    /// The free arm coordinates (β1, β2, β3, β4, γ2, γ3) \[rad\].
     pub q: [f64; 6],
 }
 
-/// The CSV header of a rig log: t [s], m_dist [N·m], m_driver [N·m], theta [rad], omega [rad/s].
+/// The CSV header of a rig log: t \[s\], m_dist [N·m], m_driver [N·m], theta \[rad\], omega [rad/s].
 pub const HEADER: &str = "t,m_dist,m_driver,theta,omega";
 
 impl RigSample {

@@ -14,7 +14,7 @@ pub const HEADER: &str = "alpha1_deg,alpha4_deg,swa_deg,j_arm,b_arm,c_arm,c_join
 /// One row: a shoulder setting and the arm's admittance at one angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StiffnessRow {
-    /// Locked α1, α4 [deg].
+    /// Locked α1, α4 \[deg\].
     pub setting: (f64, f64),
     /// The linearised arm.
     pub admittance: Admittance,
@@ -31,7 +31,7 @@ impl StiffnessRow {
     }
 }
 
-/// A shoulder setting and angle [deg] where no admittance could be computed, and why.
+/// A shoulder setting and angle \[deg\] where no admittance could be computed, and why.
 pub type Failure = ((f64, f64), f64, RigError);
 
 /// The admittance at every angle of `grid_deg` for every shoulder setting, in

@@ -22,9 +22,9 @@ elbow_l_Fx,elbow_l_Fy,elbow_l_Fz,elbow_l_Mx,elbow_l_My,elbow_l_Mz";
 /// A solved angle of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Row {
-    /// The steering wheel angle [deg].
+    /// The steering wheel angle \[deg\].
     pub swa_deg: f64,
-    /// The posture q [rad].
+    /// The posture q \[rad\].
     pub q: [f64; NQ],
     /// Torques and reactions there.
     pub statics: Statics,

@@ -26,7 +26,7 @@ use crate::identify::log::Log;
 use crate::identify::welch::WelchOptions;
 use crate::identify::{self, BodeSeries, Identification, IdentifyError};
 
-/// The figure size [px] (three panels of 1200 × 330 px under the title and the legend).
+/// The figure size \[px\] (three panels of 1200 × 330 px under the title and the legend).
 pub const SIZE: (u32, u32) = (1200, 1100);
 
 /// The frequency axis' description.
@@ -97,7 +97,7 @@ pub fn draw(stem: &Path, title: &str, series: &[BodeSeries]) -> Result<[PathBuf;
     engine::draw_at(stem, &figure("bode", title, series))
 }
 
-/// The highest frequency a Bode plot of an identification over `options.band` shows [Hz]: a
+/// The highest frequency a Bode plot of an identification over `options.band` shows \[Hz\]: a
 /// quarter above the band (or 20 Hz), so that the fit's edge is seen.
 pub fn f_max(options: &FitOptions) -> f64 {
     options.band.1.max(20.0) * 1.25

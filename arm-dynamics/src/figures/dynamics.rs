@@ -15,21 +15,21 @@ use crate::identify::welch::WelchOptions;
 use crate::identify::{self, Identification};
 use crate::model::posture::Arm;
 
-/// The SWAs of the thesis's rig experiment [deg].
+/// The SWAs of the thesis's rig experiment \[deg\].
 pub const RIG_ANGLES: [f64; 3] = [0.0, 45.0, 90.0];
 
 /// A simulated rig log (the columns of `driver-arm rig`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RigRun {
-    /// The held SWA [deg].
+    /// The held SWA \[deg\].
     pub swa_deg: f64,
-    /// t [s].
+    /// t \[s\].
     pub t: Vec<f64>,
     /// The motor's excitation [N·m].
     pub m_dist: Vec<f64>,
     /// The torque of the hands on the wheel [N·m].
     pub m_driver: Vec<f64>,
-    /// θ [rad].
+    /// θ \[rad\].
     pub theta: Vec<f64>,
     /// θ̇ [rad/s].
     pub omega: Vec<f64>,

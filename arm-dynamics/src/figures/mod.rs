@@ -34,11 +34,11 @@ use crate::model::posture::{Arm, PostureError};
 /// The rows of one shoulder setting's sweep.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettingSweep {
-    /// Locked (α1, α4) [deg].
+    /// Locked (α1, α4) \[deg\].
     pub setting: (f64, f64),
     /// The solved angles, ascending in SWA.
     pub rows: Vec<Row>,
-    /// The angles of the grid the hands cannot reach [deg]: no row, and said by the command.
+    /// The angles of the grid the hands cannot reach \[deg\]: no row, and said by the command.
     pub unreachable: Vec<f64>,
 }
 
@@ -118,11 +118,11 @@ pub enum FigureError {
 /// The sweep every figure is drawn over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepRange {
-    /// First SWA [deg].
+    /// First SWA \[deg\].
     pub from: f64,
-    /// Last SWA [deg].
+    /// Last SWA \[deg\].
     pub to: f64,
-    /// Step [deg].
+    /// Step \[deg\].
     pub step: f64,
 }
 

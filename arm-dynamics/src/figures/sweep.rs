@@ -64,7 +64,7 @@ pub fn all(data: &FigureData) -> Vec<Figure> {
     ]
 }
 
-/// `joint_angles`: the joint angles [deg] over SWA, one panel per shoulder setting; the right
+/// `joint_angles`: the joint angles \[deg\] over SWA, one panel per shoulder setting; the right
 /// arm's α1, β1, β2, γ2 solid, the left arm's α4, β4, β3, γ3 dashed in the same colours.
 pub fn joint_angles(data: &FigureData) -> Figure {
     let panels = data
@@ -92,7 +92,7 @@ pub fn joint_angles(data: &FigureData) -> Figure {
     }
 }
 
-/// `reaction_forces`: the reaction forces F_x, F_y, F_z [N] in the global frame at the four
+/// `reaction_forces`: the reaction forces F_x, F_y, F_z \[N\] in the global frame at the four
 /// joints over SWA, for the main setting.
 pub fn reaction_forces(data: &FigureData) -> Figure {
     let main = &data.sweeps[data.main];
@@ -128,7 +128,7 @@ pub fn reaction_moments_torque(data: &FigureData) -> Figure {
     })
 }
 
-/// `torque_joint_angle`: each free joint's torque τ [N·m] over its own angle [deg] (β1, β2, γ2
+/// `torque_joint_angle`: each free joint's torque τ [N·m] over its own angle \[deg\] (β1, β2, γ2
 /// of the right arm, β4, β3, γ3 of the left), one colour per shoulder setting. A torque need not
 /// be a function of its own angle alone (the curve may loop), so each curve is drawn solid for
 /// θ ≥ 0 and dashed for θ ≤ 0 (both halves through θ = 0, a half of fewer than two rows left out).
@@ -207,7 +207,7 @@ pub fn normalised(data: &FigureData) -> Figure {
 }
 
 /// `steering_torque`: the driver's torque profile M_str(θ) [N·m], the magnitudes of the wheel's
-/// forces on the hands, and their components F_rh, F_lh [N] in the global frame, over SWA.
+/// forces on the hands, and their components F_rh, F_lh \[N\] in the global frame, over SWA.
 pub fn steering_torque(data: &FigureData) -> Figure {
     let main = &data.sweeps[data.main];
     let rows = &main.rows;

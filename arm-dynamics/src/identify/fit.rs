@@ -36,7 +36,7 @@ pub struct FitOptions {
     pub j_str: f64,
     /// b_str [N·m·s/rad].
     pub b_str: f64,
-    /// The frequency band [Hz] the fit may use.
+    /// The frequency band \[Hz\] the fit may use.
     pub band: (f64, f64),
     /// The least coherence of a frequency the fit uses.
     pub coherence: f64,
@@ -69,19 +69,19 @@ pub struct Fit {
     pub j_str: f64,
     /// b_str.
     pub b_str: f64,
-    /// The undamped eigenfrequency √(c_arm / J_tot) / 2π [Hz].
+    /// The undamped eigenfrequency √(c_arm / J_tot) / 2π \[Hz\].
     pub f_n: f64,
     /// Its uncertainty (first order, from the covariance of c_arm and J_arm).
     pub sigma_f_n: f64,
     /// The damping ratio b_tot / (2 √(c_arm J_tot)).
     pub zeta: f64,
-    /// RMS of the gain error [dB].
+    /// RMS of the gain error \[dB\].
     pub rms_gain_db: f64,
-    /// RMS of the phase error [deg].
+    /// RMS of the phase error \[deg\].
     pub rms_phase_deg: f64,
     /// Frequencies used.
     pub points: usize,
-    /// The lowest and highest frequency used [Hz].
+    /// The lowest and highest frequency used \[Hz\].
     pub band_used: (f64, f64),
     /// Evaluations of the residuals by the minimiser.
     pub evaluations: usize,

@@ -23,11 +23,11 @@ pub const STEP_TOLERANCE: f64 = 1e-3;
 /// Which columns hold what.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Columns {
-    /// Time [s].
+    /// Time \[s\].
     pub time: String,
     /// The excitation torque [N·m].
     pub torque: String,
-    /// The wheel angle [rad], if used.
+    /// The wheel angle \[rad\], if used.
     pub angle: Option<String>,
     /// The wheel's angular velocity [rad/s], if used.
     pub velocity: Option<String>,
@@ -45,13 +45,13 @@ impl Default for Columns {
 pub struct Log {
     /// Where it came from (for messages).
     pub source: String,
-    /// The first time [s].
+    /// The first time \[s\].
     pub t0: f64,
-    /// The sampling step [s].
+    /// The sampling step \[s\].
     pub dt: f64,
     /// The excitation torque [N·m].
     pub torque: Vec<f64>,
-    /// The wheel angle [rad].
+    /// The wheel angle \[rad\].
     pub angle: Option<Vec<f64>>,
     /// The angular velocity [rad/s].
     pub velocity: Option<Vec<f64>>,
@@ -68,12 +68,12 @@ impl Log {
         self.torque.is_empty()
     }
 
-    /// The sampling frequency [Hz].
+    /// The sampling frequency \[Hz\].
     pub fn fs(&self) -> f64 {
         1.0 / self.dt
     }
 
-    /// The mean wheel angle [deg], if the log has the angle: the SWA the rig held.
+    /// The mean wheel angle \[deg\], if the log has the angle: the SWA the rig held.
     pub fn mean_angle_deg(&self) -> Option<f64> {
         self.angle.as_ref().map(|a| (a.iter().sum::<f64>() / a.len() as f64).to_degrees())
     }

@@ -23,19 +23,19 @@ pub mod welch;
 pub struct BodeSeries {
     /// The legend's name (for example `SWA 45°`).
     pub label: String,
-    /// Frequencies [Hz], ascending, all > 0.
+    /// Frequencies \[Hz\], ascending, all > 0.
     pub freq: Vec<f64>,
     /// Measured gain of H_adm [dB re 1 rad/(N·m·s)].
     pub gain_db: Vec<f64>,
-    /// Measured phase of H_adm [deg].
+    /// Measured phase of H_adm \[deg\].
     pub phase_deg: Vec<f64>,
     /// Coherence, 0…1.
     pub coherence: Vec<f64>,
-    /// The fitted model's gain at `freq` [dB], if a fit was made.
+    /// The fitted model's gain at `freq` \[dB\], if a fit was made.
     pub model_gain_db: Option<Vec<f64>>,
-    /// The fitted model's phase at `freq` [deg].
+    /// The fitted model's phase at `freq` \[deg\].
     pub model_phase_deg: Option<Vec<f64>>,
-    /// The band the fit used [Hz], shaded or marked on the plot.
+    /// The band the fit used \[Hz\], shaded or marked on the plot.
     pub band: Option<(f64, f64)>,
 }
 
@@ -54,7 +54,7 @@ use welch::{Frf, WelchError, WelchOptions};
 pub struct Identification {
     /// The log's source.
     pub source: String,
-    /// The mean wheel angle of the log [deg], when it has the angle.
+    /// The mean wheel angle of the log \[deg\], when it has the angle.
     pub swa_deg: Option<f64>,
     /// The measured H_adm, torque → angular velocity [rad/(N·m·s)].
     pub adm: Frf,
@@ -68,7 +68,7 @@ pub struct Identification {
     pub welch: WelchOptions,
     /// Segments averaged.
     pub segments: usize,
-    /// The sampling frequency [Hz].
+    /// The sampling frequency \[Hz\].
     pub fs: f64,
 }
 
@@ -164,7 +164,7 @@ impl Identification {
         f >= lo && f <= hi && self.adm.coherence[i] >= self.options.coherence
     }
 
-    /// The curve of a Bode plot, up to `f_max` [Hz].
+    /// The curve of a Bode plot, up to `f_max` \[Hz\].
     pub fn bode(&self, label: &str, f_max: f64) -> BodeSeries {
         let model = self.model();
         let keep: Vec<usize> = (0..self.adm.freq.len()).filter(|&i| self.adm.freq[i] <= f_max).collect();

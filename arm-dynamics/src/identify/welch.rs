@@ -65,7 +65,7 @@ pub enum WelchError {
 /// The averaged auto- and cross-spectra of one input and several outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spectra {
-    /// Frequencies [Hz] of the bins, 0 … fs/2.
+    /// Frequencies \[Hz\] of the bins, 0 … fs/2.
     pub freq: Vec<f64>,
     /// S_xx.
     pub sxx: Vec<f64>,
@@ -80,7 +80,7 @@ pub struct Spectra {
 /// A frequency response: H1 and the coherence at each frequency.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frf {
-    /// Frequencies [Hz].
+    /// Frequencies \[Hz\].
     pub freq: Vec<f64>,
     /// H(j 2π f).
     pub h: Vec<Complex64>,
@@ -103,7 +103,7 @@ impl Spectra {
     }
 }
 
-/// The averaged spectra of input `x` and `outputs`, all sampled at `fs` [Hz].
+/// The averaged spectra of input `x` and `outputs`, all sampled at `fs` \[Hz\].
 pub fn spectra(x: &[f64], outputs: &[&[f64]], fs: f64, opts: &WelchOptions) -> Result<Spectra, WelchError> {
     let n = opts.segment;
     if n < 16 {

@@ -51,48 +51,48 @@ pub const DEFAULT_STATURE: f64 = 1.77;
 #[serde(try_from = "ParamsFile")]
 #[non_exhaustive]
 pub struct Params {
-    /// Shoulder width, A to F [m].
+    /// Shoulder width, A to F \[m\].
     pub l1: f64,
-    /// Right upper arm, A to B [m].
+    /// Right upper arm, A to B \[m\].
     pub l2: f64,
-    /// Right elbow to grip point, B to C [m].
+    /// Right elbow to grip point, B to C \[m\].
     pub l3: f64,
-    /// Left upper arm, F to E [m].
+    /// Left upper arm, F to E \[m\].
     pub l4: f64,
-    /// Left elbow to grip point, E to D [m].
+    /// Left elbow to grip point, E to D \[m\].
     pub l5: f64,
-    /// Right shoulder to upper-arm CoM [m].
+    /// Right shoulder to upper-arm CoM \[m\].
     pub cg2: f64,
-    /// Right elbow to forearm+hand CoM [m].
+    /// Right elbow to forearm+hand CoM \[m\].
     pub cg3: f64,
-    /// Left shoulder to upper-arm CoM [m].
+    /// Left shoulder to upper-arm CoM \[m\].
     pub cg4: f64,
-    /// Left elbow to forearm+hand CoM [m].
+    /// Left elbow to forearm+hand CoM \[m\].
     pub cg5: f64,
-    /// Shoulder girdle mass [kg].
+    /// Shoulder girdle mass \[kg\].
     pub m1: f64,
-    /// Right upper arm mass [kg].
+    /// Right upper arm mass \[kg\].
     pub m2: f64,
-    /// Right forearm+hand mass [kg].
+    /// Right forearm+hand mass \[kg\].
     pub m3: f64,
-    /// Left upper arm mass [kg].
+    /// Left upper arm mass \[kg\].
     pub m4: f64,
-    /// Left forearm+hand mass [kg].
+    /// Left forearm+hand mass \[kg\].
     pub m5: f64,
-    /// Wheel radius [m].
+    /// Wheel radius \[m\].
     pub r_sw: f64,
-    /// Wheel centre [m].
+    /// Wheel centre \[m\].
     pub c_sw: [f64; 3],
-    /// Wheel axis, not normalised, with no y part [m].
+    /// Wheel axis, not normalised, with no y part \[m\].
     pub n_sw: [f64; 3],
-    /// Locked right shoulder abduction α1 [deg].
+    /// Locked right shoulder abduction α1 \[deg\].
     pub alpha1_deg: f64,
-    /// Locked left shoulder abduction α4 [deg].
+    /// Locked left shoulder abduction α4 \[deg\].
     pub alpha4_deg: f64,
     /// Driver torque at θ_max [N·m].
     #[serde(rename = "M_max")]
     pub m_max: f64,
-    /// The angle of M_max [deg].
+    /// The angle of M_max \[deg\].
     pub theta_max_deg: f64,
     /// Gravitational acceleration [m/s²].
     pub g: f64,

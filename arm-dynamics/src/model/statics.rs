@@ -35,7 +35,7 @@ pub struct Statics {
     pub f_lh: [f64; 3],
     /// τ, one per coordinate [N·m].
     pub tau: [f64; NQ],
-    /// The reactions at A, B, F, E: forces in the world frame [N], moments
+    /// The reactions at A, B, F, E: forces in the world frame \[N\], moments
     /// in the frame of the body whose joint it is [N·m].
     pub reactions: [Reaction; 4],
 }

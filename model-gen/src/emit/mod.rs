@@ -1,6 +1,6 @@
 //! Rust code for a model: built as `syn` trees, printed with `prettyplease`.
 //!
-//! [`kernel`] writes one function per kernel; this module assembles the file:
+//! `kernel` writes one function per kernel; this module assembles the file:
 //! sizes, names, sparsity patterns, the parameter struct, the description,
 //! the kernels and the `model_runtime::model` trait implementations.
 //!
@@ -177,7 +177,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         let f = format_ident!("{}", p.name);
         let mut text = if p.doc.is_empty() { p.name.clone() } else { p.doc.clone() };
         if !p.unit.is_empty() {
-            text.push_str(&format!(" [{}]", p.unit));
+            // Escaped, so that rustdoc does not read the unit as a link.
+            text.push_str(&format!(" \\[{}\\]", p.unit));
         }
         if let Some(v) = p.default {
             text.push_str(&format!(" (default {v})"));

@@ -19,7 +19,7 @@
 //!
 //! two fixed-size Cholesky factorisations (N × N and M × M) instead of one
 //! indefinite (N + M) × (N + M) solve, which stable const generics cannot size.
-//! The integrators of [`integrate`] integrate this ODE and hold the drift down by
+//! The integrators ([`Integrator`], run by [`simulate`]) integrate this ODE and hold the drift down by
 //! projecting z and ż back onto Φ = 0 and Φ_z ż + Φ_t = 0 after every step
 //! ([`project`]), in the metric of the mass matrix.
 

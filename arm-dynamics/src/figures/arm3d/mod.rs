@@ -42,14 +42,14 @@ pub use scene::{ArmPanel, ArmPicture, ArmPictureError, arm_3d, arm_3d_at};
 /// The file stem of the figure: `arm_3d.png`, `arm_3d.svg`.
 pub const STEM: &str = "arm_3d";
 
-/// The steering wheel angles [deg] that [`arm_3d`] draws (each at the sweep's nearest row).
+/// The steering wheel angles \[deg\] that [`arm_3d`] draws (each at the sweep's nearest row).
 pub const PANEL_SWA_DEG: [f64; 5] = [-60.0, -30.0, 0.0, 30.0, 60.0];
 
-/// The figure size [px] for five panels; the text, margins and lines are sized for it and scale
+/// The figure size \[px\] for five panels; the text, margins and lines are sized for it and scale
 /// with [`ArmPicture::size`].
 pub const DEFAULT_SIZE: (u32, u32) = (1600, 600);
 
-/// The smallest figure [`draw`] accepts [px]: below it the labels no longer fit.
+/// The smallest figure [`draw`] accepts \[px\]: below it the labels no longer fit.
 pub const MIN_SIZE: (u32, u32) = (800, 400);
 
 /// The joints in the order of [`ArmPanel::joints`].
@@ -86,7 +86,7 @@ pub struct PanelShown {
     pub joints: [(i32, i32); 6],
     /// The pixels of the grip points p_R, p_L.
     pub grips: [(i32, i32); 2],
-    /// The drawing area below the title [px]: left, top, width, height.
+    /// The drawing area below the title \[px\]: left, top, width, height.
     pub area: (f64, f64, f64, f64),
 }
 

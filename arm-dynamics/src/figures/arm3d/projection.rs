@@ -5,9 +5,9 @@
 /// The direction the projection looks from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
-    /// The azimuth of the viewer about z, from the x axis towards y [deg].
+    /// The azimuth of the viewer about z, from the x axis towards y \[deg\].
     pub azimuth_deg: f64,
-    /// The elevation of the viewer above the x–y plane [deg].
+    /// The elevation of the viewer above the x–y plane \[deg\].
     pub elevation_deg: f64,
 }
 
@@ -31,7 +31,7 @@ impl View {
         [right, up, towards]
     }
 
-    /// The point `p` of N on the screen [m]: (right, up, towards the viewer).
+    /// The point `p` of N on the screen \[m\]: (right, up, towards the viewer).
     pub fn project(&self, p: &[f64; 3]) -> [f64; 3] {
         self.basis().map(|e| dot(&e, p))
     }

@@ -23,12 +23,12 @@ pub(super) const RIM_SAMPLES: usize = 180;
 /// The length of the axis arrows at the origin [m].
 pub(super) const AXIS_LENGTH: f64 = 0.1;
 
-/// One posture of the arms on the wheel, in N [m].
+/// One posture of the arms on the wheel, in N \[m\].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmPanel {
-    /// The steering wheel angle θ of the row [deg].
+    /// The steering wheel angle θ of the row \[deg\].
     pub swa_deg: f64,
-    /// The row's posture q = (α1, α4, β1, β2, β3, β4, γ2, γ3) [rad].
+    /// The row's posture q = (α1, α4, β1, β2, β3, β4, γ2, γ3) \[rad\].
     pub q: [f64; NQ],
     /// The joints A, B, C, D, E, F (the order of [`JOINT_NAMES`](super::JOINT_NAMES); C and D are the hands).
     pub joints: [[f64; 3]; 6],
@@ -43,17 +43,17 @@ pub struct ArmPanel {
 pub struct ArmPicture {
     /// The figure's title (names the shoulder setting).
     pub title: String,
-    /// The locked shoulder setting (α1, α4) of the sweep drawn [deg].
+    /// The locked shoulder setting (α1, α4) of the sweep drawn \[deg\].
     pub setting: (f64, f64),
-    /// The wheel centre c_sw [m].
+    /// The wheel centre c_sw \[m\].
     pub wheel_centre: [f64; 3],
-    /// The rim, a closed polygon (the last point is the first) [m].
+    /// The rim, a closed polygon (the last point is the first) \[m\].
     pub rim: Vec<[f64; 3]>,
     /// The panels, left to right, ascending in SWA.
     pub panels: Vec<ArmPanel>,
     /// The projection.
     pub view: View,
-    /// The figure size [px] (at least [`MIN_SIZE`](super::MIN_SIZE)).
+    /// The figure size \[px\] (at least [`MIN_SIZE`](super::MIN_SIZE)).
     pub size: (u32, u32),
 }
 
@@ -71,7 +71,7 @@ pub enum ArmPictureError {
     /// The sweep has no row.
     #[error("the sweep of α1 = {}°, α4 = {}° has no solved angle to draw the arms at", format_tick(setting.0), format_tick(setting.1))]
     EmptySweep {
-        /// Its shoulder setting (α1, α4) [deg].
+        /// Its shoulder setting (α1, α4) \[deg\].
         setting: (f64, f64),
     },
     /// No angle was asked for.
@@ -84,7 +84,7 @@ pub fn arm_3d(data: &FigureData) -> Result<ArmPicture, ArmPictureError> {
     arm_3d_at(data, &PANEL_SWA_DEG)
 }
 
-/// The picture with one panel per angle of `swa_deg` [deg], each at the row of the main
+/// The picture with one panel per angle of `swa_deg` \[deg\], each at the row of the main
 /// setting's sweep nearest to it (an angle whose nearest row is already drawn adds no panel;
 /// the panels are in the order of the rows).
 pub fn arm_3d_at(data: &FigureData, swa_deg: &[f64]) -> Result<ArmPicture, ArmPictureError> {

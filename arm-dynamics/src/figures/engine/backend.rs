@@ -101,7 +101,7 @@ pub fn with_suffix(stem: &Path, suffix: &str) -> PathBuf {
 
 /// A figure that can be drawn on any plotters backend (the PNG's and the SVG's).
 pub trait Drawing {
-    /// The figure's size [px].
+    /// The figure's size \[px\].
     fn size(&self) -> (u32, u32);
 
     /// Draws the whole figure onto `root` (which has [`size`](Drawing::size)).

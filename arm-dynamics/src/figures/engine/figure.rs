@@ -154,7 +154,7 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Panels per row (at least 1).
     pub columns: usize,
-    /// The image size [px] (each panel at least [`super::render::MIN_PANEL`]).
+    /// The image size \[px\] (each panel at least [`super::render::MIN_PANEL`]).
     pub size: (u32, u32),
     /// Where the legend goes.
     pub legend: LegendPlace,

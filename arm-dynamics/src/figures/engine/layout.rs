@@ -8,14 +8,14 @@ use plotters::prelude::*;
 use super::backend::{FAMILY, colour};
 use super::figure::{Colour, Figure, Panel, Style};
 
-/// The size of a 2 × 2 figure [px], for which the text is sized.
+/// The size of a 2 × 2 figure \[px\], for which the text is sized.
 pub const DEFAULT_SIZE: (u32, u32) = (1400, 1000);
 
 /// The shade behind a band (light, so that coinciding bands of several series stay readable;
 /// each series marks its band's edges with thin lines of its colour).
 pub const BAND_SHADE: RGBAColor = RGBAColor(0, 0, 0, 0.05);
 
-/// Sizes [px] at [`DEFAULT_SIZE`], scaled with the figure.
+/// Sizes \[px\] at [`DEFAULT_SIZE`], scaled with the figure.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
     scale: f64,

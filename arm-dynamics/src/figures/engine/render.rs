@@ -22,7 +22,7 @@ use super::figure::{Figure, LegendPlace, Panel, check_panel, drawable, runs};
 use super::layout::{BAND_SHADE, Layout, fitted, series_colours};
 use super::legend::{Entry, Key, Strip, panel_entries, shared_entries};
 
-/// The smallest panel [px] (the figure's size over its grid) that [`draw`] accepts: below it
+/// The smallest panel \[px\] (the figure's size over its grid) that [`draw`] accepts: below it
 /// the labels no longer fit.
 pub const MIN_PANEL: (u32, u32) = (400, 300);
 
@@ -159,7 +159,7 @@ pub fn draw_at(stem: &Path, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
 /// A pixel rectangle of the image: `(x range, y range)`, y from the top.
 pub type PixelRect = (Range<i32>, Range<i32>);
 
-/// Where each panel's plot area (inside its axes) lies in the image [px], in the order of
+/// Where each panel's plot area (inside its axes) lies in the image \[px\], in the order of
 /// `fig.panels`: the layout [`draw`] uses, found by drawing into memory.
 pub fn plot_areas(fig: &Figure) -> Result<Vec<PixelRect>, PlotError> {
     register_font();
