@@ -8,7 +8,7 @@
 //!   (RK4 or implicit midpoint) with its projection and the evaluation of the
 //!   new state, within a run from the equilibrium at SWA 30° under the
 //!   thesis's sweep (a `Stepper`).
-//! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`: the thesis's rig run, 20 s of
+//! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`: the rig run of the thesis's sweep, 20 s of
 //!   the 0.1–20 Hz sweep at 1 N·m sampled every 1 ms (20 000 steps), one core.
 //! - `linearize`: J_arm, b_arm, c_arm at one posture (posture already solved).
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The driver-arm kernels of issue 7 generated with CasADi and with SymPy, as C.
 
-The arm is derived here from the spec (shared/spec/driver-arm.md): the rotation
+The arm is derived here from the spec (docs/spec.md; the external driver-arm.md it restates): the rotation
 chains and points of §1, the bodies, points and constraints of the model file
 (arm-dynamics/models/driver_arm.toml: its coordinate and parameter order are
 read from the file and checked against the derivation below), and the wheel

@@ -1,6 +1,6 @@
 //! Benchmarks of the generated driver-arm kernels, and the run-time reference they are measured against.
 //!
-//! [`NalgebraArm`] is the driver-arm model (spec `driver-arm.md` §1 and §3)
+//! [`NalgebraArm`] is the driver-arm model (`docs/spec.md` §1 and §3)
 //! written by hand in nalgebra, the way a user without a code generator would
 //! write it: rotation matrices multiplied along each arm for the positions,
 //! central finite differences for every derivative, and dense nalgebra

@@ -84,7 +84,7 @@ pub fn rng(seed: u64) -> SmallRng {
 }
 
 /// Checks the `Potential` kernels of `model` at `count` seeded random states
-/// (thesis eq. 9, 12):
+/// (thesis eq. 14, with Q_g of eq. 9 and 12):
 ///
 /// * V against −Σ m_b gravity · x_b of the run-time `reference`, to the
 ///   rounding of the sum (relative to Σ m_b |gravity|₁ ‖x‖∞, the size of its terms);

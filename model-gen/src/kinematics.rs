@@ -29,7 +29,7 @@
 //! bias = d²C/dt² at q̈ = ü = 0 = (∂(C_q q̇)/∂q) q̇ − D_u(D_u target)   (eq. 22; D_u the time derivative of the formula)
 //! M̄ = Tᵀ M T + Σ J_bᵀ I_b J_b                     (eq. 10, 19; J_b body-frame angular velocity Jacobian)
 //! Q_g = Tᵀ f,  f = m_b · gravity                  (eq. 9, 12)
-//! V = −Σ_b m_b gravity · x_b                      so that Q_g = −∂V/∂q  (eq. 9, 12)
+//! V = −Σ_b m_b gravity · x_b                      so that Q_g = −∂V/∂q  (eq. 14, 18)
 //! K_g = ∂Q_g/∂q = −∂²V/∂q²                        (symmetric; differentiated for i ≤ j, mirrored)
 //! h = Tᵀ M g + Σ J_bᵀ (I_b α̃_b + ω̃_b × I_b ω̃_b)   so that M̄ q̈ + h = Q  (eq. 20–21; ~ body frame)
 //! ```
@@ -107,7 +107,7 @@ pub struct Derived {
     pub mass_matrix: Vec<ExprId>,
     /// Q_g = Tᵀ f.
     pub gravity: Vec<ExprId>,
-    /// V = −Σ_b m_b gravity · x_b, the potential of gravity: Q_g = −∂V/∂q (thesis eq. 9, 12).
+    /// V = −Σ_b m_b gravity · x_b, the potential of gravity: Q_g = −∂V/∂q (thesis eq. 14, 18).
     pub potential_energy: ExprId,
     /// K_g = ∂Q_g/∂q = −∂²V/∂q², nq × nq, symmetric: the geometric stiffness of gravity.
     pub gravity_stiffness: Vec<ExprId>,

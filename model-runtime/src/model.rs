@@ -122,7 +122,7 @@ pub trait MassProperties<const NQ: usize> {
     fn inertial_bias(&self, q: &[f64; NQ], qd: &[f64; NQ], out: &mut [f64; NQ]);
 }
 
-/// Gravity as a potential: its energy and its stiffness (thesis eq. 9, 12).
+/// Gravity as a potential: its energy and its stiffness (thesis eq. 14; Q_g = −∂V/∂q as in eq. 18).
 pub trait Potential<const NQ: usize> {
     /// V(q) = −Σ m_b gravity · x_b, so that Q_g = −∂V/∂q.
     fn potential_energy(&self, q: &[f64; NQ]) -> f64;

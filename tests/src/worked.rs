@@ -1,5 +1,5 @@
-//! The worked values of the spec (`shared/spec/worked-values.json`, copied to
-//! `tests/fixtures/`): one sweep row and one kernel evaluation of the driver
+//! The worked values of the spec (`tests/fixtures/worked-values.json`, the spec's own
+//! file, described in `docs/spec.md` §9): one sweep row and one kernel evaluation of the driver
 //! arm computed by an independent implementation of the spec.
 
 use serde_json::Value;

@@ -1,6 +1,6 @@
 //! The driver-arm kernels against the worked values of the spec
 //! (`tests/fixtures/worked-values.json`, computed by an independent
-//! implementation of `shared/spec/driver-arm.md`): one evaluation at a given
+//! implementation of the spec, `docs/spec.md` §9): one evaluation at a given
 //! (q, q̇, SWA), to 1e-12 relative.
 
 use arm_dynamics::model::generated::{self as arm, NC, NQ, NX, constraint, point, u};

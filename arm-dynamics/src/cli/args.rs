@@ -26,7 +26,7 @@ use crate::model::impedance::Impedance;
 use crate::model::params::Params;
 use solver::dynamics::Integrator;
 
-/// The driver's arms on the steering wheel (thesis ch. 4; spec driver-arm.md).
+/// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
 #[derive(Debug, PartialEq, Parser)]
 #[command(name = "driver-arm", version, about, allow_negative_numbers = true, after_help = EXIT_STATUS)]
 pub struct Cli {

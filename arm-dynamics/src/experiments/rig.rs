@@ -78,7 +78,8 @@ pub enum Excitation {
 }
 
 impl Excitation {
-    /// The thesis's disturbance: 0.1 → 20 Hz at 1 N·m over 20 s.
+    /// The thesis's disturbance, 0.1 → 20 Hz at 1 N·m, over 20 s (the duration is this
+    /// project's: the thesis gives none).
     pub const THESIS: Excitation = Excitation::Chirp { amplitude: 1.0, f_start: 0.1, f_end: 20.0, duration: 20.0 };
 
     /// The torque at time t [N·m].

@@ -1,4 +1,4 @@
-//! The Bode plot of the arm admittance (spec §7; thesis figure 15 and appendix B-13…B-20), as a
+//! The Bode plot of the arm admittance (spec §7; thesis figure 15 and figures B-13…B-20 of appendix B-2), as a
 //! figure of the one chart engine, and the `frf` command's files with their plots.
 //!
 //! An engineer who tunes steering feel reads the identification off this figure: where the

@@ -35,7 +35,8 @@ pub struct RigRun {
     pub omega: Vec<f64>,
 }
 
-/// The thesis's rig run (20 s sweep at 1 N·m, 1 kHz) of the main setting's arm at `swa_deg`.
+/// The rig run of the thesis's sweep (0.1 → 20 Hz at 1 N·m, 1 kHz; over 20 s, this project's
+/// choice: the thesis gives no duration) of the main setting's arm at `swa_deg`.
 pub fn rig_run(data: &FigureData, swa_deg: f64) -> Result<RigRun, RigError> {
     let setting = data.sweeps[data.main].setting;
     let arm = Arm::new(data.params.clone().with_shoulders(setting.0, setting.1));

@@ -44,7 +44,8 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     /// The wheel of the thesis's rig, J_str = 0.03 kg·m² and b_str = 0.065
-    /// N·m·s/rad (thesis ch. 4 §3.2, spec §7), 0.5–20 Hz, coherence ≥ 0.8.
+    /// N·m·s/rad (thesis ch. 4 §3.2, spec §7); the band 0.5–20 Hz and the least coherence 0.8
+    /// are this project's choices (the thesis's sweep spans 0.1–20 Hz).
     /// The wheel is an input of the fit, not a property of the model: the
     /// numbers are the thesis's, written here rather than taken from
     /// `experiments::rig` so that identification depends on no model (the
