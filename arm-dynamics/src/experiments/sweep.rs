@@ -31,16 +31,21 @@ pub struct Row {
 }
 
 impl Row {
-    /// The 42 values in the order of [`HEADER`].
+    /// The 42 values in the order of [`HEADER`]: SWA, M_str, q, τ (both in the
+    /// order of the generated coordinates), then force and moment of each reaction.
     pub fn values(&self) -> [f64; 42] {
+        const Q: usize = 2;
+        const TAU: usize = Q + NQ;
+        const REACTIONS: usize = TAU + NQ;
         let mut v = [0.0; 42];
         v[0] = self.swa_deg;
         v[1] = self.statics.m_str;
-        v[2..10].copy_from_slice(&self.q);
-        v[10..18].copy_from_slice(&self.statics.tau);
+        v[Q..TAU].copy_from_slice(&self.q);
+        v[TAU..REACTIONS].copy_from_slice(&self.statics.tau);
         for (j, r) in self.statics.reactions.iter().enumerate() {
-            v[18 + 6 * j..21 + 6 * j].copy_from_slice(&r.force);
-            v[21 + 6 * j..24 + 6 * j].copy_from_slice(&r.moment);
+            let at = REACTIONS + 6 * j;
+            v[at..at + 3].copy_from_slice(&r.force);
+            v[at + 3..at + 6].copy_from_slice(&r.moment);
         }
         v
     }
@@ -118,6 +123,17 @@ pub fn angle_ranges(angles: &[f64], step: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The header of spec §8 names the coordinates and their torques in the
+    /// order of the generated model's q, so the columns of [`Row::values`] are theirs.
+    #[test]
+    fn the_header_follows_the_generated_coordinates() {
+        let columns: Vec<&str> = HEADER.split(',').collect();
+        assert_eq!(columns.len(), 42);
+        assert_eq!(columns[2..2 + NQ], crate::model::generated::COORDINATES);
+        let torques: Vec<String> = crate::model::generated::COORDINATES.iter().map(|c| format!("tau_{c}")).collect();
+        assert_eq!(columns[2 + NQ..2 + 2 * NQ], torques);
+    }
 
     #[test]
     fn the_header_has_the_42_names_of_the_spec() {
