@@ -1,8 +1,9 @@
 //! Finite differences, seeded random states and comparisons with tolerances
-//! that follow from the step; and [`check_potential`], the conformance check
-//! of the `Potential` kernels (V and K_g).
+//! that follow from the step; [`check_potential`], the conformance check
+//! of the `Potential` kernels (V and K_g); and [`check_muscles`], that of the
+//! `MusclePaths` kernels.
 
-use model_runtime::model::{MassProperties, Potential};
+use model_runtime::model::{MassProperties, MuscleData, MusclePaths, Potential};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 
@@ -131,5 +132,66 @@ where
                 assert_eq!(*kij, k[j][i], "K_g is symmetric ({i}, {j})");
             }
         }
+    }
+}
+
+/// Checks the `MusclePaths` kernels of `model` at `count` seeded random states:
+///
+/// * the lengths l against the run-time `reference` (the path points placed
+///   by its nalgebra frames), to the rounding of the sum (relative to the
+///   longest muscle);
+/// * the moment arms r against −∂l/∂q by central differences of the
+///   generated lengths, and ∂r/∂q against central differences of the
+///   generated moment arms, both to [`FD_TOL`] relative to the longest muscle
+///   (the size of what was differenced: the coordinates are angles);
+/// * ∂r/∂q symmetric in its last two indices, bit for bit, and `muscle_paths`
+///   equal to the three separate kernels, bit for bit.
+///
+/// A model without muscles (NM = 0) passes trivially.
+pub fn check_muscles<M, const NQ: usize, const NM: usize>(model: &M, reference: &Reference<'_>, seed: u64, count: usize)
+where
+    M: MusclePaths<NQ, NM>,
+{
+    let to_q = |v: &[f64]| -> [f64; NQ] { v.try_into().unwrap_or_else(|_| panic!("a vector of {NQ}, found {}", v.len())) };
+    for (q, _) in states::<NQ>(seed ^ 0x6d75, count) {
+        let mut l = [0.0; NM];
+        model.muscle_lengths(&q, &mut l);
+        let want = reference.muscle_lengths(&q);
+        let l_size = want.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert_close_floor("muscle lengths", &l, &want, EXACT_TOL, l_size);
+
+        // r = −∂l/∂q.
+        let mut r = [[0.0; NQ]; NM];
+        model.muscle_moment_arms(&q, &mut r);
+        let lengths = |w: &[f64]| {
+            let mut out = [0.0; NM];
+            model.muscle_lengths(&to_q(w), &mut out);
+            out.to_vec()
+        };
+        let want: Vec<f64> = jacobian(&lengths, &q).concat().iter().map(|d| -d).collect();
+        assert_close_floor("moment arms", &flat(&r), &want, FD_TOL, l_size);
+
+        // ∂r/∂q, and its symmetry.
+        let mut dr = [[[0.0; NQ]; NQ]; NM];
+        model.muscle_moment_arm_derivatives(&q, &mut dr);
+        let arms = |w: &[f64]| {
+            let mut out = [[0.0; NQ]; NM];
+            model.muscle_moment_arms(&to_q(w), &mut out);
+            flat(&out)
+        };
+        let got: Vec<f64> = dr.iter().flat_map(|m| flat(m)).collect();
+        assert_close_floor("moment arm derivatives", &got, &jacobian(&arms, &q).concat(), FD_TOL, l_size);
+        for (m, d) in dr.iter().enumerate() {
+            for (i, row) in d.iter().enumerate() {
+                for (j, v) in row.iter().enumerate() {
+                    assert_eq!(*v, d[j][i], "dr/dq of muscle {m} is symmetric ({i}, {j})");
+                }
+            }
+        }
+
+        let mut data = MuscleData::default();
+        model.muscle_paths(&q, &mut data);
+        let separate = MuscleData { lengths: l, moment_arms: r, moment_arm_derivatives: dr };
+        assert_eq!(data, separate, "muscle_paths equals the separate kernels");
     }
 }

@@ -3,8 +3,8 @@
 //! for a new topology can be checked with one call to [`check_model`].
 
 use model_runtime::model::{
-    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, PointKinematics, Potential, StaticsData,
-    StaticsKernel, TmtData,
+    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, MusclePaths, PointKinematics,
+    Potential, StaticsData, StaticsKernel, TmtData,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -28,6 +28,7 @@ pub trait GeneratedModel<
     const NC: usize,
     const NB: usize,
     const NW: usize,
+    const NM: usize,
 >:
     Kinematics<NQ, NX>
     + PointKinematics<NQ, NPX>
@@ -38,11 +39,21 @@ pub trait GeneratedModel<
     + Combined<NQ, NU, NX, NC>
     + StaticsKernel<NQ, NU, NX, NPX, NC, NB>
     + Potential<NQ>
+    + MusclePaths<NQ, NM>
 {
 }
 
-impl<M, const NQ: usize, const NU: usize, const NX: usize, const NPX: usize, const NC: usize, const NB: usize, const NW: usize>
-    GeneratedModel<NQ, NU, NX, NPX, NC, NB, NW> for M
+impl<
+    M,
+    const NQ: usize,
+    const NU: usize,
+    const NX: usize,
+    const NPX: usize,
+    const NC: usize,
+    const NB: usize,
+    const NW: usize,
+    const NM: usize,
+> GeneratedModel<NQ, NU, NX, NPX, NC, NB, NW, NM> for M
 where
     M: Kinematics<NQ, NX>
         + PointKinematics<NQ, NPX>
@@ -52,7 +63,8 @@ where
         + MassProperties<NQ>
         + Combined<NQ, NU, NX, NC>
         + StaticsKernel<NQ, NU, NX, NPX, NC, NB>
-        + Potential<NQ>,
+        + Potential<NQ>
+        + MusclePaths<NQ, NM>,
 {
 }
 
@@ -91,7 +103,8 @@ fn matrix_times<const N: usize, const C: usize, const R: usize>(
 /// against central differences; M̄ against Tᵀ M T + Σ J_ωᵀ R I Rᵀ J_ω of the
 /// reference; Q_g against −∂V/∂q; h against the Lagrange form; J_ω against
 /// the skew part of Ṙ Rᵀ; and the combined kernel against the separate ones, bit for bit.
-/// [`crate::check::check_potential`] checks V and K_g at the same states.
+/// [`crate::check::check_potential`] checks V and K_g at the same states, and
+/// [`crate::check::check_muscles`] the muscle paths.
 ///
 /// `reference` is the same topology file with the same parameter values,
 /// `Reference::new(&topology, &model.to_array())`: the check is then of the
@@ -114,16 +127,18 @@ pub fn check_model<
     const NC: usize,
     const NB: usize,
     const NW: usize,
+    const NM: usize,
 >(
     model: &M,
     reference: &Reference<'_>,
     seed: u64,
     count: usize,
 ) where
-    M: GeneratedModel<NQ, NU, NX, NPX, NC, NB, NW>,
+    M: GeneratedModel<NQ, NU, NX, NPX, NC, NB, NW, NM>,
 {
     use rand::Rng;
     check::check_potential(model, reference, seed, count);
+    check::check_muscles(model, reference, seed, count);
     let mut rng = check::rng(seed ^ 0x5eed);
     let masses = reference.masses();
     let inertial: Vec<usize> = (0..NB).filter(|&b| reference.has_inertia(b)).collect();

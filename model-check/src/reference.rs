@@ -109,6 +109,28 @@ impl<'t> Reference<'t> {
         out
     }
 
+    /// The length of every muscle: the sum of the distances between
+    /// consecutive points of its path, each placed in the world by the frames.
+    pub fn muscle_lengths(&self, q: &[f64]) -> Vec<f64> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        let f = self.frames(q);
+        let world = |p: &model_gen::topology::PathPoint| {
+            let at = Self::vec3(&env, &p.at);
+            match p.body {
+                Some(b) => f.origin[b] + f.rotation[b] * at,
+                None => at,
+            }
+        };
+        self.topo
+            .muscles
+            .iter()
+            .map(|m| {
+                let points: Vec<Vector3<f64>> = m.path.iter().map(world).collect();
+                points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+            })
+            .collect()
+    }
+
     /// C(q, u).
     pub fn constraints(&self, q: &[f64], u: &[f64]) -> Vec<f64> {
         let env = self.env(u);

@@ -25,11 +25,13 @@ pub enum Trait {
     Combined,
     /// `StaticsKernel<NQ, NU, NX, NPX, NC, NB>`.
     StaticsKernel,
+    /// `MusclePaths<NQ, NM>`: muscle lengths and moment arms.
+    MusclePaths,
 }
 
 impl Trait {
     /// Every trait, in the order the implementations are emitted.
-    pub const ALL: [Trait; 9] = [
+    pub const ALL: [Trait; 10] = [
         Trait::Kinematics,
         Trait::PointKinematics,
         Trait::Frames,
@@ -39,6 +41,7 @@ impl Trait {
         Trait::Potential,
         Trait::Combined,
         Trait::StaticsKernel,
+        Trait::MusclePaths,
     ];
 
     /// Its name in the runtime crate.
@@ -53,6 +56,7 @@ impl Trait {
             Trait::Potential => "Potential",
             Trait::Combined => "Combined",
             Trait::StaticsKernel => "StaticsKernel",
+            Trait::MusclePaths => "MusclePaths",
         }
     }
 
@@ -84,7 +88,7 @@ const fn entry(name: &'static str, implements: Trait, sparsity: bool) -> KernelE
 /// selection of [`crate::Options::kernels`], the sparsity patterns and the
 /// trait implementations of `emit` follow (and that the trait table of the
 /// `emit` docs and the traits of `model_runtime::model` are tested against).
-pub const KERNELS: [KernelEntry; 27] = [
+pub const KERNELS: [KernelEntry; 31] = [
     entry("com_positions", Trait::Kinematics, false),
     entry("com_jacobian", Trait::Kinematics, true),
     entry("com_positions_and_jacobian", Trait::Kinematics, false),
@@ -112,6 +116,10 @@ pub const KERNELS: [KernelEntry; 27] = [
     entry("statics", Trait::StaticsKernel, false),
     entry("tmt_terms", Trait::Combined, false),
     entry("evaluate", Trait::Combined, false),
+    entry("muscle_lengths", Trait::MusclePaths, false),
+    entry("muscle_moment_arms", Trait::MusclePaths, true),
+    entry("muscle_moment_arm_derivatives", Trait::MusclePaths, false),
+    entry("muscle_paths", Trait::MusclePaths, false),
 ];
 
 /// The row of [`KERNELS`] of the kernel `name`.
@@ -187,6 +195,7 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
     let nc = ("NC", d.constraints.len());
     let nb = ("NB", topo.bodies.len());
     let nw = ("NW", d.angular_convective.len());
+    let nm = ("NM", d.muscle_lengths.len());
     let three = ("3", 3);
     let rot: Vec<ExprId> = d.rotations.iter().flat_map(|r| r.iter().flatten().copied()).collect();
     let orig: Vec<ExprId> = d.origins.iter().flatten().copied().collect();
@@ -402,6 +411,35 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
             out("bias", &[nq], &d.inertial_bias),
         ],
         data: Some("KernelData<NQ, NU, NX, NC>"),
+    });
+    list.push(k(
+        "muscle_lengths",
+        "l(q): the length of every muscle, the sum of the distances between consecutive points of its path (world frame), in `MUSCLES` order.",
+        &[Q],
+        vec![out("out", &[nm], &d.muscle_lengths)],
+    ));
+    list.push(k(
+        "muscle_moment_arms",
+        "r = −∂l/∂q, the moment arms (NM × NQ, row-major): positive when the muscle's tension drives the coordinate positive.",
+        &[Q],
+        vec![out("out", &[nm, nq], &d.muscle_moment_arms)],
+    ));
+    list.push(k(
+        "muscle_moment_arm_derivatives",
+        "∂r/∂q = −∂²l/∂q², the derivatives of the moment arms (NM × NQ × NQ): `out[m][i][j]` = ∂r_mi/∂q_j, symmetric in i and j.",
+        &[Q],
+        vec![out("out", &[nm, nq, nq], &d.muscle_moment_arm_derivatives)],
+    ));
+    list.push(Kernel {
+        name: "muscle_paths",
+        doc: "Every field of `MuscleData` in one pass: the muscle lengths l, the moment arms r = −∂l/∂q and ∂r/∂q.".to_owned(),
+        args: vec![Q],
+        outputs: vec![
+            out("lengths", &[nm], &d.muscle_lengths),
+            out("moment_arms", &[nm, nq], &d.muscle_moment_arms),
+            out("moment_arm_derivatives", &[nm, nq, nq], &d.muscle_moment_arm_derivatives),
+        ],
+        data: Some("MuscleData<NQ, NM>"),
     });
     list
 }

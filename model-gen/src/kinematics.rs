@@ -32,6 +32,8 @@
 //! V = −Σ_b m_b gravity · x_b                      so that Q_g = −∂V/∂q  (eq. 14, 18)
 //! K_g = ∂Q_g/∂q = −∂²V/∂q²                        (symmetric; differentiated for i ≤ j, mirrored)
 //! h = Tᵀ M g + Σ J_bᵀ (I_b α̃_b + ω̃_b × I_b ω̃_b)   so that M̄ q̈ + h = Q  (eq. 20–21; ~ body frame)
+//! l = Σ_k |p_{k+1} − p_k|                         muscle length over its path points (world frame)
+//! r = −∂l/∂q,  ∂r/∂q                              moment arms (positive: tension drives q positive); symmetric
 //! ```
 //!
 //! The world axis of coordinate i is the column a of the frame in which its
@@ -113,6 +115,12 @@ pub struct Derived {
     pub gravity_stiffness: Vec<ExprId>,
     /// h, the velocity-dependent generalized inertial force.
     pub inertial_bias: Vec<ExprId>,
+    /// l(q), the length of every muscle path.
+    pub muscle_lengths: Vec<ExprId>,
+    /// r = −∂l/∂q, nm × nq: the moment arms.
+    pub muscle_moment_arms: Vec<ExprId>,
+    /// ∂r/∂q, nm × nq × nq, symmetric in its last two indices.
+    pub muscle_moment_arm_derivatives: Vec<ExprId>,
 }
 
 struct Lowering {
@@ -311,6 +319,37 @@ pub fn derive(topo: &Topology) -> Derived {
     }
     let masses: Vec<ExprId> = topo.bodies.iter().map(|b| low.lower(&b.mass)).collect();
 
+    // Muscle paths: l = Σ_k |p_{k+1} − p_k| over the path points in the world
+    // frame; two consecutive points of one body are a segment of fixed length,
+    // taken in that body's frame.
+    let mut muscle_lengths = Vec::with_capacity(topo.muscles.len());
+    for m in &topo.muscles {
+        let mut local = Vec::with_capacity(m.path.len());
+        let mut world = Vec::with_capacity(m.path.len());
+        for p in &m.path {
+            let at = low.lower3(&p.at);
+            local.push(at);
+            world.push(match p.body {
+                None => at,
+                Some(b) => {
+                    let a = &mut low.arena;
+                    let r = matvec(a, &rotations[b], &at);
+                    add3(a, &origins[b], &r)
+                }
+            });
+        }
+        let a = &mut low.arena;
+        let segments: Vec<ExprId> = (1..m.path.len())
+            .map(|k| {
+                let (x, y) = if m.path[k].body == m.path[k - 1].body { (&local[k - 1], &local[k]) } else { (&world[k - 1], &world[k]) };
+                let d = [a.sub(y[0], x[0]), a.sub(y[1], x[1]), a.sub(y[2], x[2])];
+                let squared = a.dot(&d, &d);
+                a.sqrt(squared)
+            })
+            .collect();
+        muscle_lengths.push(a.add(&segments));
+    }
+
     // Constraints: C = p − target, its convective term p̈ − p̈_target, and the
     // bias with the inputs moving, where a formula target contributes D_u(D_u target).
     let ud_e: Vec<ExprId> = syms.ud.iter().map(|&s| low.arena.sym(s)).collect();
@@ -478,6 +517,26 @@ pub fn derive(topo: &Topology) -> Derived {
         }
     }
 
+    // r = −∂l/∂q, and ∂r/∂q differentiated for i ≤ j and mirrored, as K_g.
+    let nm = muscle_lengths.len();
+    let mut muscle_moment_arms = Vec::with_capacity(nm * nq);
+    for &l in &muscle_lengths {
+        for &s in &syms.q {
+            let dl = a.diff(l, s);
+            muscle_moment_arms.push(a.neg(dl));
+        }
+    }
+    let mut muscle_moment_arm_derivatives = vec![a.zero(); nm * nq * nq];
+    for m in 0..nm {
+        for i in 0..nq {
+            for j in i..nq {
+                let e = a.diff(muscle_moment_arms[m * nq + i], syms.q[j]);
+                muscle_moment_arm_derivatives[(m * nq + i) * nq + j] = e;
+                muscle_moment_arm_derivatives[(m * nq + j) * nq + i] = e;
+            }
+        }
+    }
+
     Derived {
         arena: a,
         syms,
@@ -503,6 +562,9 @@ pub fn derive(topo: &Topology) -> Derived {
         potential_energy,
         gravity_stiffness,
         inertial_bias,
+        muscle_lengths,
+        muscle_moment_arms,
+        muscle_moment_arm_derivatives,
     }
 }
 

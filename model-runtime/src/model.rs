@@ -16,6 +16,7 @@
 //! | `NC` | constraint equations |
 //! | `NB` | bodies |
 //! | `NW` | 3 × bodies with rotational inertia |
+//! | `NM` | muscles |
 //!
 //! Kernels write every entry of their outputs (structural zeros included) and
 //! never allocate, branch on data or panic.
@@ -258,6 +259,44 @@ impl<const NQ: usize, const NU: usize, const NX: usize, const NPX: usize, const 
             gravity: [0.0; NQ],
             c_u: [[0.0; NU]; NC],
         }
+    }
+}
+
+/// Muscle-tendon paths: lengths and moment arms of muscles that run in
+/// straight segments through points fixed in the bodies.
+///
+/// The moment arm is r = −∂l/∂q: a positive moment arm means that the
+/// muscle's tension drives the coordinate positive (the muscle shortens as it
+/// grows), so that a tension F gives the generalized force F r.
+pub trait MusclePaths<const NQ: usize, const NM: usize> {
+    /// l(q): the length of every muscle path.
+    fn muscle_lengths(&self, q: &[f64; NQ], l: &mut [f64; NM]);
+    /// r = −∂l/∂q, the moment arms (NM × NQ).
+    fn muscle_moment_arms(&self, q: &[f64; NQ], r: &mut [[f64; NQ]; NM]);
+    /// ∂r/∂q (NM × NQ × NQ): `dr[m][i][j]` = ∂r_mi/∂q_j, symmetric in i and j.
+    fn muscle_moment_arm_derivatives(&self, q: &[f64; NQ], dr: &mut [[[f64; NQ]; NQ]; NM]);
+    /// l, r and ∂r/∂q in one pass (generated models fuse them; by default, the three kernels).
+    fn muscle_paths(&self, q: &[f64; NQ], data: &mut MuscleData<NQ, NM>) {
+        self.muscle_lengths(q, &mut data.lengths);
+        self.muscle_moment_arms(q, &mut data.moment_arms);
+        self.muscle_moment_arm_derivatives(q, &mut data.moment_arm_derivatives);
+    }
+}
+
+/// The outputs of [`MusclePaths::muscle_paths`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct MuscleData<const NQ: usize, const NM: usize> {
+    /// l, the muscle lengths.
+    pub lengths: [f64; NM],
+    /// r = −∂l/∂q.
+    pub moment_arms: [[f64; NQ]; NM],
+    /// ∂r/∂q, symmetric in its last two indices.
+    pub moment_arm_derivatives: [[[f64; NQ]; NQ]; NM],
+}
+
+impl<const NQ: usize, const NM: usize> Default for MuscleData<NQ, NM> {
+    fn default() -> Self {
+        MuscleData { lengths: [0.0; NM], moment_arms: [[0.0; NQ]; NM], moment_arm_derivatives: [[[0.0; NQ]; NQ]; NM] }
     }
 }
 

@@ -24,6 +24,9 @@ pub mod models {
     pub mod four_bar {
         include!(concat!(env!("OUT_DIR"), "/four_bar.rs"));
     }
+    pub mod muscle_hinge {
+        include!(concat!(env!("OUT_DIR"), "/muscle_hinge.rs"));
+    }
     macro_rules! chains {
         ($($name:ident),*) => {$(
             pub mod $name {

@@ -8,8 +8,8 @@ use std::f64::consts::PI;
 use model_check::check::{self, assert_close, assert_close_floor, flat};
 use model_check::conformance::{EXACT_TOL, check_model};
 use model_check::reference::Reference;
-use solver::model::{Constraints, Described, Kinematics, MassProperties, PointKinematics, Potential};
-use tests::models::{double_pendulum, four_bar, pendulum};
+use solver::model::{Constraints, Described, Kinematics, MassProperties, MusclePaths, PointKinematics, Potential};
+use tests::models::{double_pendulum, four_bar, muscle_hinge, pendulum};
 
 #[test]
 fn pendulum_closed_form() {
@@ -46,6 +46,43 @@ fn pendulum_closed_form() {
     let topo = tests::topology("pendulum");
     let reference = Reference::new(&topo, &m.to_array());
     check_model(&m, &reference, 11, 30);
+}
+
+#[test]
+fn muscle_hinge_closed_form() {
+    use muscle_hinge::muscle::{EXTENSOR, FLEXOR};
+    use muscle_hinge::q::THETA;
+    let m = muscle_hinge::Model::default();
+    let (a, b, c, d) = (m.a, m.b, m.c, m.d);
+    assert_eq!(muscle_hinge::MUSCLES, ["flexor", "extensor"]);
+    for (q, _) in check::states::<1>(15, 50) {
+        let (s, co) = q[THETA].sin_cos();
+        // The flexor's first segment and the extensor; the flexor's second segment is fixed in the arm.
+        let l1 = (a * a + b * b + 2.0 * a * b * s).sqrt();
+        let l2 = (a * a + b * b - 2.0 * a * b * s).sqrt();
+        let mut l = [0.0; 2];
+        m.muscle_lengths(&q, &mut l);
+        let mut want = [0.0; 2];
+        want[FLEXOR] = l1 + (c * c + d * d).sqrt();
+        want[EXTENSOR] = l2;
+        assert_close("l", &l, &want, EXACT_TOL);
+        // r = −dl/dθ: the flexor shortens as θ falls (r < 0 near θ = 0), the extensor as θ grows.
+        let mut r = [[0.0; 1]; 2];
+        m.muscle_moment_arms(&q, &mut r);
+        let mut want = [0.0; 2];
+        want[FLEXOR] = -a * b * co / l1;
+        want[EXTENSOR] = a * b * co / l2;
+        assert_close("r", &flat(&r), &want, EXACT_TOL);
+        let mut dr = [[[0.0; 1]; 1]; 2];
+        m.muscle_moment_arm_derivatives(&q, &mut dr);
+        let mut want = [0.0; 2];
+        want[FLEXOR] = a * b * s / l1 + (a * b * co).powi(2) / l1.powi(3);
+        want[EXTENSOR] = -a * b * s / l2 + (a * b * co).powi(2) / l2.powi(3);
+        assert_close("dr/dq", &[dr[0][0][0], dr[1][0][0]], &want, EXACT_TOL);
+    }
+    let topo = tests::topology("muscle_hinge");
+    let reference = Reference::new(&topo, &m.to_array());
+    check_model(&m, &reference, 16, 30);
 }
 
 #[test]

@@ -23,7 +23,7 @@ use crate::schedule::{Schedule, schedule};
 /// dispatches to).
 pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (EmittedKernel, Vec<syn::Item>) {
     let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
-    let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data"];
+    let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data", "_data"];
     for o in &kernel.outputs {
         reserved.push(o.name);
     }
@@ -139,8 +139,10 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
     for a in &kernel.args {
         arg_names.push(format!("{}{}", if used_args[*a as usize] { "" } else { "_" }, a.name()));
     }
+    // A data struct with no entries (a model without muscles) is not read.
+    let data_name = if kernel.outputs.iter().all(|o| o.exprs.is_empty()) { "_data" } else { "data" };
     match kernel.data {
-        Some(_) => arg_names.push("data".to_owned()),
+        Some(_) => arg_names.push(data_name.to_owned()),
         None => arg_names.extend(params.iter().map(|p| p.0.clone())),
     }
     let args = || -> Vec<FnArg> {
@@ -155,7 +157,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
                     syn::parse_str(ty).unwrap_or_else(|_| unreachable!("the data types of kernels.rs are valid Rust"));
                 let mut path = runtime.path(&["model"]);
                 path.segments.push(segment);
-                args.push(ast::arg("data", ast::reference(true, ast::type_path(path))));
+                args.push(ast::arg(data_name, ast::reference(true, ast::type_path(path))));
             }
             None => args.extend(params.iter().map(|(n, dims)| ast::arg(n, ast::reference(true, array_type(dims))))),
         }

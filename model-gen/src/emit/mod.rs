@@ -15,6 +15,7 @@
 //! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
 //! | `Combined` | `tmt_terms`, `evaluate` |
 //! | `StaticsKernel` | `statics` |
+//! | `MusclePaths` | `muscle_lengths`, `muscle_moment_arms`, `muscle_moment_arm_derivatives`, `muscle_paths` |
 //!
 //! This table is [`crate::kernels::KERNELS`] written out (a test holds the two
 //! together, and the implementations emitted against both); `Described`, the
@@ -144,7 +145,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let npx = 3 * topo.points.len();
     let nc = d.constraints.len();
     let nw = d.angular_convective.len();
-    let [lnq, lnu, lnp, lnb, lnx, lnpx, lnc, lnw] = [nq, nu, np, nb, 3 * nb, npx, nc, nw].map(Literal::usize_unsuffixed);
+    let nm = topo.muscles.len();
+    let [lnq, lnu, lnp, lnb, lnx, lnpx, lnc, lnw, lnm] = [nq, nu, np, nb, 3 * nb, npx, nc, nw, nm].map(Literal::usize_unsuffixed);
 
     let names = |v: Vec<String>| -> TokenStream { quote!([#(#v),*]) };
     let coord_names = names(topo.coordinates.iter().map(|c| c.name.clone()).collect());
@@ -153,6 +155,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let body_names = names(topo.bodies.iter().map(|c| c.name.clone()).collect());
     let point_names = names(topo.points.iter().map(|c| c.name.clone()).collect());
     let npoints = Literal::usize_unsuffixed(topo.points.len());
+    let muscle_names = names(topo.muscles.iter().map(|c| c.name.clone()).collect());
     let row_names: Vec<String> =
         topo.constraints.iter().flat_map(|c| c.components.iter().map(move |&k| format!("{}.{}", c.name, ["x", "y", "z"][k]))).collect();
     let row_names = names(row_names);
@@ -228,6 +231,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const NC: usize = #lnc;
         /// Rows of the angular velocity Jacobian (3 per body with rotational inertia).
         pub const NW: usize = #lnw;
+        /// Number of muscles.
+        pub const NM: usize = #lnm;
         /// The generalized coordinates, in the order of q.
         pub const COORDINATES: [&str; NQ] = #coord_names;
         /// The inputs, in the order of u.
@@ -240,6 +245,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const POINTS: [&str; #npoints] = #point_names;
         /// The rows of C, as `constraint.component`.
         pub const CONSTRAINT_ROWS: [&str; NC] = #row_names;
+        /// The muscles, in the order of the muscle kernels.
+        pub const MUSCLES: [&str; NM] = #muscle_names;
 
         #indices
     };
@@ -267,7 +274,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
-    let impls: [(Option<Trait>, TokenStream); 10] = [
+    let impls: [(Option<Trait>, TokenStream); 11] = [
         (
             Some(Trait::Kinematics),
             quote! {
@@ -388,6 +395,21 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
                 impl #rt::model::StaticsKernel<NQ, NU, NX, NPX, NC, NB> for Model {
                     #[inline]
                     fn statics(&self, q: &[f64; NQ], u: &[f64; NU], data: &mut #rt::model::StaticsData<NQ, NU, NX, NPX, NC, NB>) { statics(self, q, u, data) }
+                }
+            },
+        ),
+        (
+            Some(Trait::MusclePaths),
+            quote! {
+                impl #rt::model::MusclePaths<NQ, NM> for Model {
+                    #[inline]
+                    fn muscle_lengths(&self, q: &[f64; NQ], l: &mut [f64; NM]) { muscle_lengths(self, q, l) }
+                    #[inline]
+                    fn muscle_moment_arms(&self, q: &[f64; NQ], r: &mut [[f64; NQ]; NM]) { muscle_moment_arms(self, q, r) }
+                    #[inline]
+                    fn muscle_moment_arm_derivatives(&self, q: &[f64; NQ], dr: &mut [[[f64; NQ]; NQ]; NM]) { muscle_moment_arm_derivatives(self, q, dr) }
+                    #[inline]
+                    fn muscle_paths(&self, q: &[f64; NQ], data: &mut #rt::model::MuscleData<NQ, NM>) { muscle_paths(self, q, data) }
                 }
             },
         ),

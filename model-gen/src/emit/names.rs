@@ -42,6 +42,7 @@ pub(super) fn index_modules(topo: &Topology) -> TokenStream {
     let parameters = topo.parameters.iter().enumerate().map(|(i, c)| (c.name.clone(), with_unit(c), i)).collect();
     let bodies = topo.bodies.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
     let points = topo.points.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
+    let muscles = topo.muscles.iter().enumerate().map(|(i, c)| (c.name.clone(), c.doc.clone(), i)).collect();
     let mut first = 0;
     let mut constraints = Vec::new();
     let mut rows = Vec::new();
@@ -74,6 +75,7 @@ pub(super) fn index_modules(topo: &Topology) -> TokenStream {
         module("point", "Indices into `POINTS`: point `i` is `p[3 * i..3 * i + 3]` of the point kernels.", points),
         module("constraint", "The first row of C of each constraint (its rows follow, one per component).", constraints),
         module("constraint_row", "Each row of C: the constraint's name and its component (`HAND_X` is the x row of `hand`).", rows),
+        module("muscle", "Indices into `MUSCLES`: muscle `m` is `l[m]`, `r[m]` and `dr[m]` of the muscle kernels.", muscles),
     ]
     .into_iter()
     .collect()

@@ -6,7 +6,7 @@ use std::ops::Range;
 use toml::Spanned;
 
 use super::raw::{RawBody, RawFile, RawFormula, RawVector};
-use super::{Axis, Body, Constraint, Coordinate, Declared, Inertia, Point, Rotation, Target, Topology};
+use super::{Axis, Body, Constraint, Coordinate, Declared, Inertia, Muscle, PathPoint, Point, Rotation, Target, Topology};
 use crate::error::Diagnostic;
 use crate::formula::{self, Ast};
 
@@ -141,6 +141,7 @@ impl<'a> Checker<'a> {
         let order = self.order_bodies(&parents, &raw.bodies);
         let points = self.points(&raw, &ctx, &names);
         let constraints = self.constraints(&raw, &ctx, &names);
+        let muscles = self.muscles(&raw, &ctx, &names);
         let gravity = match &raw.gravity {
             Some(g) => self.vector(g, Scope::Constant, &ctx, "gravity"),
             None => Some(zero_vector()),
@@ -162,6 +163,7 @@ impl<'a> Checker<'a> {
             order: order?,
             points,
             constraints,
+            muscles,
         })
     }
 
@@ -406,6 +408,55 @@ impl<'a> Checker<'a> {
             }
         }
         points
+    }
+
+    /// The muscle paths: each a name and at least two points, each fixed in a body or the ground.
+    fn muscles(&mut self, raw: &RawFile, ctx: &Resolve<'_>, names: &Names<'_>) -> Vec<Muscle> {
+        for m in &raw.muscles {
+            self.identifier("muscle", &m.get_ref().name);
+        }
+        self.duplicates("muscle", raw.muscles.iter().map(|m| &m.get_ref().name));
+        let mut muscles = Vec::new();
+        for sm in &raw.muscles {
+            let m = sm.get_ref();
+            let path = m.path.get_ref();
+            let mut ok = true;
+            if path.len() < 2 {
+                self.err(
+                    m.path.span(),
+                    format!("the path of muscle `{}` has {} point(s), it needs at least two", m.name.get_ref(), path.len()),
+                    Some("list the origin, any via points and the insertion: path = [{ body = \"…\", at = [x, y, z] }, …]".into()),
+                );
+                ok = false;
+            }
+            let mut points = Vec::new();
+            for sp in path {
+                let p = sp.get_ref();
+                let body = if p.body.get_ref() == "ground" {
+                    Some(None)
+                } else {
+                    names.body_index.get(p.body.get_ref().as_str()).copied().map(Some)
+                };
+                if body.is_none() {
+                    let mut known: Vec<&str> = vec!["ground"];
+                    known.extend(names.bodies.iter().copied());
+                    self.err(
+                        p.body.span(),
+                        format!("unknown body `{}` in the path of muscle `{}`", p.body.get_ref(), m.name.get_ref()),
+                        Some(suggest(p.body.get_ref(), &known, "a path point is fixed to `ground` or a body of this file")),
+                    );
+                }
+                let at = self.vector(&p.at, Scope::Constant, ctx, "a path point");
+                match (body, at) {
+                    (Some(body), Some(at)) => points.push(PathPoint { body, at }),
+                    _ => ok = false,
+                }
+            }
+            if ok {
+                muscles.push(Muscle { name: m.name.get_ref().clone(), doc: m.doc.clone(), path: points });
+            }
+        }
+        muscles
     }
 
     fn constraints(&mut self, raw: &RawFile, ctx: &Resolve<'_>, names: &Names<'_>) -> Vec<Constraint> {

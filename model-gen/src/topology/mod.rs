@@ -41,7 +41,19 @@
 //! # point = "tip"
 //! # target = ["x0", 0, "-l"]        # formulas of parameters and inputs, or target_point = "…"
 //! # components = "xz"               # which world components (default "xyz")
+//!
+//! # [[muscles]]                     # a muscle-tendon path: straight segments through
+//! # name = "flexor"                 # fixed points, origin first, insertion last
+//! # doc = "spans the hinge"
+//! # path = [{ body = "ground", at = [0, 0, "0.1*l"] }, { body = "rod", at = [0, 0, "-l/2"] }]
 //! ```
+//!
+//! A muscle's `path` lists two or more points, each fixed in a body (or in
+//! `ground`) at `at` in that body's frame, formulas of the parameters as for
+//! `[[points]]`. The generated kernels give its length l(q), the sum of the
+//! distances between consecutive points in the world frame, its moment arms
+//! r = −∂l/∂q (positive when the muscle's tension drives the coordinate
+//! positive: shortening along q) and ∂r/∂q.
 //!
 //! Every mistake is reported with the file, line and column, and what to write
 //! instead; validation goes on after the first so that all are listed.
@@ -64,6 +76,7 @@
 //! | `point` | `point::TIP` | the index into `POINTS` (it is at p[3 i..3 i + 3]) |
 //! | `constraint` | `constraint::HOLD` | the first row of C of that constraint |
 //! | `constraint_row` | `constraint_row::HOLD_X` | one row of C: the constraint's name, `_`, its component |
+//! | `muscle` | `muscle::FLEXOR` | the index into `MUSCLES` (and the rows of the muscle kernels) |
 //!
 //! Upper-casing is one-to-one on such names, so two constants of one module
 //! differ whenever their names do; and the rows cannot collide either, since a
@@ -204,6 +217,26 @@ pub struct Point {
     pub at: [Ast; 3],
 }
 
+/// A point of a muscle path, fixed in a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathPoint {
+    /// The body it is fixed to, `None` for ground.
+    pub body: Option<usize>,
+    /// Its position in the body's frame (in the world frame for ground).
+    pub at: [Ast; 3],
+}
+
+/// A muscle-tendon path: straight segments through fixed points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Muscle {
+    /// Its name.
+    pub name: String,
+    /// What it is.
+    pub doc: String,
+    /// Its points, origin first and insertion last (at least two).
+    pub path: Vec<PathPoint>,
+}
+
 /// What a constrained point is held at.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Target {
@@ -257,6 +290,8 @@ pub struct Topology {
     pub points: Vec<Point>,
     /// Constraints, in file order.
     pub constraints: Vec<Constraint>,
+    /// Muscle paths, in file order.
+    pub muscles: Vec<Muscle>,
 }
 
 impl Topology {

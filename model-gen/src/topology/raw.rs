@@ -26,6 +26,8 @@ pub(super) struct RawFile {
     pub(super) points: Vec<Spanned<RawPoint>>,
     #[serde(default)]
     pub(super) constraints: Vec<Spanned<RawConstraint>>,
+    #[serde(default)]
+    pub(super) muscles: Vec<Spanned<RawMuscle>>,
 }
 
 /// A coordinate as written: its name alone (`"beta1"`) or a table with its
@@ -150,4 +152,20 @@ pub(super) struct RawConstraint {
     pub(super) target_point: Option<Spanned<String>>,
     #[serde(default)]
     pub(super) components: Option<Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMuscle {
+    pub(super) name: Spanned<String>,
+    #[serde(default)]
+    pub(super) doc: String,
+    pub(super) path: Spanned<Vec<Spanned<RawPathPoint>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawPathPoint {
+    pub(super) body: Spanned<String>,
+    pub(super) at: RawVector,
 }
