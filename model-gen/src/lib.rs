@@ -206,8 +206,10 @@ mod tests {
     #[test]
     fn the_generated_code_speaks_only_of_its_own_model() {
         // The kernels' docs are the generator's: no source, bench or model of
-        // this workspace; the model's own `doc` and names are the file's.
+        // this workspace; the model's own `doc` and names are the file's. The
+        // muscles' "moment arm" is the generic term, not the arm of this workspace.
         let code = generate("pendulum.toml", PENDULUM, &Options::default()).unwrap().content;
+        let code = code.replace("moment_arm", "moment_").replace("moment arm", "moment ");
         for word in ["thesis", "spec", "§", "peer", "bench", "CasADi", "SymPy", "arm", "wheel", "θ", "driver"] {
             assert!(!code.contains(word), "`{word}` in\n{}", code.lines().filter(|l| l.contains(word)).collect::<Vec<_>>().join("\n"));
         }

@@ -327,3 +327,65 @@ fn self_is_reserved() {
     let (_, _, msg, _, _) = diagnose(&src);
     assert_eq!(msg, "`self` is reserved and cannot name a point");
 }
+
+/// BASE with a muscle from the ground over both hinges, whose path is `path`.
+fn with_muscle(path: &str) -> String {
+    format!("{BASE}\n[[muscles]]\nname = \"spanner\"\ndoc = \"over both hinges\"\npath = {path}\n")
+}
+
+const PATH: &str = r#"[{ body = "ground", at = [0, "0.1", 0] }, { body = "upper", at = [0, 0, "-l/2"] }, { body = "lower", at = ["l/3", 0, 0] }]"#;
+
+#[test]
+fn a_muscle_is_valid_and_files_without_muscles_are_unchanged() {
+    let file = generate("models/arm.toml", &with_muscle(PATH), &Options::default()).unwrap();
+    assert!(file.content.contains("pub const NM: usize = 1;"));
+    assert!(file.content.contains("pub const SPANNER: usize = 0;"));
+    let plain = generate("models/arm.toml", BASE, &Options::default()).unwrap();
+    assert!(plain.content.contains("pub const NM: usize = 0;"));
+}
+
+#[test]
+fn muscle_mistakes() {
+    // An unknown body, with the closest name.
+    let src = with_muscle(&PATH.replace("\"lower\"", "\"lowr\""));
+    let (line, col, msg, help, rendered) = diagnose(&src);
+    assert_eq!(msg, "unknown body `lowr` in the path of muscle `spanner`");
+    assert!(help.contains("did you mean `lower`?"), "{help}");
+    let at = src.find("\"lowr\"").unwrap();
+    assert_eq!((line, col), (line_of(&src, "\"lowr\""), at - src[..at].rfind('\n').unwrap()));
+    assert!(rendered.contains('^'), "{rendered}");
+    // Fewer than two points.
+    let src = with_muscle(r#"[{ body = "upper", at = [0, 0, 0] }]"#);
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the path of muscle `spanner` has 1 point(s), it needs at least two");
+    assert_eq!(line, line_of(&src, "path = "));
+    assert!(help.contains("insertion"), "{help}");
+    // A bad formula, and a coordinate in one.
+    let src = with_muscle(&PATH.replace("\"l/3\"", "\"l/*3\""));
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("expected a number or a name, found `*`"), "{msg}");
+    let src = with_muscle(&PATH.replace("\"l/3\"", "\"len/3\""));
+    let (line, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "unknown name `len` in a path point");
+    assert_eq!(line, line_of(&src, "\"len/3\""));
+    let src = with_muscle(&PATH.replace("\"l/3\"", "\"l*b\""));
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the coordinate `b` cannot appear in a path point");
+    // Two components.
+    let src = with_muscle(&PATH.replace("[\"l/3\", 0, 0]", "[\"l/3\", 0]"));
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "a path point needs three components, found 2");
+    // A duplicate name, and a name that is no identifier.
+    let src = format!("{}\n[[muscles]]\nname = \"spanner\"\npath = {PATH}\n", with_muscle(PATH));
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "`spanner` is declared twice");
+    assert_eq!(line, src.matches('\n').count() - 1);
+    assert!(help.contains(&format!("line {}", line_of(&src, "name = \"spanner\""))), "{help}");
+    let src = with_muscle(PATH).replace("name = \"spanner\"", "name = \"Spanner\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the muscle name `Spanner` is not a snake_case identifier");
+    // An unknown key.
+    let src = with_muscle(PATH).replace("doc = \"over both hinges\"", "dock = \"over both hinges\"");
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("unknown field `dock`"), "{msg}");
+}
