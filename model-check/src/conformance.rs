@@ -3,8 +3,8 @@
 //! for a new topology can be checked with one call to [`check_model`].
 
 use model_runtime::model::{
-    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, MusclePaths, PointKinematics,
-    Potential, StaticsData, StaticsKernel, TmtData,
+    AngularKinematics, Combined, Constraints, Frames, KernelData, Kinematics, MassProperties, MusclePaths, PointKinematics, Potential,
+    StaticsData, StaticsKernel, TmtData,
 };
 use nalgebra::{Matrix3, Vector3};
 

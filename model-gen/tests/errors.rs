@@ -333,7 +333,8 @@ fn with_muscle(path: &str) -> String {
     format!("{BASE}\n[[muscles]]\nname = \"spanner\"\ndoc = \"over both hinges\"\npath = {path}\n")
 }
 
-const PATH: &str = r#"[{ body = "ground", at = [0, "0.1", 0] }, { body = "upper", at = [0, 0, "-l/2"] }, { body = "lower", at = ["l/3", 0, 0] }]"#;
+const PATH: &str =
+    r#"[{ body = "ground", at = [0, "0.1", 0] }, { body = "upper", at = [0, 0, "-l/2"] }, { body = "lower", at = ["l/3", 0, 0] }]"#;
 
 #[test]
 fn a_muscle_is_valid_and_files_without_muscles_are_unchanged() {
