@@ -340,6 +340,8 @@ const PATH: &str =
 fn a_muscle_is_valid_and_files_without_muscles_are_unchanged() {
     let file = generate("models/arm.toml", &with_muscle(PATH), &Options::default()).unwrap();
     assert!(file.content.contains("pub const NM: usize = 1;"));
+    // Deterministic: the same bytes again.
+    assert_eq!(generate("models/arm.toml", &with_muscle(PATH), &Options::default()).unwrap().content, file.content);
     assert!(file.content.contains("pub const SPANNER: usize = 0;"));
     let plain = generate("models/arm.toml", BASE, &Options::default()).unwrap();
     assert!(plain.content.contains("pub const NM: usize = 0;"));
