@@ -145,13 +145,29 @@ where
 ///   generated moment arms, both to [`FD_TOL`] relative to the longest muscle
 ///   (the size of what was differenced: the coordinates are angles);
 /// * ∂r/∂q symmetric in its last two indices, bit for bit, and `muscle_paths`
-///   equal to the three separate kernels, bit for bit.
+///   equal to the three separate kernels, bit for bit;
+/// * `muscle_parameters` against the reference's evaluation of the same
+///   formulas, to [`EXACT_TOL`], and all zero when the model has none
+///   (`HAS_MUSCLE_PARAMETERS` false).
 ///
 /// A model without muscles (NM = 0) passes trivially.
 pub fn check_muscles<M, const NQ: usize, const NM: usize>(model: &M, reference: &Reference<'_>, seed: u64, count: usize)
 where
     M: MusclePaths<NQ, NM>,
 {
+    let mut p = [[f64::NAN; 4]; NM];
+    model.muscle_parameters(&mut p);
+    let want = reference.muscle_parameters();
+    assert_eq!(want.len(), NM, "the reference has NM muscles");
+    if M::HAS_MUSCLE_PARAMETERS {
+        for (m, (got, want)) in p.iter().zip(&want).enumerate() {
+            let size = want.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            assert_close_floor(&format!("parameters of muscle {m}"), got, want, EXACT_TOL, size);
+        }
+    } else {
+        assert!(p.iter().flatten().all(|&v| v == 0.0), "a model without muscle parameters gives zeros: {p:?}");
+    }
+
     let to_q = |v: &[f64]| -> [f64; NQ] { v.try_into().unwrap_or_else(|_| panic!("a vector of {NQ}, found {}", v.len())) };
     for (q, _) in states::<NQ>(seed ^ 0x6d75, count) {
         let mut l = [0.0; NM];

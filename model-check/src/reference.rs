@@ -131,6 +131,21 @@ impl<'t> Reference<'t> {
             .collect()
     }
 
+    /// The parameters of every muscle, their formulas evaluated directly, in
+    /// the columns of `model_runtime::model::muscle_parameter`; zeros for a
+    /// muscle without them.
+    pub fn muscle_parameters(&self) -> Vec<[f64; 4]> {
+        let env = self.env(&vec![0.0; self.topo.inputs.len()]);
+        self.topo
+            .muscles
+            .iter()
+            .map(|m| match &m.parameters {
+                Some(p) => p.each_ref().map(|f| f.eval(&|n| env[n])),
+                None => [0.0; 4],
+            })
+            .collect()
+    }
+
     /// C(q, u).
     pub fn constraints(&self, q: &[f64], u: &[f64]) -> Vec<f64> {
         let env = self.env(u);

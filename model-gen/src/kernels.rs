@@ -25,7 +25,7 @@ pub enum Trait {
     Combined,
     /// `StaticsKernel<NQ, NU, NX, NPX, NC, NB>`.
     StaticsKernel,
-    /// `MusclePaths<NQ, NM>`: muscle lengths and moment arms.
+    /// `MusclePaths<NQ, NM>`: muscle lengths, moment arms and the muscles' parameters.
     MusclePaths,
 }
 
@@ -88,7 +88,7 @@ const fn entry(name: &'static str, implements: Trait, sparsity: bool) -> KernelE
 /// selection of [`crate::Options::kernels`], the sparsity patterns and the
 /// trait implementations of `emit` follow (and that the trait table of the
 /// `emit` docs and the traits of `model_runtime::model` are tested against).
-pub const KERNELS: [KernelEntry; 31] = [
+pub const KERNELS: [KernelEntry; 32] = [
     entry("com_positions", Trait::Kinematics, false),
     entry("com_jacobian", Trait::Kinematics, true),
     entry("com_positions_and_jacobian", Trait::Kinematics, false),
@@ -120,6 +120,7 @@ pub const KERNELS: [KernelEntry; 31] = [
     entry("muscle_moment_arms", Trait::MusclePaths, true),
     entry("muscle_moment_arm_derivatives", Trait::MusclePaths, false),
     entry("muscle_paths", Trait::MusclePaths, false),
+    entry("muscle_parameters", Trait::MusclePaths, false),
 ];
 
 /// The row of [`KERNELS`] of the kernel `name`.
@@ -441,6 +442,15 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         ],
         data: Some("MuscleData<NQ, NM>"),
     });
+    list.push(k(
+        "muscle_parameters",
+        "The parameters of every muscle (NM × 4), in the columns of `model_runtime::model::muscle_parameter`: F_max [N], \
+         the optimal fibre length [m], the tendon slack length [m] and the pennation angle at optimal fibre length [rad].\n\n\
+         Formulas of the parameters, as written in the file; every entry is 0 when the file gives no muscle parameters \
+         (`MusclePaths::HAS_MUSCLE_PARAMETERS` is then false). Their signs are not checked here: the consumer validates them.",
+        &[],
+        vec![out("out", &[nm, ("4", 4)], &d.muscle_parameters)],
+    ));
     list
 }
 

@@ -121,6 +121,9 @@ pub struct Derived {
     pub muscle_moment_arms: Vec<ExprId>,
     /// ∂r/∂q, nm × nq × nq, symmetric in its last two indices.
     pub muscle_moment_arm_derivatives: Vec<ExprId>,
+    /// nm × 4: the muscles' parameters in the order of `topology::MUSCLE_PARAMETERS`,
+    /// zero where the file gives none.
+    pub muscle_parameters: Vec<ExprId>,
 }
 
 struct Lowering {
@@ -349,6 +352,13 @@ pub fn derive(topo: &Topology) -> Derived {
             .collect();
         muscle_lengths.push(a.add(&segments));
     }
+    let mut muscle_parameters = Vec::with_capacity(4 * topo.muscles.len());
+    for m in &topo.muscles {
+        match &m.parameters {
+            Some(p) => muscle_parameters.extend(p.iter().map(|f| low.lower(f))),
+            None => muscle_parameters.extend([low.arena.zero(); 4]),
+        }
+    }
 
     // Constraints: C = p − target, its convective term p̈ − p̈_target, and the
     // bias with the inputs moving, where a formula target contributes D_u(D_u target).
@@ -565,6 +575,7 @@ pub fn derive(topo: &Topology) -> Derived {
         muscle_lengths,
         muscle_moment_arms,
         muscle_moment_arm_derivatives,
+        muscle_parameters,
     }
 }
 

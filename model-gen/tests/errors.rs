@@ -392,3 +392,93 @@ fn muscle_mistakes() {
     let (_, _, msg, _, _) = diagnose(&src);
     assert!(msg.contains("unknown field `dock`"), "{msg}");
 }
+
+/// The four muscle parameters, one a line, as test numbers (no physiological values).
+const PARAMETERS: &str =
+    "max_isometric_force = \"100*l\"\noptimal_fiber_length = \"l/4\"\ntendon_slack_length = 0.2\npennation_angle = 0.1\n";
+
+/// BASE with the muscle of [`with_muscle`] and the parameter lines `parameters`.
+fn with_parameters(parameters: &str) -> String {
+    format!("{}{parameters}", with_muscle(PATH))
+}
+
+/// The (line, column) of the first `needle` in `src`, 1-based, the column counted in bytes.
+fn position(src: &str, needle: &str) -> (usize, usize) {
+    let at = src.find(needle).expect("needle in source");
+    (line_of(src, needle), at - src[..at].rfind('\n').map_or(0, |n| n + 1) + 1)
+}
+
+#[test]
+fn muscle_parameters_are_a_kernel_and_optional_as_a_group() {
+    let file = generate("models/arm.toml", &with_parameters(PARAMETERS), &Options::default()).unwrap();
+    assert!(file.content.contains("const HAS_MUSCLE_PARAMETERS: bool = true;"), "the trait constant");
+    assert!(file.content.contains("pub fn muscle_parameters(m: &Model, out: &mut [[f64; 4]; NM])"));
+    // Formulas of the parameters (`m.l`), the literal columns as written.
+    let body = &file.content[file.content.find("pub fn muscle_parameters").unwrap()..];
+    let body = &body[..body.find("\n    }").unwrap()];
+    assert!(body.contains("m.l") && body.contains("0.2") && body.contains("0.1"), "{body}");
+    // Without parameters: the kernel is there, all zeros, and the constant false.
+    let plain = generate("models/arm.toml", &with_muscle(PATH), &Options::default()).unwrap();
+    assert!(plain.content.contains("const HAS_MUSCLE_PARAMETERS: bool = false;"));
+    assert!(plain.content.contains("pub fn muscle_parameters(_m: &Model, out: &mut [[f64; 4]; NM]) {\n        *out = [[0.0; 4]; NM];"));
+    // Without muscles, vacuously true.
+    let none = generate("models/arm.toml", BASE, &Options::default()).unwrap();
+    assert!(none.content.contains("const HAS_MUSCLE_PARAMETERS: bool = true;"));
+}
+
+#[test]
+fn muscle_parameter_mistakes() {
+    // One key missing: the muscle and the key are named, at the muscle's name.
+    let src = with_parameters(&PARAMETERS.replace("tendon_slack_length = 0.2\n", ""));
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "muscle `spanner` gives 3 of its four parameters: `tendon_slack_length` missing");
+    assert_eq!((line, col), position(&src, "\"spanner\""));
+    assert!(help.contains("or none"), "{help}");
+    // Parameters for one muscle and not another: the other is named.
+    let src = format!("{}\n[[muscles]]\nname = \"bare\"\npath = {PATH}\n", with_parameters(PARAMETERS));
+    let (line, col, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "muscle `bare` has no `max_isometric_force` (nor the other muscle parameters), but muscle `spanner` has them");
+    assert_eq!((line, col), position(&src, "\"bare\""));
+    assert!(
+        help.contains("add `max_isometric_force`, `optimal_fiber_length`, `tendon_slack_length`, `pennation_angle` to muscle `bare`"),
+        "{help}"
+    );
+    // A literal that is not positive, where the number is.
+    for (from, to, msg) in [
+        ("tendon_slack_length = 0.2", "tendon_slack_length = 0", "`tendon_slack_length` of muscle `spanner` is 0, it must be positive"),
+        (
+            "max_isometric_force = \"100*l\"",
+            "max_isometric_force = -5",
+            "`max_isometric_force` of muscle `spanner` is -5, it must be positive",
+        ),
+        (
+            "optimal_fiber_length = \"l/4\"",
+            "optimal_fiber_length = \"-0.1\"",
+            "`optimal_fiber_length` of muscle `spanner` is -0.1, it must be positive",
+        ),
+        ("pennation_angle = 0.1", "pennation_angle = 1.6", "`pennation_angle` of muscle `spanner` is 1.6, it must be in [0, π/2)"),
+        ("pennation_angle = 0.1", "pennation_angle = -0.1", "`pennation_angle` of muscle `spanner` is -0.1, it must be in [0, π/2)"),
+    ] {
+        let src = with_parameters(&PARAMETERS.replace(from, to));
+        let (line, col, got, _, rendered) = diagnose(&src);
+        assert_eq!(got, msg);
+        // At the number: two bytes after the `=` of its line.
+        let (eq_line, eq_col) = position(&src, &to[to.find("= ").unwrap()..]);
+        assert_eq!((line, col), (eq_line, eq_col + 2), "{rendered}");
+    }
+    // A zero pennation is fine; a formula is not judged (the consumer validates it).
+    generate("models/arm.toml", &with_parameters(&PARAMETERS.replace("pennation_angle = 0.1", "pennation_angle = 0")), &Options::default())
+        .unwrap();
+    generate("models/arm.toml", &with_parameters(&PARAMETERS.replace("\"l/4\"", "\"-l/4\"")), &Options::default()).unwrap();
+    // A name the parameters may not use, and a wrong type.
+    let src = with_parameters(&PARAMETERS.replace("\"l/4\"", "\"a*l\""));
+    let (line, _, msg, _, _) = diagnose(&src);
+    assert_eq!(msg, "the coordinate `a` cannot appear in a muscle parameter");
+    assert_eq!(line, line_of(&src, "\"a*l\""));
+    let src = with_parameters(&PARAMETERS.replace("\"100*l\"", "\"s\""));
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("`s`") && msg.contains("muscle parameter"), "{msg}");
+    let src = with_parameters(&PARAMETERS.replace("pennation_angle = 0.1", "pennation = 0.1"));
+    let (_, _, msg, _, _) = diagnose(&src);
+    assert!(msg.contains("unknown field `pennation`"), "{msg}");
+}

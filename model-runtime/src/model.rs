@@ -281,6 +281,33 @@ pub trait MusclePaths<const NQ: usize, const NM: usize> {
         self.muscle_moment_arms(q, &mut data.moment_arms);
         self.muscle_moment_arm_derivatives(q, &mut data.moment_arm_derivatives);
     }
+    /// Whether the model gives the parameters of its muscles (all of them, or
+    /// none: the generator refuses a model that gives them for some muscles
+    /// only). True for a model without muscles.
+    const HAS_MUSCLE_PARAMETERS: bool;
+    /// The Hill-type parameters of every muscle (NM × 4), one row per muscle
+    /// with the columns of [`muscle_parameter`], evaluated from the model's
+    /// parameters. When [`Self::HAS_MUSCLE_PARAMETERS`] is false every entry
+    /// is 0 (never NaN): a consumer that needs them checks that constant first.
+    ///
+    /// Nothing guarantees the values are physical (the formulas are evaluated
+    /// at run time): the consumer checks that the force and the lengths are
+    /// positive and the angle in [0, π/2).
+    fn muscle_parameters(&self, p: &mut [[f64; 4]; NM]);
+}
+
+/// The columns of [`MusclePaths::muscle_parameters`], the same for every model.
+pub mod muscle_parameter {
+    /// F_max, the maximum isometric force [N].
+    pub const MAX_ISOMETRIC_FORCE: usize = 0;
+    /// The optimal fibre length [m].
+    pub const OPTIMAL_FIBER_LENGTH: usize = 1;
+    /// The tendon slack length [m].
+    pub const TENDON_SLACK_LENGTH: usize = 2;
+    /// The pennation angle at the optimal fibre length [rad].
+    pub const PENNATION_ANGLE: usize = 3;
+    /// The keys of the topology file, in column order.
+    pub const NAMES: [&str; 4] = ["max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "pennation_angle"];
 }
 
 /// The outputs of [`MusclePaths::muscle_paths`].

@@ -15,7 +15,7 @@
 //! | `Potential` | `potential_energy` (a scalar, returned), `gravity_stiffness` |
 //! | `Combined` | `tmt_terms`, `evaluate` |
 //! | `StaticsKernel` | `statics` |
-//! | `MusclePaths` | `muscle_lengths`, `muscle_moment_arms`, `muscle_moment_arm_derivatives`, `muscle_paths` |
+//! | `MusclePaths` | `muscle_lengths`, `muscle_moment_arms`, `muscle_moment_arm_derivatives`, `muscle_paths`, `muscle_parameters` |
 //!
 //! This table is [`crate::kernels::KERNELS`] written out (a test holds the two
 //! together, and the implementations emitted against both); `Described`, the
@@ -146,6 +146,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let nc = d.constraints.len();
     let nw = d.angular_convective.len();
     let nm = topo.muscles.len();
+    let has_muscle_parameters = topo.has_muscle_parameters();
     let [lnq, lnu, lnp, lnb, lnx, lnpx, lnc, lnw, lnm] = [nq, nu, np, nb, 3 * nb, npx, nc, nw, nm].map(Literal::usize_unsuffixed);
 
     let names = |v: Vec<String>| -> TokenStream { quote!([#(#v),*]) };
@@ -402,6 +403,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
             Some(Trait::MusclePaths),
             quote! {
                 impl #rt::model::MusclePaths<NQ, NM> for Model {
+                    const HAS_MUSCLE_PARAMETERS: bool = #has_muscle_parameters;
                     #[inline]
                     fn muscle_lengths(&self, q: &[f64; NQ], l: &mut [f64; NM]) { muscle_lengths(self, q, l) }
                     #[inline]
@@ -410,6 +412,8 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
                     fn muscle_moment_arm_derivatives(&self, q: &[f64; NQ], dr: &mut [[[f64; NQ]; NQ]; NM]) { muscle_moment_arm_derivatives(self, q, dr) }
                     #[inline]
                     fn muscle_paths(&self, q: &[f64; NQ], data: &mut #rt::model::MuscleData<NQ, NM>) { muscle_paths(self, q, data) }
+                    #[inline]
+                    fn muscle_parameters(&self, p: &mut [[f64; 4]; NM]) { muscle_parameters(self, p) }
                 }
             },
         ),

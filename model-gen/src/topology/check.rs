@@ -5,8 +5,10 @@ use std::ops::Range;
 
 use toml::Spanned;
 
-use super::raw::{RawBody, RawFile, RawFormula, RawVector};
-use super::{Axis, Body, Constraint, Coordinate, Declared, Inertia, Muscle, PathPoint, Point, Rotation, Target, Topology};
+use super::raw::{RawBody, RawFile, RawFormula, RawMuscle, RawVector};
+use super::{
+    Axis, Body, Constraint, Coordinate, Declared, Inertia, MUSCLE_PARAMETERS, Muscle, PathPoint, Point, Rotation, Target, Topology,
+};
 use crate::error::Diagnostic;
 use crate::formula::{self, Ast};
 
@@ -417,6 +419,7 @@ impl<'a> Checker<'a> {
         }
         self.duplicates("muscle", raw.muscles.iter().map(|m| &m.get_ref().name));
         let mut muscles = Vec::new();
+        let (mut with, mut without) = (None, Vec::new());
         for sm in &raw.muscles {
             let m = sm.get_ref();
             let path = m.path.get_ref();
@@ -452,11 +455,83 @@ impl<'a> Checker<'a> {
                     _ => ok = false,
                 }
             }
+            let (given, parameters) = self.muscle_parameters(m, ctx);
+            ok &= given == 0 || parameters.is_some();
+            if given == MUSCLE_PARAMETERS.len() {
+                with.get_or_insert(m.name.get_ref());
+            } else if given == 0 {
+                without.push(&m.name);
+            }
             if ok {
-                muscles.push(Muscle { name: m.name.get_ref().clone(), doc: m.doc.clone(), path: points });
+                muscles.push(Muscle { name: m.name.get_ref().clone(), doc: m.doc.clone(), path: points, parameters });
+            }
+        }
+        // All the muscles of a model have their parameters, or none has.
+        if let Some(with) = with {
+            for name in without {
+                self.err(
+                    name.span(),
+                    format!(
+                        "muscle `{}` has no `{}` (nor the other muscle parameters), but muscle `{with}` has them",
+                        name.get_ref(),
+                        MUSCLE_PARAMETERS[0]
+                    ),
+                    Some(format!(
+                        "a model gives the parameters of all its muscles or of none: add {} to muscle `{}`",
+                        MUSCLE_PARAMETERS.map(|k| format!("`{k}`")).join(", "),
+                        name.get_ref()
+                    )),
+                );
             }
         }
         muscles
+    }
+
+    /// The parameters of one muscle: how many of the four keys it gives, and
+    /// the four formulas when it gives them all and they are valid. A formula
+    /// without names (a number) must be positive (the force and the lengths)
+    /// or in [0, π/2) (the pennation angle); any other is the consumer's to check.
+    fn muscle_parameters(&mut self, m: &RawMuscle, ctx: &Resolve<'_>) -> (usize, Option<[Ast; 4]>) {
+        let raw = [&m.max_isometric_force, &m.optimal_fiber_length, &m.tendon_slack_length, &m.pennation_angle];
+        let given = raw.iter().filter(|f| f.is_some()).count();
+        if given == 0 {
+            return (0, None);
+        }
+        let name = m.name.get_ref();
+        if given < raw.len() {
+            let missing: Vec<String> =
+                MUSCLE_PARAMETERS.iter().zip(&raw).filter(|(_, f)| f.is_none()).map(|(k, _)| format!("`{k}`")).collect();
+            self.err(
+                m.name.span(),
+                format!("muscle `{name}` gives {given} of its four parameters: {} missing", missing.join(", ")),
+                Some(format!("give all of {} or none", MUSCLE_PARAMETERS.map(|k| format!("`{k}`")).join(", "))),
+            );
+        }
+        let mut out = Vec::new();
+        for (key, f) in MUSCLE_PARAMETERS.iter().zip(raw) {
+            let Some(f) = f else { continue };
+            let Some(ast) = self.scalar(f, Scope::Constant, ctx, "a muscle parameter") else { continue };
+            if ast.names().is_empty() {
+                let v = ast.eval(&|_| 0.0);
+                let angle = *key == "pennation_angle";
+                let bad = if angle { !(0.0..std::f64::consts::FRAC_PI_2).contains(&v) } else { !(v > 0.0) };
+                if bad {
+                    let (want, unit) =
+                        if angle { ("in [0, π/2)", "rad") } else { ("positive", if *key == "max_isometric_force" { "N" } else { "m" }) };
+                    self.err(
+                        f.span(),
+                        format!("`{key}` of muscle `{name}` is {v}, it must be {want}"),
+                        Some(format!("write the value in {unit}, {want}")),
+                    );
+                    continue;
+                }
+            }
+            out.push(ast);
+        }
+        if given < raw.len() {
+            return (given, None);
+        }
+        (given, out.try_into().ok())
     }
 
     fn constraints(&mut self, raw: &RawFile, ctx: &Resolve<'_>, names: &Names<'_>) -> Vec<Constraint> {

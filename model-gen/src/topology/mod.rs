@@ -235,6 +235,20 @@ pub struct Muscle {
     pub doc: String,
     /// Its points, origin first and insertion last (at least two).
     pub path: Vec<PathPoint>,
+    /// Its Hill-type parameters, formulas of the parameters, in the column
+    /// order of [`MUSCLE_PARAMETERS`]: all four or none.
+    pub parameters: Option<[Ast; 4]>,
+}
+
+/// The keys of a muscle's parameters in the file, in the column order of the
+/// `muscle_parameters` kernel (that of `model_runtime::model::muscle_parameter`).
+pub const MUSCLE_PARAMETERS: [&str; 4] = ["max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "pennation_angle"];
+
+impl Topology {
+    /// Whether every muscle has its parameters (true for a model without muscles).
+    pub fn has_muscle_parameters(&self) -> bool {
+        self.muscles.iter().all(|m| m.parameters.is_some())
+    }
 }
 
 /// What a constrained point is held at.

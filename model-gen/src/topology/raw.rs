@@ -161,6 +161,14 @@ pub(super) struct RawMuscle {
     #[serde(default)]
     pub(super) doc: String,
     pub(super) path: Spanned<Vec<Spanned<RawPathPoint>>>,
+    #[serde(default)]
+    pub(super) max_isometric_force: Option<Spanned<RawFormula>>,
+    #[serde(default)]
+    pub(super) optimal_fiber_length: Option<Spanned<RawFormula>>,
+    #[serde(default)]
+    pub(super) tendon_slack_length: Option<Spanned<RawFormula>>,
+    #[serde(default)]
+    pub(super) pennation_angle: Option<Spanned<RawFormula>>,
 }
 
 #[derive(Deserialize)]
