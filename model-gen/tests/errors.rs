@@ -445,16 +445,25 @@ fn muscle_parameter_mistakes() {
     );
     // A literal that is not positive, where the number is.
     for (from, to, msg) in [
-        ("tendon_slack_length = 0.2", "tendon_slack_length = 0", "`tendon_slack_length` of muscle `spanner` is 0, it must be positive"),
+        (
+            "tendon_slack_length = 0.2",
+            "tendon_slack_length = 0",
+            "`tendon_slack_length` of muscle `spanner` is 0, it must be positive and finite",
+        ),
         (
             "max_isometric_force = \"100*l\"",
             "max_isometric_force = -5",
-            "`max_isometric_force` of muscle `spanner` is -5, it must be positive",
+            "`max_isometric_force` of muscle `spanner` is -5, it must be positive and finite",
         ),
         (
             "optimal_fiber_length = \"l/4\"",
             "optimal_fiber_length = \"-0.1\"",
-            "`optimal_fiber_length` of muscle `spanner` is -0.1, it must be positive",
+            "`optimal_fiber_length` of muscle `spanner` is -0.1, it must be positive and finite",
+        ),
+        (
+            "max_isometric_force = \"100*l\"",
+            "max_isometric_force = nan",
+            "`max_isometric_force` of muscle `spanner` is NaN, it must be positive and finite",
         ),
         ("pennation_angle = 0.1", "pennation_angle = 1.6", "`pennation_angle` of muscle `spanner` is 1.6, it must be in [0, π/2)"),
         ("pennation_angle = 0.1", "pennation_angle = -0.1", "`pennation_angle` of muscle `spanner` is -0.1, it must be in [0, π/2)"),

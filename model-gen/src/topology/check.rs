@@ -489,7 +489,7 @@ impl<'a> Checker<'a> {
 
     /// The parameters of one muscle: how many of the four keys it gives, and
     /// the four formulas when it gives them all and they are valid. A formula
-    /// without names (a number) must be positive (the force and the lengths)
+    /// without names (a number) must be positive and finite (the force and the lengths)
     /// or in [0, π/2) (the pennation angle); any other is the consumer's to check.
     fn muscle_parameters(&mut self, m: &RawMuscle, ctx: &Resolve<'_>) -> (usize, Option<[Ast; 4]>) {
         let raw = [&m.max_isometric_force, &m.optimal_fiber_length, &m.tendon_slack_length, &m.pennation_angle];
@@ -514,10 +514,13 @@ impl<'a> Checker<'a> {
             if ast.names().is_empty() {
                 let v = ast.eval(&|_| 0.0);
                 let angle = *key == "pennation_angle";
-                let bad = if angle { !(0.0..std::f64::consts::FRAC_PI_2).contains(&v) } else { !(v > 0.0) };
+                let bad = if angle { !(0.0..std::f64::consts::FRAC_PI_2).contains(&v) } else { !v.is_finite() || v <= 0.0 };
                 if bad {
-                    let (want, unit) =
-                        if angle { ("in [0, π/2)", "rad") } else { ("positive", if *key == "max_isometric_force" { "N" } else { "m" }) };
+                    let (want, unit) = if angle {
+                        ("in [0, π/2)", "rad")
+                    } else {
+                        ("positive and finite", if *key == "max_isometric_force" { "N" } else { "m" })
+                    };
                     self.err(
                         f.span(),
                         format!("`{key}` of muscle `{name}` is {v}, it must be {want}"),
