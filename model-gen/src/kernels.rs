@@ -444,8 +444,8 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
     });
     list.push(k(
         "muscle_parameters",
-        "The parameters of every muscle (NM × 4), in the columns of `model_runtime::model::muscle_parameter`: F_max [N], \
-         the optimal fibre length [m], the tendon slack length [m] and the pennation angle at optimal fibre length [rad].\n\n\
+        "The parameters of every muscle (NM × 4), in the columns of `model_runtime::model::muscle_parameter`: F_max (N), \
+         the optimal fibre length (m), the tendon slack length (m) and the pennation angle at optimal fibre length (rad).\n\n\
          Formulas of the parameters, as written in the file; every entry is 0 when the file gives no muscle parameters \
          (`MusclePaths::HAS_MUSCLE_PARAMETERS` is then false). Their signs are not checked here: the consumer validates them.",
         &[],

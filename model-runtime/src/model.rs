@@ -292,19 +292,19 @@ pub trait MusclePaths<const NQ: usize, const NM: usize> {
     ///
     /// Nothing guarantees the values are physical (the formulas are evaluated
     /// at run time): the consumer checks that the force and the lengths are
-    /// positive and the angle in [0, π/2).
+    /// positive and the angle in 0 ≤ α < π/2.
     fn muscle_parameters(&self, p: &mut [[f64; 4]; NM]);
 }
 
 /// The columns of [`MusclePaths::muscle_parameters`], the same for every model.
 pub mod muscle_parameter {
-    /// F_max, the maximum isometric force [N].
+    /// F_max, the maximum isometric force (N).
     pub const MAX_ISOMETRIC_FORCE: usize = 0;
-    /// The optimal fibre length [m].
+    /// The optimal fibre length (m).
     pub const OPTIMAL_FIBER_LENGTH: usize = 1;
-    /// The tendon slack length [m].
+    /// The tendon slack length (m).
     pub const TENDON_SLACK_LENGTH: usize = 2;
-    /// The pennation angle at the optimal fibre length [rad].
+    /// The pennation angle at the optimal fibre length (rad).
     pub const PENNATION_ANGLE: usize = 3;
     /// The keys of the topology file, in column order.
     pub const NAMES: [&str; 4] = ["max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "pennation_angle"];

@@ -490,7 +490,7 @@ impl<'a> Checker<'a> {
     /// The parameters of one muscle: how many of the four keys it gives, and
     /// the four formulas when it gives them all and they are valid. A formula
     /// without names (a number) must be positive and finite (the force and the lengths)
-    /// or in [0, π/2) (the pennation angle); any other is the consumer's to check.
+    /// or in 0 ≤ α < π/2 (the pennation angle); any other is the consumer's to check.
     fn muscle_parameters(&mut self, m: &RawMuscle, ctx: &Resolve<'_>) -> (usize, Option<[Ast; 4]>) {
         let raw = [&m.max_isometric_force, &m.optimal_fiber_length, &m.tendon_slack_length, &m.pennation_angle];
         let given = raw.iter().filter(|f| f.is_some()).count();

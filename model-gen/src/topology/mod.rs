@@ -46,6 +46,10 @@
 //! # name = "flexor"                 # fixed points, origin first, insertion last
 //! # doc = "spans the hinge"
 //! # path = [{ body = "ground", at = [0, 0, "0.1*l"] }, { body = "rod", at = [0, 0, "-l/2"] }]
+//! # max_isometric_force = "100*m"  # optional, all four or none: F_max (N),
+//! # optimal_fiber_length = "l/4"   # (m),
+//! # tendon_slack_length = "l/2"    # (m),
+//! # pennation_angle = 0.1          # (rad) at the optimal fibre length
 //! ```
 //!
 //! A muscle's `path` lists two or more points, each fixed in a body (or in
@@ -54,6 +58,18 @@
 //! distances between consecutive points in the world frame, its moment arms
 //! r = −∂l/∂q (positive when the muscle's tension drives the coordinate
 //! positive: shortening along q) and ∂r/∂q.
+//!
+//! A muscle may give the parameters of a Hill-type muscle, each a formula of
+//! the parameters or a number: `max_isometric_force` (N),
+//! `optimal_fiber_length` (m), `tendon_slack_length` (m) and
+//! `pennation_angle` (rad, at the optimal fibre length). They are optional as
+//! a group: all four or none in a muscle, and in all the muscles of a model or
+//! in none; either mistake names the muscle and the missing key. A number that
+//! is not positive and finite (the force, the lengths) or outside 0 ≤ α < π/2 (the
+//! angle) is refused here; a formula's value is known only at run time, and
+//! the consumer validates it. The kernel `muscle_parameters` writes them, in
+//! the columns of [`MUSCLE_PARAMETERS`] (`model_runtime::model::muscle_parameter`),
+//! zeros for a model whose muscles give none (`HAS_MUSCLE_PARAMETERS` false).
 //!
 //! Every mistake is reported with the file, line and column, and what to write
 //! instead; validation goes on after the first so that all are listed.
