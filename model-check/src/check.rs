@@ -62,6 +62,16 @@ pub fn assert_close_floor(what: &str, got: &[f64], want: &[f64], tol: f64, floor
     }
 }
 
+/// A slice as a fixed-size array (the finite differences work on slices, the kernels on arrays).
+pub fn to_array<const N: usize>(v: &[f64]) -> [f64; N] {
+    v.try_into().unwrap_or_else(|_| panic!("a vector of {N}, found {}", v.len()))
+}
+
+/// The largest magnitude in `v`: the size a relative tolerance is taken of.
+pub fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
 /// Flattens a row-major nested array.
 pub fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
     m.iter().flatten().copied().collect()
@@ -101,19 +111,18 @@ where
 {
     let masses = reference.masses();
     let gravity = reference.gravity();
-    let to_q = |v: &[f64]| -> [f64; NQ] { v.try_into().unwrap_or_else(|_| panic!("a vector of {NQ}, found {}", v.len())) };
     for (q, _) in states::<NQ>(seed, count) {
         // V against the reference.
         let v = model.potential_energy(&q);
         let x = reference.com(&q);
-        let x_size = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let x_size = max_abs(&x);
         let v_size = masses.iter().sum::<f64>() * gravity.abs().sum() * x_size;
         assert_close_floor("V", &[v], &[reference.potential(&q)], EXACT_TOL, v_size);
 
         // Q_g = −∂V/∂q.
         let mut qg = [0.0; NQ];
         model.generalized_gravity(&q, &mut qg);
-        let grad = jacobian(&|w: &[f64]| vec![model.potential_energy(&to_q(w))], &q);
+        let grad = jacobian(&|w: &[f64]| vec![model.potential_energy(&to_array::<NQ>(w))], &q);
         let want: Vec<f64> = grad[0].iter().map(|d| -d).collect();
         assert_close_floor("-dV/dq", &qg, &want, FD_TOL, v_size);
 
@@ -122,10 +131,10 @@ where
         model.gravity_stiffness(&q, &mut k);
         let of_q = |w: &[f64]| {
             let mut out = [0.0; NQ];
-            model.generalized_gravity(&to_q(w), &mut out);
+            model.generalized_gravity(&to_array::<NQ>(w), &mut out);
             out.to_vec()
         };
-        let qg_size = qg.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let qg_size = max_abs(&qg);
         assert_close_floor("K_g", &flat(&k), &jacobian(&of_q, &q).concat(), FD_TOL, qg_size);
         for (i, row) in k.iter().enumerate() {
             for (j, kij) in row.iter().enumerate() {
@@ -161,19 +170,18 @@ where
     assert_eq!(want.len(), NM, "the reference has NM muscles");
     if M::HAS_MUSCLE_PARAMETERS {
         for (m, (got, want)) in p.iter().zip(&want).enumerate() {
-            let size = want.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            let size = max_abs(&want[..]);
             assert_close_floor(&format!("parameters of muscle {m}"), got, want, EXACT_TOL, size);
         }
     } else {
         assert!(p.iter().flatten().all(|&v| v == 0.0), "a model without muscle parameters gives zeros: {p:?}");
     }
 
-    let to_q = |v: &[f64]| -> [f64; NQ] { v.try_into().unwrap_or_else(|_| panic!("a vector of {NQ}, found {}", v.len())) };
     for (q, _) in states::<NQ>(seed ^ 0x6d75, count) {
         let mut l = [0.0; NM];
         model.muscle_lengths(&q, &mut l);
         let want = reference.muscle_lengths(&q);
-        let l_size = want.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let l_size = max_abs(&want);
         assert_close_floor("muscle lengths", &l, &want, EXACT_TOL, l_size);
 
         // r = −∂l/∂q.
@@ -181,7 +189,7 @@ where
         model.muscle_moment_arms(&q, &mut r);
         let lengths = |w: &[f64]| {
             let mut out = [0.0; NM];
-            model.muscle_lengths(&to_q(w), &mut out);
+            model.muscle_lengths(&to_array::<NQ>(w), &mut out);
             out.to_vec()
         };
         let want: Vec<f64> = jacobian(&lengths, &q).concat().iter().map(|d| -d).collect();
@@ -192,7 +200,7 @@ where
         model.muscle_moment_arm_derivatives(&q, &mut dr);
         let arms = |w: &[f64]| {
             let mut out = [[0.0; NQ]; NM];
-            model.muscle_moment_arms(&to_q(w), &mut out);
+            model.muscle_moment_arms(&to_array::<NQ>(w), &mut out);
             flat(&out)
         };
         let got: Vec<f64> = dr.iter().flat_map(|m| flat(m)).collect();

@@ -8,7 +8,7 @@ use model_runtime::model::{
 };
 use nalgebra::{Matrix3, Vector3};
 
-use crate::check::{self, assert_close, assert_close_floor, flat};
+use crate::check::{self, assert_close, assert_close_floor, flat, max_abs, to_array};
 use crate::reference::Reference;
 
 /// Finite differences (h = 1e-5) are good to about 1e-10 of the quantity.
@@ -70,10 +70,6 @@ where
 
 fn mat_vec<const C: usize>(m: &[[f64; C]], v: &[f64; C]) -> Vec<f64> {
     m.iter().map(|row| row.iter().zip(v).map(|(a, b)| a * b).sum()).collect()
-}
-
-fn to_array<const N: usize>(v: &[f64]) -> [f64; N] {
-    v.try_into().unwrap_or_else(|_| panic!("a vector of {N}, found {}", v.len()))
 }
 
 /// A kernel with a vector output as a function of a slice, for the finite differences.
@@ -294,8 +290,8 @@ pub fn check_model<
         let mut h = [0.0; NQ];
         model.inertial_bias(&q, &qd, &mut h);
         // The differences of M̄ are good relative to |M̄| |q̇|², which is the floor.
-        let m_norm = flat(&mm).iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        let qd_norm = qd.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let m_norm = max_abs(&flat(&mm));
+        let qd_norm = max_abs(&qd);
         assert_close_floor("h", &h, &want, FD_TOL, m_norm * qd_norm * qd_norm);
 
         // The kernels that combine others, bit for bit.
