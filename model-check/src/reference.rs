@@ -116,9 +116,18 @@ impl<'t> Reference<'t> {
         let f = self.frames(q);
         let world = |p: &model_gen::topology::PathPoint| {
             let at = Self::vec3(&env, &p.at);
-            match p.body {
-                Some(b) => f.origin[b] + f.rotation[b] * at,
-                None => at,
+            match (p.body, p.after) {
+                (Some(b), None) => f.origin[b] + f.rotation[b] * at,
+                // The frame after the body's first k rotations: its parent's, turned by those.
+                (Some(b), Some(k)) => {
+                    let body = &self.topo.bodies[b];
+                    let mut r = body.parent.map_or_else(Matrix3::identity, |p| f.rotation[p]);
+                    for rot in &body.rotations[..k] {
+                        r *= Rotation3::from_axis_angle(&unit(rot.axis), q[rot.coordinate]).into_inner();
+                    }
+                    f.origin[b] + r * at
+                }
+                (None, _) => at,
             }
         };
         self.topo

@@ -43,7 +43,7 @@ use crate::diff::TimeDerivative;
 use crate::expr::{Arena, ExprId, SymbolId, SymbolKind};
 use crate::formula::{Ast, Func};
 use crate::hash::FxHashMap;
-use crate::topology::{Axis, Target, Topology};
+use crate::topology::{Axis, PathPoint, Target, Topology};
 
 /// The symbols of a model, by role, in declaration order.
 #[derive(Clone, Debug, Default)]
@@ -253,6 +253,8 @@ pub fn derive(topo: &Topology) -> Derived {
     let mut axes: Vec<[ExprId; 3]> = vec![zero3; nq];
     // The elementary rotation matrix of every coordinate, for the body-frame axes.
     let mut elem: Vec<Mat3> = vec![ident; nq];
+    // partial[b][k]: the frame of body b after its first k rotations (k = 0: the parent's turned frame).
+    let mut partial: Vec<Vec<Mat3>> = vec![Vec::new(); nb];
     for &b in &topo.order {
         let body = &topo.bodies[b];
         let parent = body.parent.map(|p| (rotations[p], origins[p], omega[p], alpha[p], origin_acc[p]));
@@ -263,6 +265,7 @@ pub fn derive(topo: &Topology) -> Derived {
         origins[b] = add3(a, &o_parent, &offset);
         origin_acc[b] = point_acceleration(a, &acc_parent, &w_parent, &al_parent, &offset);
         let (mut r, mut w, mut al) = (r_parent, w_parent, al_parent);
+        partial[b].push(r);
         for rot in &body.rotations {
             let i = rot.coordinate;
             let k = rot.axis.index();
@@ -278,6 +281,7 @@ pub fn derive(topo: &Topology) -> Derived {
             let (s, c) = (a.sin(q), a.cos(q));
             elem[i] = elementary(a, rot.axis, s, c);
             r = matmul(a, &r, &elem[i]);
+            partial[b].push(r);
         }
         for (i, row) in r.iter().enumerate() {
             for (j, &e) in row.iter().enumerate() {
@@ -336,15 +340,21 @@ pub fn derive(topo: &Topology) -> Derived {
                 None => at,
                 Some(b) => {
                     let a = &mut low.arena;
-                    let r = matvec(a, &rotations[b], &at);
+                    let frame = match p.after {
+                        Some(k) => &partial[b][k],
+                        None => &rotations[b],
+                    };
+                    let r = matvec(a, frame, &at);
                     add3(a, &origins[b], &r)
                 }
             });
         }
         let a = &mut low.arena;
+        let frame = |p: &PathPoint| (p.body, p.after.filter(|&k| p.body.is_some_and(|b| k < topo.bodies[b].rotations.len())));
         let segments: Vec<ExprId> = (1..m.path.len())
             .map(|k| {
-                let (x, y) = if m.path[k].body == m.path[k - 1].body { (&local[k - 1], &local[k]) } else { (&world[k - 1], &world[k]) };
+                let same = frame(&m.path[k]) == frame(&m.path[k - 1]);
+                let (x, y) = if same { (&local[k - 1], &local[k]) } else { (&world[k - 1], &world[k]) };
                 let d = [a.sub(y[0], x[0]), a.sub(y[1], x[1]), a.sub(y[2], x[2])];
                 let squared = a.dot(&d, &d);
                 a.sqrt(squared)

@@ -387,6 +387,21 @@ fn muscle_mistakes() {
     let src = with_muscle(PATH).replace("name = \"spanner\"", "name = \"Spanner\"");
     let (_, _, msg, _, _) = diagnose(&src);
     assert_eq!(msg, "the muscle name `Spanner` is not a snake_case identifier");
+    // `after` names a rotation of the point's own body, never of another, and never on the ground.
+    let src = with_muscle(&PATH.replace("{ body = \"lower\",", "{ body = \"lower\", after = \"a\","));
+    let (line, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "a path point of muscle `spanner` is `after = \"a\"`, which is not a rotation of body `lower`");
+    assert_eq!(line, line_of(&src, "after = "));
+    assert!(help.contains("`after` names one of the rotations of body `lower`"), "{help}");
+    let src = with_muscle(&PATH.replace("{ body = \"lower\",", "{ body = \"lower\", after = \"bb\","));
+    let (_, _, _, help, _) = diagnose(&src);
+    assert!(help.contains("did you mean `b`?"), "{help}");
+    let src = with_muscle(&PATH.replace("{ body = \"ground\",", "{ body = \"ground\", after = \"a\","));
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "a path point of muscle `spanner` on `ground` has `after = \"a\"`");
+    assert!(help.contains("remove it"), "{help}");
+    let ok = with_muscle(&PATH.replace("{ body = \"lower\",", "{ body = \"lower\", after = \"b\","));
+    assert!(generate("models/arm.toml", &ok, &Options::default()).is_ok());
     // An unknown key.
     let src = with_muscle(PATH).replace("doc = \"over both hinges\"", "dock = \"over both hinges\"");
     let (_, _, msg, _, _) = diagnose(&src);

@@ -27,6 +27,9 @@ pub mod models {
     pub mod muscle_hinge {
         include!(concat!(env!("OUT_DIR"), "/muscle_hinge.rs"));
     }
+    pub mod muscle_swivel {
+        include!(concat!(env!("OUT_DIR"), "/muscle_swivel.rs"));
+    }
     macro_rules! chains {
         ($($name:ident),*) => {$(
             pub mod $name {

@@ -9,7 +9,7 @@ use model_check::check::{self, assert_close, assert_close_floor, flat};
 use model_check::conformance::{EXACT_TOL, check_model};
 use model_check::reference::Reference;
 use solver::model::{Constraints, Described, Kinematics, MassProperties, MusclePaths, PointKinematics, Potential};
-use tests::models::{double_pendulum, four_bar, muscle_hinge, pendulum};
+use tests::models::{double_pendulum, four_bar, muscle_hinge, muscle_swivel, pendulum};
 
 #[test]
 fn pendulum_closed_form() {
@@ -83,6 +83,38 @@ fn muscle_hinge_closed_form() {
     let topo = tests::topology("muscle_hinge");
     let reference = Reference::new(&topo, &m.to_array());
     check_model(&m, &reference, 16, 30);
+}
+
+/// Path points fixed in the frame after a body's first rotation (`after`).
+#[test]
+fn muscle_swivel_closed_form() {
+    use muscle_swivel::muscle::{AFTER_LAST, SWIVEL, TILT};
+    use muscle_swivel::q::{PSI, THETA};
+    let m = muscle_swivel::Model::default();
+    let (a, b, c, d) = (m.a, m.b, m.c, m.d);
+    for (q, _) in check::states::<2>(17, 50) {
+        let (sp, cp) = q[PSI].sin_cos();
+        let (st, ct) = q[THETA].sin_cos();
+        let l_swivel = (a * a + b * b + 2.0 * a * b * sp).sqrt();
+        let l_tilt = (c * c + d * d + 2.0 * c * d * st).sqrt();
+        let mut l = [0.0; 3];
+        m.muscle_lengths(&q, &mut l);
+        let mut want = [0.0; 3];
+        want[SWIVEL] = l_swivel + (b * b + c * c).sqrt();
+        want[TILT] = l_tilt;
+        want[AFTER_LAST] = l_tilt;
+        assert_close("l", &l, &want, EXACT_TOL);
+        let mut r = [[0.0; 2]; 3];
+        m.muscle_moment_arms(&q, &mut r);
+        let mut want = [[0.0; 2]; 3];
+        want[SWIVEL][PSI] = -a * b * cp / l_swivel;
+        want[TILT][THETA] = -c * d * ct / l_tilt;
+        want[AFTER_LAST][THETA] = -c * d * ct / l_tilt;
+        assert_close("r", &flat(&r), &flat(&want), EXACT_TOL);
+    }
+    let topo = tests::topology("muscle_swivel");
+    let reference = Reference::new(&topo, &m.to_array());
+    check_model(&m, &reference, 18, 30);
 }
 
 #[test]

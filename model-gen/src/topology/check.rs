@@ -449,9 +449,22 @@ impl<'a> Checker<'a> {
                         Some(suggest(p.body.get_ref(), &known, "a path point is fixed to `ground` or a body of this file")),
                     );
                 }
+                let after = match (&p.after, body) {
+                    (None, _) => Some(None),
+                    (Some(_), None) => None,
+                    (Some(after), Some(None)) => {
+                        self.err(
+                            after.span(),
+                            format!("a path point of muscle `{}` on `ground` has `after = \"{}\"`", m.name.get_ref(), after.get_ref()),
+                            Some("`after` names a rotation of the point's body; the ground has none: remove it".into()),
+                        );
+                        None
+                    }
+                    (Some(after), Some(Some(b))) => self.after_rotation(after, b, m.name.get_ref(), raw),
+                };
                 let at = self.vector(&p.at, Scope::Constant, ctx, "a path point");
-                match (body, at) {
-                    (Some(body), Some(at)) => points.push(PathPoint { body, at }),
+                match (body, after, at) {
+                    (Some(body), Some(after), Some(at)) => points.push(PathPoint { body, after, at }),
                     _ => ok = false,
                 }
             }
@@ -491,6 +504,27 @@ impl<'a> Checker<'a> {
     /// the four formulas when it gives them all and they are valid. A formula
     /// without names (a number) must be positive and finite (the force and the lengths)
     /// or in 0 ≤ α < π/2 (the pennation angle); any other is the consumer's to check.
+    /// `after = "<coordinate>"` of a path point on body `b`: how many of the
+    /// body's rotations its frame has, up to and including that coordinate's.
+    fn after_rotation(&mut self, after: &Spanned<String>, b: usize, muscle: &str, raw: &RawFile) -> Option<Option<usize>> {
+        let body = raw.bodies[b].get_ref();
+        let own: Vec<&str> = body.rotations.iter().filter_map(|r| r.get_ref().get(1).map(|c| c.get_ref().as_str())).collect();
+        if let Some(k) = own.iter().position(|c| *c == after.get_ref()) {
+            return Some(Some(k + 1));
+        }
+        let help = if own.is_empty() {
+            format!("body `{}` has no rotations: remove `after`", body.name.get_ref())
+        } else {
+            suggest(after.get_ref(), &own, &format!("`after` names one of the rotations of body `{}`", body.name.get_ref()))
+        };
+        self.err(
+            after.span(),
+            format!("a path point of muscle `{muscle}` is `after = \"{}\"`, which is not a rotation of body `{}`", after.get_ref(), body.name.get_ref()),
+            Some(help),
+        );
+        None
+    }
+
     fn muscle_parameters(&mut self, m: &RawMuscle, ctx: &Resolve<'_>) -> (usize, Option<[Ast; 4]>) {
         let raw = [&m.max_isometric_force, &m.optimal_fiber_length, &m.tendon_slack_length, &m.pennation_angle];
         let given = raw.iter().filter(|f| f.is_some()).count();

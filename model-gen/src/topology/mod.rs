@@ -59,6 +59,15 @@
 //! r = −∂l/∂q (positive when the muscle's tension drives the coordinate
 //! positive: shortening along q) and ∂r/∂q.
 //!
+//! A path point may name one of its body's own rotation coordinates,
+//! `{ body = "forearm", after = "gamma", at = […] }`: it is then fixed in the
+//! body's intermediate frame after the rotations up to and including that
+//! one — at the body's joint, turned by the parent's rotations and the
+//! body's first rotations, but not its later ones. A joint of several
+//! rotations is then several anatomical frames without an extra body: a
+//! humerus whose long-axis rotation is written at the elbow carries its
+//! rotator-cuff insertions in the frame after that rotation.
+//!
 //! A muscle may give the parameters of a Hill-type muscle, each a formula of
 //! the parameters or a number: `max_isometric_force` (N),
 //! `optimal_fiber_length` (m), `tendon_slack_length` (m) and
@@ -238,6 +247,9 @@ pub struct Point {
 pub struct PathPoint {
     /// The body it is fixed to, `None` for ground.
     pub body: Option<usize>,
+    /// `Some(k)`: fixed in the body's intermediate frame after its first `k`
+    /// rotations only (`after = "<coordinate>"`), not in the body frame.
+    pub after: Option<usize>,
     /// Its position in the body's frame (in the world frame for ground).
     pub at: [Ast; 3],
 }

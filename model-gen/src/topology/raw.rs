@@ -175,5 +175,7 @@ pub(super) struct RawMuscle {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawPathPoint {
     pub(super) body: Spanned<String>,
+    #[serde(default)]
+    pub(super) after: Option<Spanned<String>>,
     pub(super) at: RawVector,
 }
