@@ -383,11 +383,7 @@ pub fn at_length(muscle: usize, p: &MuscleParameters, l_mt: f64) -> Result<Muscl
 /// [`MusclePaths::muscle_parameters`](model_runtime::model::MusclePaths::muscle_parameters),
 /// `lengths` the path lengths (`MuscleData::lengths`); the first muscle that
 /// fails stops it with its error (which names it).
-pub fn states_at<const NM: usize>(
-    params: &[[f64; 4]; NM],
-    lengths: &[f64; NM],
-    out: &mut [MuscleState; NM],
-) -> Result<(), MuscleError> {
+pub fn states_at<const NM: usize>(params: &[[f64; 4]; NM], lengths: &[f64; NM], out: &mut [MuscleState; NM]) -> Result<(), MuscleError> {
     for m in 0..NM {
         out[m] = at_length(m, &MuscleParameters::from_row(&params[m]), lengths[m])?;
     }
@@ -499,7 +495,11 @@ mod tests {
         let sin = (1.0 - s.cos_pennation * s.cos_pennation).sqrt();
         assert!(close(s.fiber_length * sin, P.optimal_fiber_length * P.pennation_angle.sin(), 1e-14));
         assert!(close(s.fiber_length * s.cos_pennation, l_mt - P.tendon_slack_length, 1e-14));
-        assert!(close(s.active_force_at_full_activation, P.max_isometric_force * active_force_length(s.normalized_fiber_length) * s.cos_pennation, 1e-14));
+        assert!(close(
+            s.active_force_at_full_activation,
+            P.max_isometric_force * active_force_length(s.normalized_fiber_length) * s.cos_pennation,
+            1e-14
+        ));
         // at l_mt = l_ts + l_opt cos α_opt the fibre is at its optimal length
         let s = at_length(0, &P, P.tendon_slack_length + P.optimal_fiber_length * P.pennation_angle.cos()).unwrap();
         assert!(close(s.normalized_fiber_length, 1.0, 1e-14));
@@ -517,8 +517,18 @@ mod tests {
                 let fd_act = (a.active_force_at_full_activation - b.active_force_at_full_activation) / (2.0 * h);
                 let fd_pas = (a.passive_force - b.passive_force) / (2.0 * h);
                 // forces ~1e3 N, round-off ~1e-13·1e3/1e-7 = 1e-3 N/m against slopes ~1e4 N/m
-                assert!(close(s.active_force_derivative, fd_act, 1e-6), "α {} l_mt {l_mt}: {} vs {fd_act}", p.pennation_angle, s.active_force_derivative);
-                assert!(close(s.passive_force_derivative, fd_pas, 1e-6), "α {} l_mt {l_mt}: {} vs {fd_pas}", p.pennation_angle, s.passive_force_derivative);
+                assert!(
+                    close(s.active_force_derivative, fd_act, 1e-6),
+                    "α {} l_mt {l_mt}: {} vs {fd_act}",
+                    p.pennation_angle,
+                    s.active_force_derivative
+                );
+                assert!(
+                    close(s.passive_force_derivative, fd_pas, 1e-6),
+                    "α {} l_mt {l_mt}: {} vs {fd_pas}",
+                    p.pennation_angle,
+                    s.passive_force_derivative
+                );
             }
         }
     }

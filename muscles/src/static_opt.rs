@@ -58,6 +58,9 @@
 //!
 //! No allocation: every array is sized by the const generics NJ and NM.
 
+// Index loops over the matrices' rows and columns read as the equations do.
+#![allow(clippy::needless_range_loop)]
+
 /// What static optimisation is asked to solve: references to the caller's arrays.
 #[derive(Clone, Copy, Debug)]
 pub struct StaticOptProblem<'a, const NJ: usize, const NM: usize> {
@@ -169,7 +172,9 @@ pub enum StaticOptError {
         value: f64,
     },
     /// A force at full activation is negative.
-    #[error("active_forces[{index}] is {value} N; a muscle pulls, so the force at full activation must be ≥ 0 (check the muscle's parameters and length)")]
+    #[error(
+        "active_forces[{index}] is {value} N; a muscle pulls, so the force at full activation must be ≥ 0 (check the muscle's parameters and length)"
+    )]
     NegativeActiveForce {
         /// The muscle.
         index: usize,
@@ -189,7 +194,9 @@ pub enum StaticOptError {
         value: f64,
     },
     /// The tolerance or the iteration limit is unusable.
-    #[error("the tolerance is {tolerance} and the iteration limit {max_iterations}; the tolerance must be positive and finite and the limit at least 1")]
+    #[error(
+        "the tolerance is {tolerance} and the iteration limit {max_iterations}; the tolerance must be positive and finite and the limit at least 1"
+    )]
     Settings {
         /// The tolerance given.
         tolerance: f64,
@@ -198,7 +205,9 @@ pub enum StaticOptError {
     },
     /// The torques are within reach (the least-squares best meets them) but
     /// Newton did not converge: a solution at the edge of what the muscles can do.
-    #[error("static optimisation did not converge in {iterations} steps: the torque residual is {residual:.3e} N·m; the torques are at the edge of what the muscles can produce")]
+    #[error(
+        "static optimisation did not converge in {iterations} steps: the torque residual is {residual:.3e} N·m; the torques are at the edge of what the muscles can produce"
+    )]
     NotConverged {
         /// Steps taken.
         iterations: usize,
@@ -322,7 +331,7 @@ fn cholesky_solve<const N: usize>(h: &mut [[f64; N]; N], b: &mut [f64; N]) -> bo
         for k in 0..j {
             s -= h[j][k] * h[j][k];
         }
-        if !(s > 0.0) {
+        if s.is_nan() || s <= 0.0 {
             return false;
         }
         let l = s.sqrt();
@@ -560,7 +569,8 @@ mod tests {
 
     impl Case {
         fn random(rng: &mut SmallRng, lb: f64, passive: bool) -> Case {
-            let r: [[f64; NM]; NJ] = std::array::from_fn(|_| std::array::from_fn(|_| if rng.random_bool(0.7) { rng.random_range(-0.05..0.05) } else { 0.0 }));
+            let r: [[f64; NM]; NJ] =
+                std::array::from_fn(|_| std::array::from_fn(|_| if rng.random_bool(0.7) { rng.random_range(-0.05..0.05) } else { 0.0 }));
             let f_act: [f64; NM] = std::array::from_fn(|_| rng.random_range(100.0..1500.0));
             let f_pas: [f64; NM] = std::array::from_fn(|_| if passive { rng.random_range(0.0..80.0) } else { 0.0 });
             let a: [f64; NM] = std::array::from_fn(|_| rng.random_range(lb..(lb + 0.5 * (1.0 - lb))));
@@ -679,7 +689,8 @@ mod tests {
                 let o = StaticOptOptions::default().with_exponent(p).with_min_activation(0.02);
                 let cold = static_optimization(&case.problem(), &o, None).unwrap();
                 // warm from the solution of a nearby problem (torques 2 % off), as along a sweep
-                let near = Case { tau: case.tau.map(|t| 1.02 * t), ..Case { r: case.r, f_act: case.f_act, f_pas: case.f_pas, tau: case.tau } };
+                let near =
+                    Case { tau: case.tau.map(|t| 1.02 * t), ..Case { r: case.r, f_act: case.f_act, f_pas: case.f_pas, tau: case.tau } };
                 let prev = static_optimization(&near.problem(), &o, None).unwrap();
                 let warm = static_optimization(&case.problem(), &o, Some(&prev.multipliers)).unwrap();
                 for i in 0..NM {
@@ -730,7 +741,11 @@ mod tests {
     fn bad_input_is_a_typed_error() {
         let r = [[0.05, -0.04]];
         let ok = |f_act: [f64; 2], tau: [f64; 1], o: StaticOptOptions| {
-            static_optimization(&StaticOptProblem { moment_arms: &r, active_forces: &f_act, passive_forces: &[0.0; 2], torques: &tau }, &o, None)
+            static_optimization(
+                &StaticOptProblem { moment_arms: &r, active_forces: &f_act, passive_forces: &[0.0; 2], torques: &tau },
+                &o,
+                None,
+            )
         };
         let d = StaticOptOptions::default();
         assert!(matches!(ok([800.0, f64::NAN], [1.0], d), Err(StaticOptError::NonFinite { input: "active_forces", index: 1, .. })));
@@ -806,7 +821,14 @@ mod tests {
         b.extend(std::iter::repeat_n(1.0, NM));
         b.extend(std::iter::repeat_n(-lb, NM));
         let cones = [SupportedConeT::ZeroConeT(NJ), SupportedConeT::NonnegativeConeT(2 * NM)];
-        let settings = DefaultSettings { verbose: false, tol_gap_abs: 1e-12, tol_gap_rel: 1e-12, tol_feas: 1e-12, tol_ktratio: 1e-10, ..DefaultSettings::default() };
+        let settings = DefaultSettings {
+            verbose: false,
+            tol_gap_abs: 1e-12,
+            tol_gap_rel: 1e-12,
+            tol_feas: 1e-12,
+            tol_ktratio: 1e-10,
+            ..DefaultSettings::default()
+        };
         let mut solver = DefaultSolver::new(&p_mat, &q, &a_mat, &b, &cones, settings).expect("clarabel set-up");
         solver.solve();
         assert_eq!(solver.solution.status, SolverStatus::Solved);
@@ -835,7 +857,12 @@ mod tests {
                     worst = worst.max((ours.activations[i] - theirs[i]).abs());
                     // clarabel's tolerances tightened to 1e-12 (its defaults, 1e-8, leave
                     // differences up to 9e-7 on this set; at 1e-12 the largest is 9e-11)
-                    assert!((ours.activations[i] - theirs[i]).abs() <= 1e-9, "floor {lb} case {k} muscle {i}: {} vs {}", ours.activations[i], theirs[i]);
+                    assert!(
+                        (ours.activations[i] - theirs[i]).abs() <= 1e-9,
+                        "floor {lb} case {k} muscle {i}: {} vs {}",
+                        ours.activations[i],
+                        theirs[i]
+                    );
                 }
             }
         }

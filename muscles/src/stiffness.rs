@@ -28,6 +28,9 @@
 //! ([`MuscleState::force_length_stiffness`](crate::hill::MuscleState::force_length_stiffness));
 //! bᵢ is [`hill::damping`](crate::hill::damping).
 
+// Index loops over the matrices' rows and columns read as the equations do.
+#![allow(clippy::needless_range_loop)]
+
 use model_runtime::model::MuscleData;
 
 /// An input of [`joint_stiffness`] or [`joint_damping`] is NaN or infinite.
@@ -162,7 +165,9 @@ mod tests {
                     let jo = [[-0.1 * s1 - 0.03 * c1, 0.0], [0.1 * c1 - 0.03 * s1, 0.0]];
                     let ho0 = [[-0.1 * c1 + 0.03 * s1, 0.0], [0.0, 0.0]];
                     let ho1 = [[-0.1 * s1 - 0.03 * c1, 0.0], [0.0, 0.0]];
-                    let sub2 = |x: [[f64; 2]; 2], y: [[f64; 2]; 2]| [[x[0][0] - y[0][0], x[0][1] - y[0][1]], [x[1][0] - y[1][0], x[1][1] - y[1][1]]];
+                    let sub2 = |x: [[f64; 2]; 2], y: [[f64; 2]; 2]| {
+                        [[x[0][0] - y[0][0], x[0][1] - y[0][1]], [x[1][0] - y[1][0], x[1][1] - y[1][1]]]
+                    };
                     (o, p, sub2(j, jo), [sub2(h0, ho0), sub2(h1, ho1)])
                 }
                 // origin in the ground
@@ -200,7 +205,13 @@ mod tests {
     }
 
     /// τ(q) = Σ rᵢ(q) Fᵢ(lᵢ(q)) with Fᵢ(l) = F⁰ᵢ + kᵢ (l − l⁰ᵢ) linear about q0.
-    fn torque<M: MusclePaths<NQ, NM>, const NQ: usize, const NM: usize>(m: &M, q: &[f64; NQ], q0: &[f64; NQ], f0: &[f64; NM], k: &[f64; NM]) -> [f64; NQ] {
+    fn torque<M: MusclePaths<NQ, NM>, const NQ: usize, const NM: usize>(
+        m: &M,
+        q: &[f64; NQ],
+        q0: &[f64; NQ],
+        f0: &[f64; NM],
+        k: &[f64; NM],
+    ) -> [f64; NQ] {
         let (mut l, mut l0, mut r) = ([0.0; NM], [0.0; NM], [[0.0; NQ]; NM]);
         m.muscle_lengths(q, &mut l);
         m.muscle_lengths(q0, &mut l0);
@@ -236,7 +247,11 @@ mod tests {
                 assert!((data.moment_arms[i][b] - fd).abs() < 1e-9, "r[{i}][{b}]: {} vs {fd}", data.moment_arms[i][b]);
                 for a in 0..NQ {
                     let fd = (rp[i][a] - rm[i][a]) / (2.0 * h);
-                    assert!((data.moment_arm_derivatives[i][a][b] - fd).abs() < 1e-8, "dr[{i}][{a}][{b}]: {} vs {fd}", data.moment_arm_derivatives[i][a][b]);
+                    assert!(
+                        (data.moment_arm_derivatives[i][a][b] - fd).abs() < 1e-8,
+                        "dr[{i}][{a}][{b}]: {} vs {fd}",
+                        data.moment_arm_derivatives[i][a][b]
+                    );
                 }
             }
             let (tp, tm) = (torque(m, &qp, &q0, &f0, &k), torque(m, &qm, &q0, &f0, &k));
