@@ -10,16 +10,20 @@
 //! R is NJ × NM (rows: the joints the muscles must balance; columns: the
 //! muscles), F_act the force along the tendon at full activation and F_pas the
 //! passive force (both from [`crate::hill::at_length`]), τ the joint torques.
-//! The criterion Σ aᵖ with p = 2 is the usual one (Crowninshield & Brand
-//! 1981, "A physiologically based criterion of muscle force prediction in
-//! locomotion", J. Biomech. 14(11):793–801, took p = 3; OpenSim's
-//! StaticOptimization defaults to p = 2); any p ≥ 2 is accepted.
+//! The criterion Σ aᵖ with p = 2 is OpenSim's default (`activation_exponent`
+//! 2 in `OpenSim/Analyses/StaticOptimization.cpp`, `setNull`); Crowninshield &
+//! Brand 1981, "A physiologically based criterion of muscle force prediction
+//! in locomotion", J. Biomech. 14(11):793–801, minimised the sum of cubed
+//! muscle stresses, the reason p = 3 is the usual alternative. Any p ≥ 2 is
+//! accepted.
 //!
 //! **The co-contraction floor** a_min (default 0) keeps every muscle at least
-//! that active. It is this crate's choice, a plain stand-in for the
-//! co-contraction a driver holds the wheel with: a uniform floor on
-//! activation, not a model of how co-contraction is chosen, and with no
-//! published value behind any particular number.
+//! that active. A lower bound on activation is how OpenSim's static
+//! optimisation takes one too (each actuator's `min_control` is its lower
+//! bound, `StaticOptimization.cpp`, `record`), but a *uniform* floor as a
+//! stand-in for the co-contraction a driver holds the wheel with is this
+//! crate's choice: it is not a model of how co-contraction is chosen, and no
+//! published value stands behind any particular number.
 //!
 //! # The method
 //!
@@ -203,6 +207,18 @@ pub enum StaticOptError {
         /// The limit given.
         max_iterations: usize,
     },
+    /// A joint index given to [`moment_arm_rows`] is not a coordinate of the model.
+    #[error(
+        "joints[{joint}] is {index}, but the model has {coordinates} coordinates (0…{coordinates} − 1); use the model's coordinate indices"
+    )]
+    JointIndex {
+        /// The position in `joints`.
+        joint: usize,
+        /// The index given.
+        index: usize,
+        /// NQ.
+        coordinates: usize,
+    },
     /// The torques are within reach (the least-squares best meets them) but
     /// Newton did not converge: a solution at the edge of what the muscles can do.
     #[error(
@@ -220,20 +236,21 @@ pub enum StaticOptError {
 /// moment arms of a [`MuscleData`](model_runtime::model::MuscleData)
 /// (`moment_arms[m][q]`, NM × NQ): `out[j][m] = moment_arms[m][joints[j]]`.
 ///
-/// # Panics
-/// If a joint index is not below NQ (a programming error: the indices are the model's).
+/// Errors: [`StaticOptError::JointIndex`] for an index not below NQ.
 pub fn moment_arm_rows<const NQ: usize, const NM: usize, const NJ: usize>(
     moment_arms: &[[f64; NQ]; NM],
     joints: &[usize; NJ],
-) -> [[f64; NM]; NJ] {
+) -> Result<[[f64; NM]; NJ], StaticOptError> {
     let mut out = [[0.0; NM]; NJ];
-    for (row, &q) in out.iter_mut().zip(joints) {
-        assert!(q < NQ, "joint index {q} is not below the number of coordinates {NQ}");
+    for (j, (row, &q)) in out.iter_mut().zip(joints).enumerate() {
+        if q >= NQ {
+            return Err(StaticOptError::JointIndex { joint: j, index: q, coordinates: NQ });
+        }
         for (x, arms) in row.iter_mut().zip(moment_arms) {
             *x = arms[q];
         }
     }
-    out
+    Ok(out)
 }
 
 /// The activations aᵢ(λ) and their slopes Dᵢ for the dual's g = Aᵀλ, and the residual c − A a.
@@ -647,10 +664,14 @@ mod tests {
             tau.iter_mut().for_each(|t| *t *= 1.8);
             let case = Case { tau, ..case };
             let o = StaticOptOptions::default().with_min_activation(0.05);
-            if let Ok(s) = static_optimization(&case.problem(), &o, None) {
-                check_kkt(&case, &o, &s);
-                at_floor += s.activations.iter().filter(|&&a| a == 0.05).count();
-                at_one += s.activations.iter().filter(|&&a| a == 1.0).count();
+            match static_optimization(&case.problem(), &o, None) {
+                Ok(s) => {
+                    check_kkt(&case, &o, &s);
+                    at_floor += s.activations.iter().filter(|&&a| a == 0.05).count();
+                    at_one += s.activations.iter().filter(|&&a| a == 1.0).count();
+                }
+                Err(StaticOptError::Shortfall { .. }) => {}
+                Err(e) => panic!("case {k}: {e}"),
             }
         }
         assert!(at_floor > 10 && at_one > 10, "floor {at_floor}, one {at_one}");
@@ -788,7 +809,8 @@ mod tests {
     #[test]
     fn moment_arm_rows_pick_the_joints() {
         let arms = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
-        assert_eq!(moment_arm_rows(&arms, &[2, 0]), [[3.0, 6.0], [1.0, 4.0]]);
+        assert_eq!(moment_arm_rows(&arms, &[2, 0]), Ok([[3.0, 6.0], [1.0, 4.0]]));
+        assert_eq!(moment_arm_rows(&arms, &[1, 3]), Err(StaticOptError::JointIndex { joint: 1, index: 3, coordinates: 3 }));
     }
 
     /// The same p = 2 problem through clarabel (an interior-point conic solver)

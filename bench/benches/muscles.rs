@@ -1,0 +1,84 @@
+//! Static optimisation at the arm's size: 6 joints, 26 muscles.
+//!
+//! - `muscles/static_opt-p2-cold`: Σ a² from no history (the least-norm start).
+//! - `muscles/static_opt-p2-warm`: the same problem warm-started from the
+//!   solution at torques 1 % lower, as the previous step of a sweep along SWA.
+//! - `muscles/static_opt-p3-cold` and `-p3-warm`: the same with Σ a³.
+//!
+//! The problem is synthetic, seeded (fixed seed 0x6d75): each muscle crosses
+//! one joint or two neighbouring ones with moment arms of 1–5 cm of either
+//! sign, F_max 150–1500 N, F_act = F_max f_L(l̃) cos α at l̃ in 0.8–1.2 and
+//! α_opt up to 0.3 rad through `muscles::hill::at_length`, the passive force
+//! at that length, and torques made by activations in 0.05–0.35, so it is
+//! feasible with some muscles at the floor a_min = 0.02.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use muscles::hill::{MuscleParameters, at_length};
+use muscles::static_opt::{StaticOptOptions, StaticOptProblem, static_optimization};
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+
+const NJ: usize = 6;
+const NM: usize = 26;
+
+struct Problem {
+    r: [[f64; NM]; NJ],
+    f_act: [f64; NM],
+    f_pas: [f64; NM],
+    tau: [f64; NJ],
+}
+
+fn problem() -> Problem {
+    let mut rng = SmallRng::seed_from_u64(0x6d75);
+    let mut r = [[0.0; NM]; NJ];
+    let (mut f_act, mut f_pas) = ([0.0; NM], [0.0; NM]);
+    for i in 0..NM {
+        let j = i % NJ;
+        r[j][i] = rng.random_range(0.01..0.05) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        if i >= 2 * NJ && j + 1 < NJ {
+            r[j + 1][i] = rng.random_range(0.01..0.04) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        }
+        let p = MuscleParameters {
+            max_isometric_force: rng.random_range(150.0..1500.0),
+            optimal_fiber_length: rng.random_range(0.05..0.2),
+            tendon_slack_length: rng.random_range(0.05..0.25),
+            pennation_angle: rng.random_range(0.0..0.3),
+        };
+        let l = rng.random_range(0.8..1.2) * p.optimal_fiber_length;
+        let h = p.optimal_fiber_length * p.pennation_angle.sin();
+        let l_mt = p.tendon_slack_length + (l * l - h * h).sqrt();
+        let s = at_length(i, &p, l_mt).expect("the synthetic muscle is within the curves' domain");
+        f_act[i] = s.active_force_at_full_activation;
+        f_pas[i] = s.passive_force;
+    }
+    let a: [f64; NM] = std::array::from_fn(|_| rng.random_range(0.05..0.35));
+    let tau = std::array::from_fn(|j| (0..NM).map(|i| r[j][i] * (a[i] * f_act[i] + f_pas[i])).sum());
+    Problem { r, f_act, f_pas, tau }
+}
+
+fn bench(c: &mut Criterion) {
+    let pr = problem();
+    let near = pr.tau.map(|t| 0.99 * t);
+    let problem = StaticOptProblem { moment_arms: &pr.r, active_forces: &pr.f_act, passive_forces: &pr.f_pas, torques: &pr.tau };
+    let previous = StaticOptProblem { torques: &near, ..problem };
+    let mut g = c.benchmark_group("muscles");
+    for p in [2.0, 3.0] {
+        let o = StaticOptOptions::default().with_exponent(p).with_min_activation(0.02);
+        let warm = static_optimization(&previous, &o, None).expect("the previous step solves").multipliers;
+        let cold = static_optimization(&problem, &o, None).expect("the problem solves");
+        let again = static_optimization(&problem, &o, Some(&warm)).expect("the warm start solves");
+        eprintln!("p = {p}: {} Newton steps cold, {} warm", cold.iterations, again.iterations);
+        g.bench_function(format!("static_opt-p{p}-cold"), |b| {
+            b.iter(|| black_box(static_optimization(black_box(&problem), black_box(&o), None)))
+        });
+        g.bench_function(format!("static_opt-p{p}-warm"), |b| {
+            b.iter(|| black_box(static_optimization(black_box(&problem), black_box(&o), Some(black_box(&warm)))))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
