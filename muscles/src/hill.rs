@@ -411,7 +411,8 @@ pub fn tendon_stiffness(p: &MuscleParameters, force: f64) -> f64 {
 /// k_m = γ F / l_opt (N/m), with γ = [`SHORT_RANGE_STIFFNESS_GAMMA`] for the
 /// value of Cui et al. 2008, as De Groote, Allen & Ting 2017 use it. The force
 /// is meant to be the active part (De Groote et al. 2017 scale it by the
-/// active fibre force); the caller chooses.
+/// active fibre force); the caller chooses. `optimal_fiber_length` must be
+/// positive (as [`MuscleParameters::validate`] checks).
 pub fn short_range_stiffness(force: f64, optimal_fiber_length: f64, gamma: f64) -> f64 {
     gamma * force / optimal_fiber_length
 }
@@ -419,7 +420,8 @@ pub fn short_range_stiffness(force: f64, optimal_fiber_length: f64, gamma: f64) 
 /// The short-range stiffness of the fibre in series with the tendon,
 /// 1/k = 1/k_m + 1/k_t, with k_m from [`short_range_stiffness`] at the
 /// muscle's active force and k_t from [`tendon_stiffness`] at its total force
-/// (series springs carry the same force). Zero when k_m is zero.
+/// (series springs carry the same force). Zero when k_m is zero. `p` must
+/// have passed [`MuscleParameters::validate`].
 pub fn short_range_stiffness_with_tendon(p: &MuscleParameters, active_force: f64, total_force: f64, gamma: f64) -> f64 {
     let k_m = short_range_stiffness(active_force, p.optimal_fiber_length, gamma);
     let k_t = tendon_stiffness(p, total_force);

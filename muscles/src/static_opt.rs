@@ -462,7 +462,8 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
     }
     let scale = if scale > 0.0 { scale } else { 1.0 };
     let tol = options.tolerance * scale;
-    let mu = 1e-10 * h_scale;
+    // (no muscle has any active force: any positive μ, the step only has to be finite)
+    let mu = if h_scale > 0.0 { 1e-10 * h_scale } else { 1.0 };
     let solver = Solver { a_mat, c, p, lb, problem };
 
     let mut lambda = match warm_start {
@@ -756,6 +757,26 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, StaticOptError::Shortfall { joint: 1, .. }), "{e}");
+    }
+
+    #[test]
+    fn muscles_without_active_force_fall_short_cleanly() {
+        let r = [[0.05, -0.04]];
+        let e = static_optimization(
+            &StaticOptProblem { moment_arms: &r, active_forces: &[0.0; 2], passive_forces: &[10.0, 0.0], torques: &[3.0] },
+            &StaticOptOptions::default(),
+            None,
+        )
+        .unwrap_err();
+        // the passive force gives 0.5 N·m and nothing more is available
+        assert_eq!(e, StaticOptError::Shortfall { joint: 0, required: 3.0, best: 0.5, shortfall: 2.5 });
+        let e = static_optimization(
+            &StaticOptProblem::<'_, 1, 0> { moment_arms: &[[]], active_forces: &[], passive_forces: &[], torques: &[3.0] },
+            &StaticOptOptions::default(),
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(e, StaticOptError::Shortfall { joint: 0, required: 3.0, best: 0.0, shortfall: 3.0 });
     }
 
     #[test]
