@@ -110,11 +110,11 @@ fn linearised_admittance_three_ways() {
         arm.model.mass_matrix(&q, &mut m);
         arm.model.gravity_stiffness(&q, &mut kg);
         let quad = |a: &[[f64; NQ]; NQ]| -> f64 { (0..NQ).map(|i| (0..NQ).map(|j| v[i] * a[i][j] * v[j]).sum::<f64>()).sum() };
-        let k_joints: f64 = (0..NQ).map(|i| rig.impedance.stiffness[i] * v[i] * v[i]).sum();
+        let k_joints: f64 = (0..NQ).map(|i| rig.impedance.stiffness[i][i] * v[i] * v[i]).sum();
         let c = k_joints - quad(&kg);
         assert!((a.j_arm - quad(&m)).abs() < 1e-12 * a.j_arm, "J_arm at {swa}°: {} vs {}", a.j_arm, quad(&m));
         assert!((a.c_arm - c).abs() < 1e-7 * a.c_arm, "c_arm at {swa}°: {} vs {c}", a.c_arm);
-        let b: f64 = (0..NQ).map(|i| rig.impedance.damping[i] * v[i] * v[i]).sum();
+        let b: f64 = (0..NQ).map(|i| rig.impedance.damping[i][i] * v[i] * v[i]).sum();
         assert!((a.b_arm - b).abs() < 1e-9 * b, "b_arm at {swa}°: {} vs {b}", a.b_arm);
         assert!((a.c_joints - k_joints).abs() < 1e-12 * k_joints);
     }
@@ -311,7 +311,7 @@ fn rig_potential_is_gravity_plus_springs() {
     let springs: f64 = (0..NQ)
         .map(|i| {
             let d = c.q[i] - l.q0[i];
-            0.5 * l.impedance.stiffness[i] * d * d - l.tau0[i] * d
+            0.5 * l.impedance.stiffness[i][i] * d * d - l.tau0[i] * d
         })
         .sum();
     assert!(l.bias != 0.0 && springs != 0.0, "both parts are exercised");

@@ -77,9 +77,10 @@ fn run(command: Command) -> Result<(), Error> {
             let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
             Target::Stdout.text(&report::fits(&results, &written))
         }
-        Command::Stiffness { from, to, step, rig: rig_args, params, out } => {
+        Command::Stiffness { from, to, step, rig: rig_args, joints, params, out } => {
             let (p, grid, rig) = (params.load()?, args::grid(from, to, step)?, rig_args.rig(0.0)?);
-            let rows = stiffness::table(&p, &rig, &grid);
+            let mut joints = args::joint_impedance(joints, &rig)?;
+            let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
             let target = Target::new(out.as_deref());
             target
                 .csv(stiffness::HEADER, |w| rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>))?;

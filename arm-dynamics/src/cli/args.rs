@@ -22,7 +22,7 @@ use crate::identify::fit::FitOptions;
 use crate::identify::log::Columns;
 use crate::identify::welch::WelchOptions;
 use crate::model::generated::NQ;
-use crate::model::impedance::Impedance;
+use crate::model::impedance::{Constant, Impedance, JointImpedance};
 use crate::model::params::Params;
 use solver::dynamics::Integrator;
 
@@ -203,6 +203,9 @@ pub enum Command {
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
+        /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's, posture-dependent; not yet available).
+        #[arg(long, default_value = "constant")]
+        joints: Joints,
         /// The parameters.
         #[command(flatten)]
         params: ParamsArg,
@@ -210,6 +213,30 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// `stiffness --joints`: where the joint impedance at each posture comes from.
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum Joints {
+    /// --stiffness and --damping, the same at every posture.
+    Constant,
+    /// The muscle model's K = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q and B = Σ bᵢ rᵢ rᵢᵀ (not yet available).
+    Muscles,
+}
+
+/// The joint impedance source of `stiffness --joints`: the one place where
+/// the muscle model's impedance is plugged in. `Muscles` returns, once wired,
+/// a `Box` of a [`JointImpedance`] computing K and B from the muscle model at
+/// each (q₀, τ₀); until then it is a usage error (status 2).
+pub fn joint_impedance(joints: Joints, rig: &Rig) -> Result<Box<dyn JointImpedance>, Error> {
+    match joints {
+        Joints::Constant => Ok(Box::new(Constant(rig.impedance))),
+        Joints::Muscles => Err(Error::Unavailable(
+            "--joints muscles is not yet available: the muscle model's joint impedance is not wired in; \
+             use --joints constant (the default, --stiffness and --damping at every posture)"
+                .into(),
+        )),
+    }
 }
 
 /// A parameter file.
@@ -314,8 +341,8 @@ impl RigArgs {
     /// not compute, instead of once as the bad value it is.
     pub fn rig(&self, swa_deg: f64) -> Result<Rig, Error> {
         let what = "three values (shoulder, humeral rotation, elbow)";
-        let impedance = Impedance::symmetric(exactly("stiffness", what, &self.stiffness)?, exactly("damping", what, &self.damping)?);
-        impedance.validate().map_err(RigError::from)?;
+        let impedance = Impedance::try_symmetric(exactly("stiffness", what, &self.stiffness)?, exactly("damping", what, &self.damping)?)
+            .map_err(RigError::from)?;
         let preload = match self.preload {
             PreloadArg::None => Preload::None,
             PreloadArg::Profile => Preload::Profile,

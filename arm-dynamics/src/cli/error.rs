@@ -70,6 +70,9 @@ pub enum Error {
     /// An option value that parsed but is refused; the message names the option.
     #[error("{0}")]
     Value(String),
+    /// An option value that parses but names what is not yet available (usage, status 2); the message names the option.
+    #[error("{0}")]
+    Unavailable(String),
     /// The parameters.
     #[error(transparent)]
     Params(#[from] ParamsError),
@@ -112,6 +115,7 @@ impl Error {
     pub fn kind(&self) -> Kind {
         match self {
             Error::Value(_) | Error::Params(_) | Error::Log(_) => Kind::Input,
+            Error::Unavailable(_) => Kind::Usage,
             Error::Posture(_) => Kind::Computation,
             Error::Rig(e) => rig(e),
             Error::Manoeuvre(e) => match e {
@@ -139,7 +143,7 @@ impl Error {
 fn rig(e: &RigError) -> Kind {
     match e {
         RigError::Impedance(_) | RigError::Setting(_) | RigError::Dynamics(DynamicsError::Options(_)) => Kind::Input,
-        RigError::Posture(_) | RigError::Dynamics(_) | RigError::Linearize(_) => Kind::Computation,
+        RigError::Posture(_) | RigError::Dynamics(_) | RigError::Linearize(_) | RigError::ImpedanceSource(_) => Kind::Computation,
     }
 }
 

@@ -18,7 +18,7 @@ use solver::model::StaticsData;
 use solver::multibody::{Dof, Loads, Multibody};
 
 use crate::model::generated::{self as arm, NC, NQ, NU, NX, q, u};
-use crate::model::impedance::{Impedance, ImpedanceError};
+use crate::model::impedance::{Impedance, ImpedanceError, ImpedanceSourceError};
 use crate::model::posture::{Arm, PostureError};
 use crate::model::statics::{driver_torque, statics_with_torque};
 
@@ -117,24 +117,33 @@ pub struct RigLoads {
 }
 
 impl Loads<NQ, NU> for RigLoads {
+    /// τ₀ − K (q − q₀) − B q̇ on the arm, matrix products ([`Impedance::torque`]);
+    /// bias + excitation − b_str θ̇ on the wheel.
     fn forces(&self, t: f64, q: &[f64; NQ], qd: &[f64; NQ], _u: &[f64; NU], ud: &[f64; NU], on_q: &mut [f64; NQ], on_u: &mut [f64; NU]) {
-        let (k, b) = (&self.impedance.stiffness, &self.impedance.damping);
-        for i in 0..NQ {
-            on_q[i] = self.tau0[i] - k[i] * (q[i] - self.q0[i]) - b[i] * qd[i];
-        }
+        let d: [f64; NQ] = std::array::from_fn(|i| q[i] - self.q0[i]);
+        *on_q = self.impedance.torque(&self.tau0, &d, qd);
         on_u[u::THETA] = self.bias + self.excitation.at(t) - self.wheel_damping * ud[u::THETA];
     }
 
-    /// ½ Σ K (q − q₀)² − τ₀ · (q − q₀) − bias · θ: the springs and the constant torques.
+    /// ½ dᵀ K d − τ₀ · d − bias · θ with d = q − q₀ ([`Impedance::potential`]):
+    /// the springs and the constant torques. K symmetric makes −∂/∂q of it the
+    /// elastic torque τ₀ − K d.
     fn potential(&self, q: &[f64; NQ], u: &[f64; NU]) -> f64 {
-        let springs: f64 = (0..NQ)
-            .map(|i| {
-                let d = q[i] - self.q0[i];
-                0.5 * self.impedance.stiffness[i] * d * d - self.tau0[i] * d
-            })
-            .sum();
-        springs - self.bias * u[u::THETA]
+        let d: [f64; NQ] = std::array::from_fn(|i| q[i] - self.q0[i]);
+        self.impedance.potential(&self.tau0, &d) - self.bias * u[u::THETA]
     }
+}
+
+/// The mode of the free coordinates (the order of [`DOFS`]) spread onto the
+/// NQ coordinates: v = ∂q/∂θ, zero for the locked shoulder abductions.
+pub fn joint_mode(mode: &[f64; 6]) -> [f64; NQ] {
+    let mut v = [0.0; NQ];
+    for (d, m) in DOFS[..WHEEL].iter().zip(mode) {
+        if let Dof::Coordinate(i) = d {
+            v[*i] = *m;
+        }
+    }
+    v
 }
 
 /// The rig around one steering wheel angle.
@@ -168,6 +177,9 @@ pub enum RigError {
     /// A bad impedance.
     #[error(transparent)]
     Impedance(#[from] ImpedanceError),
+    /// The source of a posture-dependent impedance failed.
+    #[error(transparent)]
+    ImpedanceSource(#[from] ImpedanceSourceError),
     /// A bad rig setting.
     #[error("{0}")]
     Setting(String),
@@ -191,7 +203,8 @@ pub struct Admittance {
     pub b_arm: f64,
     /// c_arm [N·m/rad].
     pub c_arm: f64,
-    /// The part of c_arm from the joint stiffness, Σ K_i (∂q_i/∂θ)².
+    /// The part of c_arm from the joint stiffness, vᵀ K v with v = ∂q/∂θ
+    /// (the mode spread onto the NQ coordinates, [`joint_mode`]).
     pub c_joints: f64,
     /// The part from the preload carried through the hands.
     pub c_preload: f64,
@@ -219,9 +232,26 @@ impl Admittance {
     }
 }
 
+/// The static state the rig holds: the posture q₀ at its angle, the static
+/// torque τ₀ there and the driver's preload M_str.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// q₀ \[rad\].
+    pub q0: [f64; NQ],
+    /// τ₀, the joint torques of the statics at q₀ with the preload [N·m].
+    pub tau0: [f64; NQ],
+    /// The preload M_str [N·m] (0 without one).
+    pub m_str: f64,
+}
+
 impl Rig {
     fn check(&self) -> Result<(), RigError> {
         self.impedance.validate()?;
+        self.check_setting()
+    }
+
+    /// The wheel and the angle (not the impedance).
+    fn check_setting(&self) -> Result<(), RigError> {
         if !(self.wheel_inertia.is_finite() && self.wheel_inertia > 0.0) {
             return Err(RigError::Setting(format!("the wheel inertia J_str is {}: give a positive value in kg·m²", self.wheel_inertia)));
         }
@@ -234,9 +264,11 @@ impl Rig {
         Ok(())
     }
 
-    /// The system on the rig with an excitation, and its equilibrium state z₀.
-    pub fn system<'m>(&self, arm: &'m Arm, excitation: Excitation) -> Result<(RigSystem<'m>, [f64; 7]), RigError> {
-        self.check()?;
+    /// The posture at the rig's angle and its static torque with the preload
+    /// (what the impedance holds, and what a muscle model needs to set its
+    /// activations). Checks the wheel and the angle, not the impedance.
+    pub fn equilibrium(&self, arm: &Arm) -> Result<Equilibrium, RigError> {
+        self.check_setting()?;
         let q0 = arm.posture(self.swa_deg)?;
         let m_str = match self.preload {
             Preload::None => 0.0,
@@ -244,7 +276,21 @@ impl Rig {
         };
         let mut data = StaticsData::default();
         let s = statics_with_torque(&arm.params, &arm.model, &q0, self.swa_deg, m_str, &mut data);
-        let loads = RigLoads { q0, tau0: s.tau, impedance: self.impedance, wheel_damping: self.wheel_damping, bias: -m_str, excitation };
+        Ok(Equilibrium { q0, tau0: s.tau, m_str })
+    }
+
+    /// The system on the rig with an excitation, and its equilibrium state z₀.
+    pub fn system<'m>(&self, arm: &'m Arm, excitation: Excitation) -> Result<(RigSystem<'m>, [f64; 7]), RigError> {
+        self.check()?;
+        let eq = self.equilibrium(arm)?;
+        self.system_at(arm, &eq, excitation)
+    }
+
+    /// [`Rig::system`] about an equilibrium already found by [`Rig::equilibrium`] (of this rig's angle and preload).
+    pub fn system_at<'m>(&self, arm: &'m Arm, eq: &Equilibrium, excitation: Excitation) -> Result<(RigSystem<'m>, [f64; 7]), RigError> {
+        self.check()?;
+        let Equilibrium { q0, tau0, m_str } = *eq;
+        let loads = RigLoads { q0, tau0, impedance: self.impedance, wheel_damping: self.wheel_damping, bias: -m_str, excitation };
         let theta0 = self.swa_deg.to_radians();
         let sys = Multibody::new(&arm.model, DOFS, q0, [theta0], [self.wheel_inertia], loads)
             .map_err(|e| RigError::Setting(format!("the rig's state map does not fit the model: {e}")))?;
@@ -254,17 +300,17 @@ impl Rig {
 
     /// The linearised arm at the rig's angle (spec §6): J_arm, b_arm, c_arm and the eigenfrequency.
     pub fn admittance(&self, arm: &Arm) -> Result<Admittance, RigError> {
-        let (sys, z0) = self.system(arm, Excitation::None)?;
+        self.check()?;
+        let eq = self.equilibrium(arm)?;
+        self.admittance_at(arm, &eq)
+    }
+
+    /// [`Rig::admittance`] about an equilibrium already found by [`Rig::equilibrium`].
+    pub fn admittance_at(&self, arm: &Arm, eq: &Equilibrium) -> Result<Admittance, RigError> {
+        let (sys, z0) = self.system_at(arm, eq, Excitation::None)?;
         let r = linearize(&sys, 0.0, &z0, WHEEL, 1e-6)?;
         let mode: [f64; 6] = std::array::from_fn(|k| r.mode[k]);
-        let c_joints: f64 = DOFS[..WHEEL]
-            .iter()
-            .zip(&mode)
-            .map(|(d, v)| match d {
-                Dof::Coordinate(i) => self.impedance.stiffness[*i] * v * v,
-                Dof::Input(_) => 0.0,
-            })
-            .sum();
+        let c_joints = self.impedance.stiffness_along(&joint_mode(&mode));
         let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
         let f_n = if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN };
         Ok(Admittance {

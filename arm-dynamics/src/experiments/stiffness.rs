@@ -5,6 +5,7 @@
 
 use crate::experiments::rig::{Admittance, Rig, RigError};
 use crate::experiments::study::SETTINGS;
+use crate::model::impedance::{Constant, JointImpedance};
 use crate::model::params::Params;
 use crate::model::posture::Arm;
 
@@ -35,15 +36,29 @@ impl StiffnessRow {
 pub type Failure = ((f64, f64), f64, RigError);
 
 /// The admittance at every angle of `grid_deg` for every shoulder setting, in
-/// order; an angle the hands cannot reach (or where the linearisation fails)
-/// is its error, never a row of NaN.
+/// order, with the rig's own (constant) impedance; an angle the hands cannot
+/// reach (or where the linearisation fails) is its error, never a row of NaN.
+/// [`table_with`] of [`Constant`]`(rig.impedance)`.
 pub fn table(params: &Params, rig: &Rig, grid_deg: &[f64]) -> Vec<Result<StiffnessRow, Failure>> {
+    table_with(params, rig, grid_deg, Constant(rig.impedance))
+}
+
+/// [`table`] with the joint impedance of `impedance` at each posture: per
+/// angle, the posture q₀ and static torque τ₀ the rig holds
+/// ([`Rig::equilibrium`]), the impedance there (`impedance.at`), then the
+/// linearisation with it. The rig's own `impedance` is not used. An angle at
+/// which any step fails (the source too) is reported and the table goes on.
+pub fn table_with(params: &Params, rig: &Rig, grid_deg: &[f64], mut impedance: impl JointImpedance) -> Vec<Result<StiffnessRow, Failure>> {
     let mut rows = Vec::new();
     for setting in SETTINGS {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
         for &swa in grid_deg {
             let r = Rig { swa_deg: swa, ..*rig };
-            rows.push(r.admittance(&arm).map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
+            let admittance = r.equilibrium(&arm).and_then(|eq| {
+                let at = Rig { impedance: impedance.at(&arm, swa, &eq.q0, &eq.tau0)?, ..r };
+                at.admittance_at(&arm, &eq)
+            });
+            rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
         }
     }
     rows
