@@ -8,7 +8,8 @@ use std::time::Instant;
 use arm_dynamics::cli::args::{self, Command};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
-use arm_dynamics::experiments::{rig, stiffness, study, sweep};
+use arm_dynamics::experiments::rig::Rig;
+use arm_dynamics::experiments::{rig, stiffness, study, sweep, thesis_stiffness};
 use arm_dynamics::figures::bode;
 use arm_dynamics::identify::log;
 use arm_dynamics::model::{eval, posture::Arm};
@@ -86,6 +87,18 @@ fn run(command: Command) -> Result<(), Error> {
                 .csv(stiffness::HEADER, |w| rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>))?;
             let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
             eprint!("{}", report::stiffness_failures(&failed));
+            target.note_rows(rows.len() - failed.len());
+            Ok(())
+        }
+        Command::ThesisStiffness { from, to, step, params, out } => {
+            let (p, grid) = (params.load()?, args::grid(from, to, step)?);
+            let rows = thesis_stiffness::table(&p, &Rig::default(), &grid);
+            let target = Target::new(out.as_deref());
+            target.csv(&thesis_stiffness::header(), |w| {
+                rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
+            })?;
+            let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+            eprint!("{}", report::thesis_stiffness_failures(&failed));
             target.note_rows(rows.len() - failed.len());
             Ok(())
         }

@@ -213,6 +213,25 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The thesis's stiffness estimate (ch. 4 §4.1, eq. 42–45): per joint the secant M_j/φ_j and tangent ∂M_j/∂φ_j along the sweep, eq. 43 at the wheel, and the linearised c_arm with the same joint stiffness, as CSV.
+    #[command(name = "thesis-stiffness", allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    ThesisStiffness {
+        /// First SWA [deg].
+        #[arg(long, default_value_t = -90.0)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 90.0)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 5.0)]
+        step: f64,
+        /// The parameters.
+        #[command(flatten)]
+        params: ParamsArg,
+        /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// `stiffness --joints`: where the joint impedance at each posture comes from.

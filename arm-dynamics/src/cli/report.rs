@@ -76,6 +76,15 @@ pub fn stiffness_failures(failed: &[&Failure]) -> String {
     s
 }
 
+/// The thesis estimate's angles with no row.
+pub fn thesis_stiffness_failures(failed: &[&crate::experiments::thesis_stiffness::Failure]) -> String {
+    let mut s = String::new();
+    for (setting, swa, e) in failed {
+        let _ = writeln!(s, "shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1);
+    }
+    s
+}
+
 /// The rig's run: steps, speed, constraint residual.
 pub fn rig_run(report: &RunReport, dt: f64, wall: Duration) -> String {
     let wall = wall.as_secs_f64();

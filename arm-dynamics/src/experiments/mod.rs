@@ -1,10 +1,12 @@
 //! What is done with the model (thesis ch. 4 §3–4; spec §6–8): the sweep over
 //! SWA and the study of the three shoulder settings, the rig (the first
 //! experiment) and the manoeuvre (the second) in time, and the linearised arm
-//! at the wheel against SWA.
+//! at the wheel against SWA, and the thesis's own stiffness estimate from the
+//! joint torque–angle relation (ch. 4 §4.1).
 
 pub mod manoeuvre;
 pub mod rig;
 pub mod stiffness;
 pub mod study;
 pub mod sweep;
+pub mod thesis_stiffness;
