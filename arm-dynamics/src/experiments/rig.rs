@@ -395,3 +395,121 @@ pub fn run<E>(
         None => Ok(report.map_err(RigError::from)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::impedance::DEFAULT_DAMPING;
+    use crate::model::params::Params;
+
+    fn arm() -> Arm {
+        Arm::new(Params::default())
+    }
+
+    /// A full K and B written entry by entry with only the diagonal filled
+    /// give the admittance of the per-joint impedance, and that is bit for bit
+    /// what the per-joint code printed before the matrices (`driver-arm
+    /// stiffness` at 25fadd1, shoulders (−20°, 20°), SWA 45°, both the
+    /// default rig and `--preload profile --stiffness 40,5,25 --damping 2,0.1,1`).
+    #[test]
+    fn a_diagonal_matrix_gives_the_per_joint_admittance_bit_for_bit() {
+        let arm = arm();
+        // (k, b per joint in q order, the printed j_arm, b_arm, c_arm, c_joints, c_gravity, c_preload)
+        let cases = [
+            (
+                [0.0, 0.0, 20.0, 15.0, 15.0, 20.0, 10.0, 10.0],
+                [0.0, 0.0, 1.0, 0.8, 0.8, 1.0, 0.5, 0.5],
+                Preload::None,
+                [0.07182964616880422, 0.5227529590387419, 11.427747153136622, 10.342173796636768, 1.0855733564998538, -0.0],
+            ),
+            (
+                [0.0, 0.0, 40.0, 25.0, 25.0, 40.0, 5.0, 5.0],
+                [0.0, 0.0, 2.0, 1.0, 1.0, 2.0, 0.1, 0.1],
+                Preload::Profile,
+                [0.07182964616880422, 0.6583938447789632, 15.715476691334372, 14.796906609159441, 1.0855733567042132, -0.16700327452928243],
+            ),
+        ];
+        for (k, b, preload, printed) in cases {
+            let (mut km, mut bm) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
+            for i in 0..NQ {
+                (km[i][i], bm[i][i]) = (k[i], b[i]);
+            }
+            let full = Rig { swa_deg: 45.0, impedance: Impedance::from_matrices(km, bm).unwrap(), preload, ..Rig::default() };
+            let a = full.admittance(&arm).unwrap();
+            let got = [a.j_arm, a.b_arm, a.c_arm, a.c_joints, a.c_gravity, a.c_preload];
+            assert_eq!(got.map(f64::to_bits), printed.map(f64::to_bits), "{got:?} vs {printed:?}");
+        }
+        let per_joint = Rig { swa_deg: 45.0, ..Rig::default() }.admittance(&arm).unwrap();
+        assert_eq!(per_joint.c_arm, cases[0].3[2]);
+    }
+
+    /// K and B that differ only off the diagonal: the linearisation (central
+    /// differences of the rig's forces) moves c_arm and b_arm by what the
+    /// mode projects, 2 K_ij v_i v_j per pair, and leaves the mode, J_arm and
+    /// the geometric parts alone. The tolerance is the linearisation's own
+    /// (1e-7 of c_arm, 1e-9 of b_arm, as `linearised_admittance_three_ways`).
+    #[test]
+    fn off_diagonal_entries_add_their_mode_projection() {
+        let arm = arm();
+        for (swa, preload) in [(-30.0, Preload::None), (20.0, Preload::Profile), (60.0, Preload::None)] {
+            let base = Rig { swa_deg: swa, preload, ..Rig::default() };
+            let mut coupled = base;
+            // Shoulder–elbow of each arm, and the two arms' humeral rotations.
+            let pairs = [(q::BETA1, q::BETA2, 6.0, 0.3), (q::BETA4, q::BETA3, -4.0, 0.2), (q::GAMMA2, q::GAMMA3, 2.5, 0.1)];
+            for (i, j, k, b) in pairs {
+                let imp = &mut coupled.impedance;
+                (imp.stiffness[i][j], imp.stiffness[j][i]) = (k, k);
+                (imp.damping[i][j], imp.damping[j][i]) = (b, b);
+            }
+            coupled.impedance.validate().unwrap();
+            let (a0, a1) = (base.admittance(&arm).unwrap(), coupled.admittance(&arm).unwrap());
+            assert_eq!(a0.mode, a1.mode, "the mode is the constraints'");
+            assert_eq!(a0.j_arm, a1.j_arm);
+            let v = joint_mode(&a0.mode);
+            let dc: f64 = pairs.iter().map(|&(i, j, k, _)| 2.0 * k * v[i] * v[j]).sum();
+            let db: f64 = pairs.iter().map(|&(i, j, _, b)| 2.0 * b * v[i] * v[j]).sum();
+            assert!(dc.abs() > 0.05 * a0.c_arm.abs(), "the coupling is felt: {dc} against {}", a0.c_arm);
+            assert!(((a1.c_arm - a0.c_arm) - dc).abs() < 1e-7 * a0.c_arm.abs(), "Δc_arm at {swa}°: {} vs {dc}", a1.c_arm - a0.c_arm);
+            assert!(((a1.c_joints - a0.c_joints) - dc).abs() < 1e-12 * a0.c_joints.abs());
+            assert!(((a1.b_arm - a0.b_arm) - db).abs() < 1e-9 * a0.b_arm.abs(), "Δb_arm at {swa}°: {} vs {db}", a1.b_arm - a0.b_arm);
+            assert!((a1.c_gravity - a0.c_gravity).abs() < 1e-7 * a0.c_arm.abs() && a1.c_preload == a0.c_preload);
+        }
+    }
+
+    /// The rig's forces with a full K are τ₀ − K d − B q̇ (row by row, by hand
+    /// here), and −∂V/∂q of its potential is their elastic part.
+    #[test]
+    fn the_loads_of_a_full_impedance() {
+        let mut imp = Impedance::symmetric([20.0, 10.0, 15.0], DEFAULT_DAMPING);
+        (imp.stiffness[q::BETA1][q::GAMMA2], imp.stiffness[q::GAMMA2][q::BETA1]) = (3.0, 3.0);
+        (imp.damping[q::BETA2][q::BETA1], imp.damping[q::BETA1][q::BETA2]) = (0.2, 0.2);
+        let q0: [f64; NQ] = std::array::from_fn(|i| 0.1 * i as f64);
+        let tau0: [f64; NQ] = std::array::from_fn(|i| 1.0 - 0.3 * i as f64);
+        let loads = RigLoads { q0, tau0, impedance: imp, wheel_damping: B_STR, bias: 0.0, excitation: Excitation::None };
+        let q: [f64; NQ] = std::array::from_fn(|i| q0[i] + 0.01 * (i as f64 + 1.0));
+        let qd: [f64; NQ] = std::array::from_fn(|i| 0.5 - 0.1 * i as f64);
+        let (mut on_q, mut on_u) = ([0.0; NQ], [0.0; NU]);
+        loads.forces(0.0, &q, &qd, &[0.0; NU], &[0.0; NU], &mut on_q, &mut on_u);
+        let d: [f64; NQ] = std::array::from_fn(|i| q[i] - q0[i]);
+        let mut want = tau0;
+        for i in 0..NQ {
+            for j in 0..NQ {
+                want[i] -= imp.stiffness[i][j] * d[j] + imp.damping[i][j] * qd[j];
+            }
+        }
+        // β1 feels γ2's displacement (3 × 0.07) and β2's rate (0.2 × 0.2).
+        for i in 0..NQ {
+            assert!((on_q[i] - want[i]).abs() < 1e-14, "τ[{i}] = {} vs {}", on_q[i], want[i]);
+        }
+        let (mut elastic, mut on_u) = ([0.0; NQ], [0.0; NU]);
+        loads.forces(0.0, &q, &[0.0; NQ], &[0.0; NU], &[0.0; NU], &mut elastic, &mut on_u);
+        let h = 1e-6;
+        for i in 0..NQ {
+            let (mut p, mut m) = (q, q);
+            p[i] += h;
+            m[i] -= h;
+            let grad = (loads.potential(&p, &[0.0; NU]) - loads.potential(&m, &[0.0; NU])) / (2.0 * h);
+            assert!((grad + elastic[i]).abs() < 1e-8, "∂V/∂q[{i}] = {grad} vs {}", -elastic[i]);
+        }
+    }
+}
