@@ -9,7 +9,7 @@ use arm_dynamics::cli::args::{self, Command};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
-use arm_dynamics::experiments::{rig, stiffness, study, sweep, thesis_stiffness};
+use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thesis_stiffness};
 use arm_dynamics::figures::bode;
 use arm_dynamics::identify::log;
 use arm_dynamics::model::{eval, posture::Arm};
@@ -78,9 +78,9 @@ fn run(command: Command) -> Result<(), Error> {
             let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
             Target::Stdout.text(&report::fits(&results, &written))
         }
-        Command::Stiffness { from, to, step, rig: rig_args, joints, params, out } => {
+        Command::Stiffness { from, to, step, rig: rig_args, joints, muscles, params, out } => {
             let (p, grid, rig) = (params.load()?, args::grid(from, to, step)?, rig_args.rig(0.0)?);
-            let mut joints = args::joint_impedance(joints, &rig)?;
+            let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
             let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
             let target = Target::new(out.as_deref());
             target
@@ -89,6 +89,29 @@ fn run(command: Command) -> Result<(), Error> {
             eprint!("{}", report::stiffness_failures(&failed));
             target.note_rows(rows.len() - failed.len());
             Ok(())
+        }
+        Command::Muscles { arm, from, to, step, swa, json, muscles, out } => {
+            let (arm, options, target) = (Arm::new(arm.params()?), muscles.options()?, Target::new(out.as_deref()));
+            match swa {
+                Some(swa) => {
+                    let at = muscle_table::at_angle(&arm, swa, &options, None)?;
+                    if json {
+                        target.text(&(serde_json::to_string_pretty(&muscle_table::json(&at)).map_err(|e| Error::Stdout(e.into()))? + "\n"))
+                    } else {
+                        target.csv(&muscle_table::header(), |w| writeln!(w, "{}", muscle_table::row(&at)).map(Ok::<(), Error>))
+                    }
+                }
+                None => {
+                    let rows = muscle_table::sweep(&arm, &args::grid(from, to, step)?, &options);
+                    target.csv(&muscle_table::header(), |w| {
+                        rows.iter().flatten().try_for_each(|at| writeln!(w, "{}", muscle_table::row(at))).map(Ok::<(), Error>)
+                    })?;
+                    let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+                    eprint!("{}", report::muscle_failures(&failed));
+                    target.note_rows(rows.len() - failed.len());
+                    Ok(())
+                }
+            }
         }
         Command::ThesisStiffness { from, to, step, params, out } => {
             let (p, grid) = (params.load()?, args::grid(from, to, step)?);

@@ -22,8 +22,10 @@ use crate::identify::fit::FitOptions;
 use crate::identify::log::Columns;
 use crate::identify::welch::WelchOptions;
 use crate::model::generated::NQ;
-use crate::model::impedance::{Constant, Impedance, JointImpedance};
+use crate::model::impedance::{Constant, Impedance, ImpedanceSourceError, JointImpedance};
+use crate::model::muscles::{self, MuscleFailure, MuscleOptions};
 use crate::model::params::Params;
+use crate::model::posture::Arm;
 use solver::dynamics::Integrator;
 
 /// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
@@ -203,13 +205,44 @@ pub enum Command {
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
-        /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's, posture-dependent; not yet available).
+        /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's K and B from static optimisation at each posture).
         #[arg(long, default_value = "constant")]
         joints: Joints,
+        /// How the muscles share the load (with --joints muscles).
+        #[command(flatten)]
+        muscles: MuscleArgs,
         /// The parameters.
         #[command(flatten)]
         params: ParamsArg,
         /// Write the CSV here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Every muscle's activation, force and length over a range of SWA from static optimisation on the sweep's joint torques, as CSV; or at one SWA (--swa) as JSON.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Muscles {
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+        /// First SWA [deg].
+        #[arg(long, default_value_t = -90.0)]
+        from: f64,
+        /// Last SWA [deg].
+        #[arg(long, default_value_t = 90.0)]
+        to: f64,
+        /// SWA step [deg].
+        #[arg(long, default_value_t = 5.0)]
+        step: f64,
+        /// One SWA [deg] only (with --json: the posture, the torques and every muscle in full).
+        #[arg(long)]
+        swa: Option<f64>,
+        /// Write JSON instead of CSV (needs --swa).
+        #[arg(long, requires = "swa")]
+        json: bool,
+        /// How the muscles share the load.
+        #[command(flatten)]
+        muscles: MuscleArgs,
+        /// Write the result here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -239,22 +272,65 @@ pub enum Command {
 pub enum Joints {
     /// --stiffness and --damping, the same at every posture.
     Constant,
-    /// The muscle model's K = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q and B = Σ bᵢ rᵢ rᵢᵀ (not yet available).
+    /// The muscle model's K = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q and B = Σ bᵢ rᵢ rᵢᵀ at each posture.
     Muscles,
 }
 
-/// The joint impedance source of `stiffness --joints`: the one place where
-/// the muscle model's impedance is plugged in. `Muscles` returns, once wired,
-/// a `Box` of a [`JointImpedance`] computing K and B from the muscle model at
-/// each (q₀, τ₀); until then it is a usage error (status 2).
-pub fn joint_impedance(joints: Joints, rig: &Rig) -> Result<Box<dyn JointImpedance>, Error> {
+/// The muscle model's options (`muscles`, `stiffness --joints muscles`).
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct MuscleArgs {
+    /// The co-contraction level: a floor on every muscle's activation, 0 ≤ X < 1.
+    #[arg(long, default_value_t = 0.0)]
+    pub cocontraction: f64,
+    /// p of the criterion Σ aᵖ (≥ 2).
+    #[arg(long, default_value_t = 2.0)]
+    pub exponent: f64,
+    /// The muscles hold the shoulder abductions α1, α4 too (otherwise the lock does).
+    #[arg(long)]
+    pub abduction: bool,
+    /// The muscles' short-range stiffness in series with their tendons' (otherwise rigid tendons).
+    #[arg(long)]
+    pub tendon: bool,
+}
+
+impl MuscleArgs {
+    /// The options, checked.
+    pub fn options(&self) -> Result<MuscleOptions, Error> {
+        if !(self.cocontraction.is_finite() && (0.0..1.0).contains(&self.cocontraction)) {
+            return Err(Error::Value(format!(
+                "--cocontraction is {}: give a floor on the activations in 0 ≤ X < 1 (0 for none)",
+                self.cocontraction
+            )));
+        }
+        if !(self.exponent.is_finite() && self.exponent >= 2.0) {
+            return Err(Error::Value(format!("--exponent is {}: give p ≥ 2 of the criterion Σ aᵖ (2 or 3 are usual)", self.exponent)));
+        }
+        Ok(MuscleOptions {
+            exponent: self.exponent,
+            cocontraction: self.cocontraction,
+            abduction: self.abduction,
+            tendon: self.tendon,
+            ..MuscleOptions::default()
+        })
+    }
+}
+
+/// The joint impedance source of `stiffness --joints`: the rig's constant
+/// impedance, or the muscle model's K and B from static optimisation on the
+/// rig's (q₀, τ₀) at each posture, warm-started from the previous posture.
+pub fn joint_impedance(joints: Joints, rig: &Rig, muscles: &MuscleArgs) -> Result<Box<dyn JointImpedance>, Error> {
     match joints {
         Joints::Constant => Ok(Box::new(Constant(rig.impedance))),
-        Joints::Muscles => Err(Error::Unavailable(
-            "--joints muscles is not yet available: the muscle model's joint impedance is not wired in; \
-             use --joints constant (the default, --stiffness and --damping at every posture)"
-                .into(),
-        )),
+        Joints::Muscles => {
+            let options = muscles.options()?;
+            let mut warm: Option<[f64; NQ]> = None;
+            Ok(Box::new(move |arm: &Arm, swa_deg: f64, q0: &[f64; NQ], tau0: &[f64; NQ]| {
+                let source = |e: MuscleFailure| ImpedanceSourceError { source_name: "the muscle model", swa_deg, error: Box::new(e) };
+                let at = muscles::solve(arm, swa_deg, q0, tau0, &options, warm.as_ref()).map_err(source)?;
+                warm = Some(at.multipliers);
+                at.impedance().map_err(source)
+            }))
+        }
     }
 }
 

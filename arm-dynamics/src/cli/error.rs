@@ -97,6 +97,9 @@ pub enum Error {
     /// The identification.
     #[error(transparent)]
     Identify(#[from] IdentifyError),
+    /// The muscles at one angle.
+    #[error(transparent)]
+    Muscles(#[from] crate::model::muscles::MuscleFailure),
     /// Writing a file.
     #[error("cannot write `{}`: {source}", path.display())]
     Write {
@@ -116,7 +119,7 @@ impl Error {
         match self {
             Error::Value(_) | Error::Params(_) | Error::Log(_) => Kind::Input,
             Error::Unavailable(_) => Kind::Usage,
-            Error::Posture(_) => Kind::Computation,
+            Error::Posture(_) | Error::Muscles(_) => Kind::Computation,
             Error::Rig(e) => rig(e),
             Error::Manoeuvre(e) => match e {
                 ManoeuvreError::Setting(_) => Kind::Input,

@@ -76,6 +76,11 @@ pub fn stiffness_failures(failed: &[&Failure]) -> String {
     s
 }
 
+/// The muscle sweep's angles with no row (unreachable, or a torque the muscles cannot produce).
+pub fn muscle_failures(failed: &[&crate::model::muscles::MuscleFailure]) -> String {
+    failed.iter().map(|e| format!("no row: {e}\n")).collect()
+}
+
 /// The thesis estimate's angles with no row.
 pub fn thesis_stiffness_failures(failed: &[&crate::experiments::thesis_stiffness::Failure]) -> String {
     let mut s = String::new();

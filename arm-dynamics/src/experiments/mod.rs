@@ -5,6 +5,7 @@
 //! joint torque–angle relation (ch. 4 §4.1).
 
 pub mod manoeuvre;
+pub mod muscle_table;
 pub mod rig;
 pub mod stiffness;
 pub mod study;

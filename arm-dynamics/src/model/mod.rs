@@ -5,6 +5,7 @@
 pub mod eval;
 pub mod generated;
 pub mod impedance;
+pub mod muscles;
 pub mod params;
 pub mod posture;
 pub mod statics;

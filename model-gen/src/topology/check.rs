@@ -519,7 +519,11 @@ impl<'a> Checker<'a> {
         };
         self.err(
             after.span(),
-            format!("a path point of muscle `{muscle}` is `after = \"{}\"`, which is not a rotation of body `{}`", after.get_ref(), body.name.get_ref()),
+            format!(
+                "a path point of muscle `{muscle}` is `after = \"{}\"`, which is not a rotation of body `{}`",
+                after.get_ref(),
+                body.name.get_ref()
+            ),
             Some(help),
         );
         None

@@ -1,0 +1,304 @@
+//! The arm's muscles at a held posture: their forces from static
+//! optimisation and the joint impedance they give.
+//!
+//! The 38 muscles of `models/driver_arm.toml` (19 per arm, Holzbaur et al.
+//! 2005 mapped onto this model's segments; docs/muscles.md) have Hill-type
+//! forces with a rigid tendon ([`muscles::hill`]: F = a F_act(l) + F_pas(l)).
+//! At a posture q with static joint torques τ (spec §5) the activations
+//! minimise Σ aᵢᵖ subject to
+//!
+//! ```text
+//! Σᵢ rᵢⱼ (aᵢ F_act,ᵢ + F_pas,ᵢ) = τⱼ      for every joint j the muscles hold,  a_min ≤ aᵢ ≤ 1
+//! ```
+//!
+//! ([`muscles::static_opt`]). The joints are the six free coordinates (β1,
+//! β2, β3, β4, γ2, γ3); the locked abductions α1, α4 are held by the lock
+//! unless [`MuscleOptions::abduction`] asks the muscles to hold them too.
+//!
+//! The impedance about the posture (Cui et al. 2008 short-range stiffness, as
+//! De Groote, Allen & Ting 2017 use it for human muscles) is
+//!
+//! ```text
+//! kᵢ = γ aᵢ F_act,ᵢ / l_opt,ᵢ + dF_pas,ᵢ/dl        (γ = 23.4; in series with the tendon if asked)
+//! K  = Σᵢ kᵢ rᵢ rᵢᵀ − Σᵢ Fᵢ ∂rᵢ/∂q                   (K = −∂τ/∂q at fixed activation)
+//! B  = Σᵢ bᵢ rᵢ rᵢᵀ,  bᵢ = aᵢ F_max f_L cos²α f_V'(0) / (v_max l_opt)
+//! ```
+//!
+//! The sign of the geometric term follows from r = −∂l/∂q: ∂Fᵢ/∂q = kᵢ ∂lᵢ/∂q
+//! = −kᵢ rᵢ, so −∂(Σ rᵢ Fᵢ)/∂q = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q. (Issue 13 wrote
+//! "+ Σ F ∂r/∂q"; that is the sign for r = +∂l/∂q.)
+
+use muscles::hill::{self, MuscleError, MuscleParameters, MuscleState, SHORT_RANGE_STIFFNESS_GAMMA};
+use muscles::static_opt::{StaticOptError, StaticOptOptions, StaticOptProblem, moment_arm_rows, static_optimization};
+use muscles::stiffness::{joint_damping, joint_stiffness};
+use solver::model::{MuscleData, MusclePaths, StaticsData};
+
+use crate::model::generated::{COORDINATES, MUSCLES, NM, NQ, q};
+use crate::model::impedance::{Impedance, ImpedanceError};
+use crate::model::posture::{Arm, PostureError};
+use crate::model::statics::statics_with_torque;
+
+/// The free coordinates the muscles hold by default.
+pub const FREE_JOINTS: [usize; 6] = [q::BETA1, q::BETA2, q::BETA3, q::BETA4, q::GAMMA2, q::GAMMA3];
+/// Every coordinate, with the abductions α1, α4.
+pub const ALL_JOINTS: [usize; NQ] = {
+    let mut j = [0; NQ];
+    let mut i = 0;
+    while i < NQ {
+        j[i] = i;
+        i += 1;
+    }
+    j
+};
+
+/// How the muscles share the load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleOptions {
+    /// p of the criterion Σ aᵖ (2 by default; 3 as in Crowninshield & Brand 1981).
+    pub exponent: f64,
+    /// The co-contraction level: a floor a_min on every activation, 0 ≤ a_min < 1.
+    pub cocontraction: f64,
+    /// The muscles hold the abductions α1, α4 too (otherwise the lock does).
+    pub abduction: bool,
+    /// The short-range stiffness in series with the tendon's.
+    pub tendon: bool,
+    /// γ of the short-range stiffness kᵢ = γ aᵢ F_act,ᵢ / l_opt,ᵢ.
+    pub gamma: f64,
+}
+
+impl Default for MuscleOptions {
+    /// p = 2, no co-contraction, abductions locked, a rigid tendon, γ = 23.4.
+    fn default() -> Self {
+        MuscleOptions { exponent: 2.0, cocontraction: 0.0, abduction: false, tendon: false, gamma: SHORT_RANGE_STIFFNESS_GAMMA }
+    }
+}
+
+/// One muscle at a posture.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MuscleAt {
+    /// l, the path length \[m\].
+    pub length: f64,
+    /// r = −∂l/∂q, one per coordinate \[m\].
+    pub moment_arms: [f64; NQ],
+    /// F_act at this length and zero velocity \[N\].
+    pub active_force_at_full_activation: f64,
+    /// F_pas \[N\].
+    pub passive_force: f64,
+    /// a.
+    pub activation: f64,
+    /// F = a F_act + F_pas \[N\].
+    pub force: f64,
+    /// k, the stiffness along the path \[N/m\].
+    pub stiffness: f64,
+    /// b, the damping along the path \[N·s/m\].
+    pub damping: f64,
+}
+
+/// The muscles at one posture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MusclesAt {
+    /// The angle \[deg\].
+    pub swa_deg: f64,
+    /// The posture.
+    pub q: [f64; NQ],
+    /// The static joint torques the muscles hold [N·m].
+    pub tau: [f64; NQ],
+    /// Σ aᵖ at the optimum.
+    pub objective: f64,
+    /// Every muscle, in `MUSCLES` order.
+    pub muscles: [MuscleAt; NM],
+    /// K = Σ k r rᵀ − Σ F ∂r/∂q [N·m/rad].
+    pub stiffness: [[f64; NQ]; NQ],
+    /// B = Σ b r rᵀ [N·m·s/rad].
+    pub damping: [[f64; NQ]; NQ],
+    /// The equality's multipliers, for a warm start of the next angle.
+    pub multipliers: [f64; NQ],
+    /// Newton steps taken.
+    pub iterations: usize,
+}
+
+/// Why there are no muscle forces at an angle.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MuscleFailure {
+    /// The hands cannot reach the wheel.
+    #[error(transparent)]
+    Posture(#[from] PostureError),
+    /// A muscle's parameters or length are unusable.
+    #[error("muscle `{name}` at SWA {swa_deg}°: {source}")]
+    Muscle {
+        /// The muscle.
+        name: &'static str,
+        /// The angle \[deg\].
+        swa_deg: f64,
+        /// What is wrong.
+        source: MuscleError,
+    },
+    /// The muscles cannot produce the torque about a joint.
+    #[error(
+        "at SWA {swa_deg}° the muscles cannot produce the torque about {joint}: {required:.4} N·m is required, the best they reach is {best:.4} N·m (short by {shortfall:.4} N·m)"
+    )]
+    Shortfall {
+        /// The coordinate's name.
+        joint: &'static str,
+        /// The angle \[deg\].
+        swa_deg: f64,
+        /// τ there [N·m].
+        required: f64,
+        /// The best the muscles reach [N·m].
+        best: f64,
+        /// required − best [N·m].
+        shortfall: f64,
+    },
+    /// The optimisation failed otherwise (bad options, no convergence).
+    #[error("static optimisation at SWA {swa_deg}°: {source}")]
+    Optimisation {
+        /// The angle \[deg\].
+        swa_deg: f64,
+        /// What went wrong.
+        source: StaticOptError,
+    },
+    /// The impedance is not usable (not finite or not symmetric).
+    #[error("the muscles' joint impedance at SWA {swa_deg}°: {source}")]
+    Impedance {
+        /// The angle \[deg\].
+        swa_deg: f64,
+        /// What is wrong.
+        source: ImpedanceError,
+    },
+}
+
+/// "r" or "l": the arm a muscle of the driver arm belongs to (its name's suffix).
+pub fn arm_of(muscle: usize) -> &'static str {
+    if MUSCLES[muscle].ends_with("_l") { "l" } else { "r" }
+}
+
+/// The muscles at the posture `q` with the static joint torques `tau`:
+/// their states, the static optimisation (warm-started from `warm`, the
+/// multipliers of a nearby angle, in coordinate order), and the impedance.
+pub fn solve(
+    arm: &Arm,
+    swa_deg: f64,
+    q: &[f64; NQ],
+    tau: &[f64; NQ],
+    options: &MuscleOptions,
+    warm: Option<&[f64; NQ]>,
+) -> Result<MusclesAt, MuscleFailure> {
+    let mut paths = MuscleData::default();
+    arm.model.muscle_paths(q, &mut paths);
+    let mut rows = [[0.0; 4]; NM];
+    arm.model.muscle_parameters(&mut rows);
+    let params = rows.map(|r| MuscleParameters::from_row(&r));
+    let mut states = [MuscleState::default(); NM];
+    for m in 0..NM {
+        states[m] = hill::at_length(m, &params[m], paths.lengths[m]).map_err(|source| MuscleFailure::Muscle {
+            name: MUSCLES[m],
+            swa_deg,
+            source,
+        })?;
+    }
+    let active = states.map(|s| s.active_force_at_full_activation);
+    let passive = states.map(|s| s.passive_force);
+    let so = StaticOptOptions::default().with_exponent(options.exponent).with_min_activation(options.cocontraction);
+    let (activations, forces, objective, multipliers, iterations) = if options.abduction {
+        optimise(&ALL_JOINTS, &paths, &active, &passive, tau, &so, warm, swa_deg)?
+    } else {
+        optimise(&FREE_JOINTS, &paths, &active, &passive, tau, &so, warm, swa_deg)?
+    };
+    let mut muscles = [MuscleAt::default(); NM];
+    let (mut k, mut b) = ([0.0; NM], [0.0; NM]);
+    for m in 0..NM {
+        let s = &states[m];
+        let active_part = activations[m] * s.active_force_at_full_activation;
+        let short_range = if options.tendon {
+            hill::short_range_stiffness_with_tendon(&params[m], active_part, forces[m], options.gamma)
+        } else {
+            hill::short_range_stiffness(active_part, params[m].optimal_fiber_length, options.gamma)
+        };
+        k[m] = short_range + s.passive_force_derivative;
+        b[m] = hill::damping(activations[m], &params[m], s);
+        muscles[m] = MuscleAt {
+            length: paths.lengths[m],
+            moment_arms: paths.moment_arms[m],
+            active_force_at_full_activation: s.active_force_at_full_activation,
+            passive_force: s.passive_force,
+            activation: activations[m],
+            force: forces[m],
+            stiffness: k[m],
+            damping: b[m],
+        };
+    }
+    let (mut stiffness, mut damping) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
+    let non_finite = |e: muscles::stiffness::NonFiniteInput| MuscleFailure::Optimisation {
+        swa_deg,
+        source: StaticOptError::NonFinite { input: e.input, index: e.index, value: e.value },
+    };
+    joint_stiffness(&paths, &forces, &k, &mut stiffness).map_err(non_finite)?;
+    joint_damping(&paths, &b, &mut damping).map_err(non_finite)?;
+    Ok(MusclesAt { swa_deg, q: *q, tau: *tau, objective, muscles, stiffness, damping, multipliers, iterations })
+}
+
+type Optimum = ([f64; NM], [f64; NM], f64, [f64; NQ], usize);
+
+/// Static optimisation about the coordinates `joints`; multipliers in and out in coordinate order.
+#[allow(clippy::too_many_arguments)]
+fn optimise<const NJ: usize>(
+    joints: &[usize; NJ],
+    paths: &MuscleData<NQ, NM>,
+    active: &[f64; NM],
+    passive: &[f64; NM],
+    tau: &[f64; NQ],
+    options: &StaticOptOptions,
+    warm: Option<&[f64; NQ]>,
+    swa_deg: f64,
+) -> Result<Optimum, MuscleFailure> {
+    let fail = |source| MuscleFailure::Optimisation { swa_deg, source };
+    let moment_arms = moment_arm_rows(&paths.moment_arms, joints).map_err(fail)?;
+    let torques = joints.map(|j| tau[j]);
+    let warm = warm.map(|w| joints.map(|j| w[j]));
+    let problem = StaticOptProblem { moment_arms: &moment_arms, active_forces: active, passive_forces: passive, torques: &torques };
+    let s = static_optimization(&problem, options, warm.as_ref()).map_err(|e| match e {
+        StaticOptError::Shortfall { joint, required, best, shortfall } => {
+            MuscleFailure::Shortfall { joint: COORDINATES[joints[joint]], swa_deg, required, best, shortfall }
+        }
+        other => fail(other),
+    })?;
+    let mut multipliers = [0.0; NQ];
+    for (j, &c) in joints.iter().enumerate() {
+        multipliers[c] = s.multipliers[j];
+    }
+    Ok((s.activations, s.forces, s.objective, multipliers, s.iterations))
+}
+
+/// The muscles at the sweep's posture and torque (spec §5: M_str of the profile) at `swa_deg`.
+pub fn at_angle(arm: &Arm, swa_deg: f64, options: &MuscleOptions, warm: Option<&[f64; NQ]>) -> Result<MusclesAt, MuscleFailure> {
+    let q = arm.posture(swa_deg)?;
+    let mut data = StaticsData::default();
+    let s =
+        statics_with_torque(&arm.params, &arm.model, &q, swa_deg, crate::model::statics::driver_torque(&arm.params, swa_deg), &mut data);
+    solve(arm, swa_deg, &q, &s.tau, options, warm)
+}
+
+/// The muscles over the angles of `grid_deg`, in order, each warm-started
+/// from the last angle solved; an angle that fails is its error, and the
+/// sweep goes on.
+pub fn sweep(arm: &Arm, grid_deg: &[f64], options: &MuscleOptions) -> Vec<Result<MusclesAt, MuscleFailure>> {
+    let mut warm: Option<[f64; NQ]> = None;
+    grid_deg
+        .iter()
+        .map(|&swa| {
+            let r = at_angle(arm, swa, options, warm.as_ref());
+            if let Ok(m) = &r {
+                warm = Some(m.multipliers);
+            }
+            r
+        })
+        .collect()
+}
+
+impl MusclesAt {
+    /// K and B as the rig's joint impedance.
+    pub fn impedance(&self) -> Result<Impedance, MuscleFailure> {
+        Impedance::from_matrices(self.stiffness, self.damping).map_err(|source| MuscleFailure::Impedance { swa_deg: self.swa_deg, source })
+    }
+}
