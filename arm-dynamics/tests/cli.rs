@@ -459,3 +459,57 @@ fn figures_say_which_angles_are_left_out() {
     // α = ∓20° reaches ±98.5°: ±100°…±120° have no posture.
     assert!(err.contains("shoulders (-20°, 20°): unreachable") && err.contains("100°"), "{err}");
 }
+
+/// `muscles --swa DEG --json`: the keys of the contract, every muscle once, and Σ r F = τ.
+#[test]
+fn muscles_json_keeps_its_contract() {
+    let o = run(&["muscles", "--swa", "30", "--json"]);
+    assert_eq!(status(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in ["q", "tau", "objective", "muscles"] {
+        assert!(v.get(key).is_some(), "no `{key}`");
+    }
+    let q: Vec<f64> = serde_json::from_value(v["q"].clone()).unwrap();
+    let tau: Vec<f64> = serde_json::from_value(v["tau"].clone()).unwrap();
+    assert_eq!((q.len(), tau.len()), (8, 8));
+    let muscles = v["muscles"].as_array().unwrap();
+    assert_eq!(muscles.len(), 38);
+    let mut sum = [0.0; 8];
+    for m in muscles {
+        for key in ["name", "arm", "length", "moment_arms", "active_force_at_full_activation", "passive_force", "activation", "force"] {
+            assert!(m.get(key).is_some(), "muscle without `{key}`: {m}");
+        }
+        assert!(["r", "l"].contains(&m["arm"].as_str().unwrap()));
+        let r: Vec<f64> = serde_json::from_value(m["moment_arms"].clone()).unwrap();
+        assert_eq!(r.len(), 8);
+        for (s, r) in sum.iter_mut().zip(&r) {
+            *s += r * m["force"].as_f64().unwrap();
+        }
+    }
+    // The free joints (β1, β2, β3, β4, γ2, γ3: indices 2..8) are held exactly.
+    for j in 2..8 {
+        assert!((sum[j] - tau[j]).abs() < 1e-8 * (1.0 + tau[j].abs()), "joint {j}: {} vs {}", sum[j], tau[j]);
+    }
+    // The same numbers as the CSV row at that angle.
+    let csv = run(&["muscles", "--swa", "30"]);
+    let text = stdout(&csv);
+    let mut lines = text.lines();
+    let (header, row) = (lines.next().unwrap(), lines.next().unwrap());
+    let at = header.split(',').position(|h| h == "activation_bic_long_r").unwrap();
+    let from_json = muscles.iter().find(|m| m["name"] == "bic_long_r").unwrap()["activation"].as_f64().unwrap();
+    assert_eq!(row.split(',').nth(at).unwrap().parse::<f64>().unwrap(), from_json);
+}
+
+#[test]
+fn muscles_options_are_checked() {
+    assert_eq!(status(&run(&["muscles", "--json"])), 2, "--json needs --swa");
+    let o = run(&["muscles", "--swa", "0", "--cocontraction", "1.5"]);
+    assert_eq!(status(&o), 1);
+    assert!(stderr(&o).contains("--cocontraction is 1.5"), "{}", stderr(&o));
+    let o = run(&["muscles", "--swa", "0", "--exponent", "1"]);
+    assert_eq!(status(&o), 1);
+    // An angle the muscles cannot hold is a failed computation naming the joint.
+    let o = run(&["muscles", "--swa", "90"]);
+    assert_eq!(status(&o), 3, "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot produce the torque about gamma"), "{}", stderr(&o));
+}

@@ -302,3 +302,110 @@ impl MusclesAt {
         Impedance::from_matrices(self.stiffness, self.damping).map_err(|source| MuscleFailure::Impedance { swa_deg: self.swa_deg, source })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::generated::muscle;
+    use crate::model::params::Params;
+
+    fn arm() -> Arm {
+        Arm::new(Params::default())
+    }
+
+    /// Σ rᵢⱼ Fᵢ = τⱼ on the joints held, to 1e-9 relative; a in [a_min, 1].
+    fn holds(at: &MusclesAt, joints: &[usize], floor: f64) {
+        for &j in joints {
+            let sum: f64 = at.muscles.iter().map(|m| m.moment_arms[j] * m.force).sum();
+            let scale = at.muscles.iter().map(|m| (m.moment_arms[j] * m.force).abs()).fold(at.tau[j].abs(), f64::max);
+            assert!((sum - at.tau[j]).abs() <= 1e-9 * scale, "{}: Σ r F = {sum}, τ = {}", COORDINATES[j], at.tau[j]);
+        }
+        for (i, m) in at.muscles.iter().enumerate() {
+            assert!(m.activation >= floor - 1e-15 && m.activation <= 1.0 + 1e-15, "{}: a = {}", MUSCLES[i], m.activation);
+            assert!(
+                (m.force - (m.activation * m.active_force_at_full_activation + m.passive_force)).abs() <= 1e-12 * m.force.abs().max(1.0)
+            );
+        }
+    }
+
+    #[test]
+    fn the_muscles_produce_the_static_torques() {
+        let arm = arm();
+        for swa in [-45.0, 0.0, 30.0] {
+            let at = at_angle(&arm, swa, &MuscleOptions::default(), None).unwrap();
+            holds(&at, &FREE_JOINTS, 0.0);
+            let with = MuscleOptions { abduction: true, ..MuscleOptions::default() };
+            let all = at_angle(&arm, swa, &with, None).unwrap();
+            holds(&all, &ALL_JOINTS, 0.0);
+            // Holding two more joints costs more.
+            assert!(all.objective >= at.objective - 1e-12, "{} < {}", all.objective, at.objective);
+        }
+    }
+
+    /// A floor on the activations: every muscle at least there, and a higher cost.
+    #[test]
+    fn cocontraction_is_a_floor() {
+        let arm = arm();
+        let free = at_angle(&arm, 15.0, &MuscleOptions::default(), None).unwrap();
+        let co = at_angle(&arm, 15.0, &MuscleOptions { cocontraction: 0.1, ..MuscleOptions::default() }, None).unwrap();
+        holds(&co, &FREE_JOINTS, 0.1);
+        assert!(co.objective > free.objective);
+        // More activation, more short-range stiffness: the elbow stiffens.
+        assert!(co.stiffness[q::BETA2][q::BETA2] > free.stiffness[q::BETA2][q::BETA2]);
+    }
+
+    /// The model is mirror-symmetric (spec §1): the right arm's muscles at +θ are the left's at −θ.
+    #[test]
+    fn the_arms_mirror() {
+        let arm = arm();
+        let (plus, minus) = (
+            at_angle(&arm, 20.0, &MuscleOptions::default(), None).unwrap(),
+            at_angle(&arm, -20.0, &MuscleOptions::default(), None).unwrap(),
+        );
+        for (r, l) in [
+            (muscle::BIC_LONG_R, muscle::BIC_LONG_L),
+            (muscle::DELT_ANT_R, muscle::DELT_ANT_L),
+            (muscle::TRI_LONG_R, muscle::TRI_LONG_L),
+            (muscle::INFSP_R, muscle::INFSP_L),
+        ] {
+            let (a, b) = (&plus.muscles[r], &minus.muscles[l]);
+            assert!((a.length - b.length).abs() < 1e-12, "{}: {} vs {}", MUSCLES[r], a.length, b.length);
+            assert!((a.activation - b.activation).abs() < 1e-7, "{}: {} vs {}", MUSCLES[r], a.activation, b.activation);
+        }
+        assert_eq!(arm_of(muscle::BIC_LONG_R), "r");
+        assert_eq!(arm_of(muscle::BIC_LONG_L), "l");
+    }
+
+    /// K = −∂τ/∂q at fixed activation, against central differences of
+    /// τ(q) = Σ rᵢ(q) Fᵢ(lᵢ(q)) with each Fᵢ a spring of stiffness kᵢ about the posture.
+    #[test]
+    fn stiffness_is_the_torque_derivative() {
+        let arm = arm();
+        let at = at_angle(&arm, 30.0, &MuscleOptions::default(), None).unwrap();
+        let torque = |q: &[f64; NQ]| {
+            let mut d = MuscleData::default();
+            arm.model.muscle_paths(q, &mut d);
+            let mut tau = [0.0; NQ];
+            for (m, mu) in at.muscles.iter().enumerate() {
+                let f = mu.force + mu.stiffness * (d.lengths[m] - mu.length);
+                for (t, r) in tau.iter_mut().zip(&d.moment_arms[m]) {
+                    *t += r * f;
+                }
+            }
+            tau
+        };
+        let h = 1e-6;
+        let scale = at.stiffness.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for j in 0..NQ {
+            let (mut up, mut down) = (at.q, at.q);
+            up[j] += h;
+            down[j] -= h;
+            let (tu, td) = (torque(&up), torque(&down));
+            for i in 0..NQ {
+                let fd = -(tu[i] - td[i]) / (2.0 * h);
+                assert!((fd - at.stiffness[i][j]).abs() <= 1e-6 * scale, "K[{i}][{j}] = {} vs {fd}", at.stiffness[i][j]);
+            }
+        }
+        at.impedance().unwrap();
+    }
+}
