@@ -353,6 +353,49 @@ fn stiffness_writes_the_admittance_against_swa() {
     }
 }
 
+/// `--joints constant` is the default, today's table to the byte; `--joints
+/// muscles` is a usage error (status 2) until the muscle model is wired in.
+#[test]
+fn stiffness_joints_constant_is_the_default_and_muscles_is_not_yet_available() {
+    let bare = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45"]);
+    let constant = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45", "--joints", "constant"]);
+    assert!(bare.status.success(), "{}", stderr(&bare));
+    assert_eq!(stdout(&bare), stdout(&constant));
+    let muscles = run(&["stiffness", "--joints", "muscles"]);
+    assert_eq!(status(&muscles), 2, "{}", stderr(&muscles));
+    assert!(stderr(&muscles).contains("--joints muscles is not yet available") && stderr(&muscles).contains("use --joints constant"));
+    assert!(stdout(&muscles).is_empty());
+}
+
+/// `thesis-stiffness`: the documented columns, one row per setting and angle,
+/// no NaN anywhere, an empty cell only for a K that is not reported, and
+/// c_joints (the rig's, K = diag(K_tangent)) equal to c_thesis_defined.
+#[test]
+fn thesis_stiffness_writes_the_estimate_against_swa() {
+    let out = run(&["thesis-stiffness", "--from", "-90", "--to", "90", "--step", "45"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let mut lines = text.lines();
+    let header = arm_dynamics::experiments::thesis_stiffness::header();
+    assert_eq!(lines.next(), Some(header.as_str()));
+    let names: Vec<&str> = header.split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 15, "3 shoulder settings × 5 angles");
+    let col = |r: &Vec<&str>, name: &str| -> f64 { r[names.iter().position(|n| *n == name).unwrap()].parse().unwrap() };
+    for r in &rows {
+        assert_eq!(r.len(), names.len());
+        for (n, v) in names.iter().zip(r) {
+            if v.is_empty() {
+                assert!(n.starts_with("k_secant_") || n.starts_with("k_tangent_"), "{n} is empty");
+            } else {
+                assert!(v.parse::<f64>().unwrap().is_finite(), "{n} = {v}");
+            }
+        }
+        let (c, want) = (col(r, "c_joints"), col(r, "c_thesis_defined"));
+        assert!((c - want).abs() < 1e-12 * want.abs().max(1.0), "{c} vs {want}");
+    }
+}
+
 #[test]
 fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
     let dir = scratch("frf");
