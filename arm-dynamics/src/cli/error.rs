@@ -30,7 +30,8 @@ pub enum Kind {
     /// value that parses but is refused (a count, a range, a sign).
     Input,
     /// The command line does not parse: an unknown command or option, a
-    /// missing value, a value that is not a number. clap reports these itself.
+    /// missing value, a value that is not a number (clap reports these
+    /// itself); or it names what is not yet available (`--joints muscles`).
     Usage,
     /// The input is valid but the model has no answer: no posture on the
     /// wheel at the angle asked, a simulation, linearisation or fit that failed.
@@ -60,7 +61,7 @@ pub const EXIT_STATUS: &str = "\
 Exit status:
   0  done
   1  bad input: a parameter file or log that cannot be read or holds a mistake, a parameter the model cannot use, an option value that is refused (--q with 7 numbers, --step 0, --band 5,1)
-  2  usage: an unknown command or option, a missing value, a value that is not a number
+  2  usage: an unknown command or option, a missing value, a value that is not a number, an option value not yet available (stiffness --joints muscles)
   3  failed computation: no posture on the wheel at the angle asked, a simulation, linearisation or fit that failed
   4  output: a file or standard output could not be written";
 
@@ -205,6 +206,20 @@ mod tests {
                 Kind::Input,
             ),
             (Error::Stdout(io()), Kind::Output),
+            (Error::Unavailable("--joints muscles".into()), Kind::Usage),
+            (
+                RigError::ImpedanceSource(crate::model::impedance::ImpedanceSourceError {
+                    source_name: "muscles",
+                    swa_deg: 10.0,
+                    error: "no activation holds τ₀".into(),
+                })
+                .into(),
+                Kind::Computation,
+            ),
+            (
+                RigError::Impedance(crate::model::impedance::ImpedanceError::NotDissipative { eigenvalue: -1.0, scale: 1.0 }).into(),
+                Kind::Input,
+            ),
         ];
         for (e, kind) in cases {
             assert_eq!(e.kind(), kind, "{e}");

@@ -63,3 +63,50 @@ pub fn table_with(params: &Params, rig: &Rig, grid_deg: &[f64], mut impedance: i
     }
     rows
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::generated::{NQ, q};
+    use crate::model::impedance::{DEFAULT_DAMPING, Impedance, ImpedanceSourceError};
+
+    /// A source that depends on the posture is asked at each angle with the
+    /// posture and torque the rig holds there, its impedance is the row's, and
+    /// an angle where it fails is reported while the table goes on.
+    #[test]
+    fn a_posture_dependent_impedance_is_taken_at_each_angle() {
+        let p = Params::default();
+        let grid = [0.0, 30.0, 60.0];
+        let mut asked = Vec::new();
+        // The shoulder's stiffness grows with the torque it holds, 20 + 5 |τ_β1| N·m/rad.
+        let shoulder = |tau0: &[f64; NQ]| 20.0 + 5.0 * tau0[q::BETA1].abs();
+        let rows = table_with(&p, &Rig::default(), &grid, |arm: &Arm, swa: f64, q0: &[f64; NQ], tau0: &[f64; NQ]| {
+            asked.push((arm.params.alpha1_deg, swa, *q0));
+            if swa == 30.0 {
+                return Err(ImpedanceSourceError { source_name: "test", swa_deg: swa, error: "no activation".into() });
+            }
+            Ok(Impedance::symmetric([shoulder(tau0), 10.0, 15.0], DEFAULT_DAMPING))
+        });
+        assert_eq!(rows.len(), 9);
+        assert_eq!(asked.len(), 9, "once per setting and angle");
+        for (k, r) in rows.iter().enumerate() {
+            let (setting, swa) = (SETTINGS[k / 3], grid[k % 3]);
+            let arm = Arm::new(p.clone().with_shoulders(setting.0, setting.1));
+            assert_eq!(asked[k].2, arm.posture(swa).unwrap(), "the source sees the rig's posture");
+            match r {
+                Err((s, a, RigError::ImpedanceSource(e))) => {
+                    assert_eq!((*s, *a), (setting, 30.0));
+                    assert!(e.to_string().contains("of test at SWA 30°: no activation"), "{e}");
+                }
+                Ok(row) => {
+                    let rig = Rig { swa_deg: swa, ..Rig::default() };
+                    let eq = rig.equilibrium(&arm).unwrap();
+                    let want = Rig { impedance: Impedance::symmetric([shoulder(&eq.tau0), 10.0, 15.0], DEFAULT_DAMPING), ..rig };
+                    assert_ne!(shoulder(&eq.tau0), 20.0, "the torque is felt");
+                    assert_eq!(row.admittance, want.admittance(&arm).unwrap());
+                }
+                Err(e) => panic!("{e:?}"),
+            }
+        }
+    }
+}
