@@ -49,12 +49,24 @@
 //! ```
 //!
 //! which is, for a diagonal joint stiffness K = diag(K_tangent), exactly the
-//! joint part c_joints = vᵀ K v of the linearised c_arm. What it leaves out
-//! is the rest of c_arm: the geometric stiffness of gravity and of the torques
-//! held through the posture's curvature (c_gravity) and of the hand forces
-//! (c_preload). Its left side, the profile's slope M_max/θ_max, is reported too
-//! (`dm_str`): eq. 43 is not an identity in the model, since the geometric
-//! terms differ from zero.
+//! joint part c_joints = vᵀ K v of the linearised c_arm.
+//!
+//! Its left side, the profile's slope M_str′ = M_max/θ_max (`dm_str`), is not
+//! its right side: differentiating the virtual work M_str = vᵀ (τ − τ_g) along
+//! the path (τ_g = −Q_g, ∂τ_g/∂q = −K_g, the part of τ the wheel torque makes
+//! is M_str a) gives
+//!
+//! ```text
+//! Σ_j v_j dM_j/dθ = M_str′ − vᵀ K_g v − M_str v′ᵀ a = M_str′ + c_gravity + c_preload
+//! ```
+//!
+//! with the two geometric parts of the linearised c_arm (gravity's, and the
+//! hand forces' −λᵀγ(v)), which a test checks. So the thesis's stiffness is the
+//! slope of the static torque path, fixed by the load and the geometry: any
+//! arm that follows the path under the profile shows it, whatever its muscles.
+//! The rig's c_arm = vᵀ K v + c_gravity + c_preload is the stiffness about a
+//! held posture, and its joint part is the muscles' K. With K = diag(K_tangent)
+//! the rig counts the geometric parts twice: c_arm = M_str′ + 2 (c_gravity + c_preload).
 //!
 //! # Where it is ill-posed
 //!
@@ -316,6 +328,25 @@ mod tests {
             let scale = a.dtau.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             for k in 0..6 {
                 assert!((a.dtau[k] - b.dtau[k]).abs() < 1e-7 * scale, "joint {k} at {}°: {} vs {}", row.swa_deg, a.dtau[k], b.dtau[k]);
+            }
+        }
+    }
+
+    /// Eq. 43's right side is its left side plus the linearisation's
+    /// geometric parts, c_thesis = M_str′ + c_gravity + c_preload (the module's
+    /// derivation), with and without gravity: two independent finite
+    /// differences (along the path, h = 0.01°; the linearisation's, 1e-6),
+    /// each good to about 1e-7 of what it differentiates.
+    #[test]
+    fn eq_43_is_the_profile_slope_plus_the_geometric_stiffness() {
+        let mut no_gravity = Params::default();
+        no_gravity.g = 0.0;
+        for p in [Params::default(), no_gravity] {
+            for row in table(&p, &Rig::default(), &solver::sweep::grid(-90.0, 90.0, 15.0)) {
+                let r = row.unwrap();
+                let want = r.dm_str + r.rig.c_gravity + r.rig.c_preload;
+                let scale = r.dm_str.abs() + r.rig.c_gravity.abs() + r.rig.c_preload.abs();
+                assert!((r.c_thesis - want).abs() < 1e-6 * scale, "{:?} at {}°: {} vs {want}", r.setting, r.row.swa_deg, r.c_thesis);
             }
         }
     }
