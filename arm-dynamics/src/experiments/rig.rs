@@ -492,9 +492,9 @@ mod tests {
         loads.forces(0.0, &q, &qd, &[0.0; NU], &[0.0; NU], &mut on_q, &mut on_u);
         let d: [f64; NQ] = std::array::from_fn(|i| q[i] - q0[i]);
         let mut want = tau0;
-        for i in 0..NQ {
+        for (w, (k, b)) in want.iter_mut().zip(imp.stiffness.iter().zip(&imp.damping)) {
             for j in 0..NQ {
-                want[i] -= imp.stiffness[i][j] * d[j] + imp.damping[i][j] * qd[j];
+                *w -= k[j] * d[j] + b[j] * qd[j];
             }
         }
         // β1 feels γ2's displacement (3 × 0.07) and β2's rate (0.2 × 0.2).

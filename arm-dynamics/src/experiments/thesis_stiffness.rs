@@ -278,8 +278,7 @@ mod tests {
     /// The other reading, Σ (dM_j/dθ)/a_j, would give M_str′ once per joint.
     #[test]
     fn without_gravity_at_zero_eq_43_is_the_profile_slope() {
-        let mut p = Params::default();
-        p.g = 0.0;
+        let p = Params { g: 0.0, ..Params::default() };
         let rows = table(&p, &Rig::default(), &[-5.0, 0.0, 5.0]);
         for setting in 0..3 {
             let r = rows[3 * setting + 1].as_ref().unwrap();
@@ -339,8 +338,7 @@ mod tests {
     /// each good to about 1e-7 of what it differentiates.
     #[test]
     fn eq_43_is_the_profile_slope_plus_the_geometric_stiffness() {
-        let mut no_gravity = Params::default();
-        no_gravity.g = 0.0;
+        let no_gravity = Params { g: 0.0, ..Params::default() };
         for p in [Params::default(), no_gravity] {
             for row in table(&p, &Rig::default(), &solver::sweep::grid(-90.0, 90.0, 15.0)) {
                 let r = row.unwrap();

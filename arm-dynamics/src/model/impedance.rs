@@ -315,9 +315,9 @@ mod tests {
     fn the_symmetric_impedance_is_the_diagonal_of_its_values() {
         let imp = Impedance::default();
         let want = [0.0, 0.0, 20.0, 15.0, 15.0, 20.0, 10.0, 10.0];
-        for i in 0..NQ {
-            for j in 0..NQ {
-                assert_eq!(imp.stiffness[i][j], if i == j { want[i] } else { 0.0 }, "({i}, {j})");
+        for (i, row) in imp.stiffness.iter().enumerate() {
+            for (j, &k) in row.iter().enumerate() {
+                assert_eq!(k, if i == j { want[i] } else { 0.0 }, "({i}, {j})");
             }
         }
         assert_eq!(imp.damping[q::GAMMA3][q::GAMMA3], 0.5);
@@ -349,12 +349,8 @@ mod tests {
     /// central differences of ½ dᵀKd − τ₀·d against −(τ₀ − K d).
     #[test]
     fn the_potential_of_a_full_stiffness_is_that_of_its_torque() {
-        let mut k = [[0.0; NQ]; NQ];
-        for i in 0..NQ {
-            for j in 0..NQ {
-                k[i][j] = if i == j { 30.0 + i as f64 } else { 2.0 / (1.0 + (i + j) as f64) };
-            }
-        }
+        let k: [[f64; NQ]; NQ] =
+            std::array::from_fn(|i| std::array::from_fn(|j| if i == j { 30.0 + i as f64 } else { 2.0 / (1.0 + (i + j) as f64) }));
         let imp = Impedance::from_matrices(k, [[0.0; NQ]; NQ]).unwrap();
         let tau0: [f64; NQ] = std::array::from_fn(|i| i as f64 - 3.0);
         let d: [f64; NQ] = std::array::from_fn(|i| 0.02 * (i as f64).sin());
