@@ -5,7 +5,17 @@
 //!   solution at torques 1 % lower, as the previous step of a sweep along SWA.
 //! - `muscles/static_opt-p3-cold` and `-p3-warm`: the same with Σ a³.
 //!
-//! The problem is synthetic, seeded (fixed seed 0x6d75): each muscle crosses
+//! On the driver arm (38 muscles, 8 coordinates):
+//!
+//! - `muscles/arm-muscle_paths`: the fused kernel, l, r and ∂r/∂q of all 38 muscles at one posture.
+//! - `muscles/arm-solve-cold` and `-warm`: the muscles at one held posture
+//!   (`model::muscles::solve`: paths, Hill states, static optimisation, K and B),
+//!   cold and warm-started from the neighbouring angle.
+//! - `muscles/arm-sweep-without` and `-with`: the thesis sweep −60…60° step 1°
+//!   of postures and static torques (`sweep::sweep_rows`), and the same with the
+//!   muscles at every angle (`model::muscles::sweep`, warm-started).
+//!
+//! The synthetic problem is seeded (fixed seed 0x6d75): each muscle crosses
 //! one joint or two neighbouring ones with moment arms of 1–5 cm of either
 //! sign, F_max 150–1500 N, F_act = F_max f_L(l̃) cos α at l̃ in 0.8–1.2 and
 //! α_opt up to 0.3 rad through `muscles::hill::at_length`, the passive force
@@ -80,5 +90,30 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn arm(c: &mut Criterion) {
+    use arm_dynamics::experiments::sweep::sweep_rows;
+    use arm_dynamics::model::muscles::{self as arm_muscles, MuscleOptions};
+    use arm_dynamics::model::params::Params;
+    use arm_dynamics::model::posture::Arm;
+    use solver::model::{MuscleData, MusclePaths};
+
+    let arm = Arm::new(Params::default());
+    let options = MuscleOptions::default();
+    let at = arm_muscles::at_angle(&arm, 30.0, &options, None).expect("the muscles hold the arm at 30°");
+    let near = arm_muscles::at_angle(&arm, 29.0, &options, None).expect("and at 29°");
+    let grid: Vec<f64> = (-60..=60).map(f64::from).collect();
+    let mut g = c.benchmark_group("muscles");
+    let mut data = MuscleData::default();
+    g.bench_function("arm-muscle_paths", |b| b.iter(|| arm.model.muscle_paths(black_box(&at.q), &mut data)));
+    g.bench_function("arm-solve-cold", |b| b.iter(|| black_box(arm_muscles::solve(&arm, 30.0, black_box(&at.q), &at.tau, &options, None))));
+    g.bench_function("arm-solve-warm", |b| {
+        b.iter(|| black_box(arm_muscles::solve(&arm, 30.0, black_box(&at.q), &at.tau, &options, Some(&near.multipliers))))
+    });
+    g.sample_size(10);
+    g.bench_function("arm-sweep-without", |b| b.iter(|| black_box(sweep_rows(&arm, black_box(&grid), |_| Ok::<(), ()>(())))));
+    g.bench_function("arm-sweep-with", |b| b.iter(|| black_box(arm_muscles::sweep(&arm, black_box(&grid), &options))));
+    g.finish();
+}
+
+criterion_group!(benches, bench, arm);
 criterion_main!(benches);

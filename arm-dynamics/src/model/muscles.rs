@@ -279,21 +279,31 @@ pub fn at_angle(arm: &Arm, swa_deg: f64, options: &MuscleOptions, warm: Option<&
     solve(arm, swa_deg, &q, &s.tau, options, warm)
 }
 
-/// The muscles over the angles of `grid_deg`, in order, each warm-started
-/// from the last angle solved; an angle that fails is its error, and the
-/// sweep goes on.
+/// The muscles over the angles of `grid_deg`, in order: the postures by
+/// continuation along the grid (as `sweep`), each angle's optimisation
+/// warm-started from the last angle solved. An angle that fails (unreachable,
+/// or a torque the muscles cannot produce) is its error, and the sweep goes on.
 pub fn sweep(arm: &Arm, grid_deg: &[f64], options: &MuscleOptions) -> Vec<Result<MusclesAt, MuscleFailure>> {
     let mut warm: Option<[f64; NQ]> = None;
-    grid_deg
-        .iter()
-        .map(|&swa| {
-            let r = at_angle(arm, swa, options, warm.as_ref());
-            if let Ok(m) = &r {
-                warm = Some(m.multipliers);
-            }
-            r
-        })
-        .collect()
+    let mut out = Vec::with_capacity(grid_deg.len());
+    let mut data = StaticsData::default();
+    let run = arm.sweep(grid_deg, |swa, q| -> Result<(), std::convert::Infallible> {
+        let r = q.map_err(MuscleFailure::from).and_then(|q| {
+            let s = statics_with_torque(&arm.params, &arm.model, q, swa, crate::model::statics::driver_torque(&arm.params, swa), &mut data);
+            solve(arm, swa, q, &s.tau, options, warm.as_ref())
+        });
+        if let Ok(m) = &r {
+            warm = Some(m.multipliers);
+        }
+        out.push(r);
+        Ok(())
+    });
+    match run {
+        Ok(Ok(_)) => out,
+        // No start: every angle fails the same way.
+        Ok(Err(e)) => grid_deg.iter().map(|_| Err(MuscleFailure::Posture(e))).collect(),
+        Err(never) => match never {},
+    }
 }
 
 impl MusclesAt {
