@@ -6,8 +6,9 @@
 //! * `driver_arm`: `Params::default()`; for each shoulder setting of the thesis
 //!   (`experiments::study::SETTINGS`) and SWA −90°…90° in steps of 5°, the
 //!   posture on the wheel (`Arm::posture`), the statics of `model::statics`
-//!   (τ, the wheel's forces on the hands F_rh, F_lh in the world frame, the
-//!   driver torque M_str) and the hands' world positions. An angle the hands
+//!   (τ; the wheel's forces on the hands F_rh, F_lh in the world frame as
+//!   `point_forces`, keyed by the topology's point; the driver torque M_str)
+//!   and the hands' world positions (`points`). An angle the hands
 //!   cannot reach on the natural branch is listed under `unreached` with the
 //!   error.
 //! * `muscle_hinge` (the reference model of `tests/models`): its defaults, θ
@@ -56,10 +57,8 @@ fn driver_arm() -> Value {
                         "q": q,
                         "tau": s.tau,
                         "m_str": s.m_str,
-                        "f_rh": s.f_rh,
-                        "f_lh": s.f_lh,
-                        "hand_r": at(arm::point::HAND_R),
-                        "hand_l": at(arm::point::HAND_L),
+                        "point_forces": { "hand_r": s.f_rh, "hand_l": s.f_lh },
+                        "points": { "hand_r": at(arm::point::HAND_R), "hand_l": at(arm::point::HAND_L) },
                     }));
                 }
                 Err(e) => unreached.push(json!({ "setting_deg": [a1, a4], "swa_deg": swa, "error": e.to_string() })),
@@ -73,7 +72,7 @@ fn driver_arm() -> Value {
         "coordinates": arm::COORDINATES,
         "muscles": arm::MUSCLES,
         "locked": ["alpha1", "alpha4"],
-        "loads": "gravity and the wheel's forces f_rh, f_lh on the points hand_r, hand_l",
+        "loads": "gravity, and the wheel's forces on the hands (point_forces: point name -> force, world frame)",
         "postures": postures,
         "unreached": unreached,
     })
@@ -87,7 +86,7 @@ fn muscle_hinge() -> Value {
             let q = [deg.to_radians()];
             let mut q_g = [0.0; muscle_hinge::NQ];
             model.generalized_gravity(&q, &mut q_g);
-            json!({ "theta_deg": deg, "q": q, "tau": q_g.map(|v| -v) })
+            json!({ "theta_deg": deg, "q": q, "tau": q_g.map(|v| -v), "point_forces": {}, "points": {} })
         })
         .collect();
     json!({

@@ -1,0 +1,145 @@
+//! The generated muscle kernels against OpenSim 4.6, the peer of issue 13.
+//!
+//! `bench/peers/opensim/generate.sh` builds each model in OpenSim from its
+//! topology file (PinJoint chains, DeGrooteFregly2016Muscle paths through the
+//! same points) and writes OpenSim's muscle lengths and moment arms at many
+//! postures to `tests/fixtures/opensim/<model>_paths.json`. Here the generated
+//! `muscle_lengths` and `muscle_moment_arms` are evaluated at the same q and
+//! compared with them:
+//!
+//! * lengths: |l − l_OpenSim| ≤ 1e-9 max(|l|, |l_OpenSim|);
+//! * moment arms: |r − r_OpenSim| ≤ 1e-9 max(|r|, |r_OpenSim|, 1e-3 R_m), with
+//!   R_m the largest |r_OpenSim| of that muscle over all postures and
+//!   coordinates: a floor for the moment arms that are zero in exact
+//!   arithmetic (a coordinate the muscle does not span, a posture where the
+//!   path passes through the axis), where both sides are rounding noise.
+//!
+//! The fixture's parameter values must be the model's exactly, and its
+//! coordinates and muscles the model's, in order.
+
+use serde_json::Value;
+use solver::model::MusclePaths;
+use tests::models::muscle_hinge;
+
+/// The relative tolerance of every comparison.
+const REL: f64 = 1e-9;
+/// The floor of the moment arms, as a share of the muscle's largest.
+const FLOOR: f64 = 1e-3;
+
+fn fixture(name: &str) -> Value {
+    let path = format!("{}/fixtures/opensim/{name}_paths.json", env!("CARGO_MANIFEST_DIR"));
+    let text =
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e} (bench/peers/opensim/generate.sh writes it)"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn numbers(v: &Value, what: &str) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array"))
+        .iter()
+        .map(|x| x.as_f64().unwrap_or_else(|| panic!("{what}: {x} is not a number")))
+        .collect()
+}
+
+fn strings(v: &Value, what: &str) -> Vec<String> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{what}: not an array"))
+        .iter()
+        .map(|x| x.as_str().unwrap_or_else(|| panic!("{what}: {x} is not a string")).to_owned())
+        .collect()
+}
+
+/// The largest errors found, relative to the tolerance's scale.
+#[derive(Debug, Default)]
+struct Agreement {
+    postures: usize,
+    length: f64,
+    moment_arm: f64,
+}
+
+/// Checks one model's kernels against its fixture.
+fn check<const NQ: usize, const NM: usize>(
+    name: &str,
+    model: &impl MusclePaths<NQ, NM>,
+    parameters: (&[&str], &[f64]),
+    coordinates: &[&str],
+    muscles: &[&str],
+) -> Agreement {
+    let f = fixture(name);
+    assert_eq!(f["model"], name);
+    assert!(
+        f["moment_arm_convention"].as_str().is_some_and(|c| c.starts_with("r = -dl/dq")),
+        "{name}: OpenSim's moment arms are not -dl/dq: {}",
+        f["moment_arm_convention"]
+    );
+    // The fixture is of this model at these parameter values, exactly.
+    let given: Vec<(String, f64)> = f["parameters"]
+        .as_array()
+        .expect("parameters")
+        .iter()
+        .map(|p| (p[0].as_str().expect("a parameter's name").to_owned(), p[1].as_f64().expect("a parameter's value")))
+        .collect();
+    let want: Vec<(String, f64)> = parameters.0.iter().zip(parameters.1).map(|(n, v)| ((*n).to_owned(), *v)).collect();
+    assert_eq!(given, want, "{name}: the fixture's parameters are not the model's; run bench/peers/opensim/generate.sh");
+    assert_eq!(strings(&f["coordinates"], "coordinates"), coordinates);
+    assert_eq!(strings(&f["muscles"], "muscles"), muscles);
+
+    let postures = f["postures"].as_array().expect("postures");
+    assert!(!postures.is_empty(), "{name}: no postures");
+    // R_m: the muscle's largest |r| in the fixture.
+    let mut largest = [0.0f64; NM];
+    for p in postures {
+        for (i, row) in p["moment_arms"].as_array().expect("moment_arms").iter().enumerate() {
+            largest[i] = numbers(row, "moment arms").iter().fold(largest[i], |a, r| a.max(r.abs()));
+        }
+    }
+    let mut agreement = Agreement { postures: postures.len(), ..Agreement::default() };
+    for (k, p) in postures.iter().enumerate() {
+        let q: [f64; NQ] =
+            numbers(&p["q"], "q").try_into().unwrap_or_else(|q: Vec<f64>| panic!("{name} posture {k}: q has {} entries", q.len()));
+        let lengths = numbers(&p["lengths"], "lengths");
+        let arms = p["moment_arms"].as_array().expect("moment_arms");
+        assert_eq!((lengths.len(), arms.len()), (NM, NM), "{name} posture {k}: one length and one row of moment arms per muscle");
+        let mut l = [0.0; NM];
+        let mut r = [[0.0; NQ]; NM];
+        model.muscle_lengths(&q, &mut l);
+        model.muscle_moment_arms(&q, &mut r);
+        for i in 0..NM {
+            let (a, b) = (l[i], lengths[i]);
+            let scale = a.abs().max(b.abs());
+            let err = (a - b).abs() / scale;
+            assert!(
+                err <= REL,
+                "{name} posture {k} (q = {q:?}): the length of {} is {a}, OpenSim's {b} (relative error {err:e})",
+                muscles[i]
+            );
+            agreement.length = agreement.length.max(err);
+            let row = numbers(&arms[i], "moment arms");
+            assert_eq!(row.len(), NQ, "{name} posture {k}: one moment arm per coordinate");
+            for j in 0..NQ {
+                let (a, b) = (r[i][j], row[j]);
+                let scale = a.abs().max(b.abs()).max(FLOOR * largest[i]);
+                let err = (a - b).abs() / scale;
+                assert!(
+                    err <= REL,
+                    "{name} posture {k} (q = {q:?}): the moment arm of {} about {} is {a}, OpenSim's {b} (error {err:e} of max(|r|, {FLOOR} R_m))",
+                    muscles[i],
+                    coordinates[j]
+                );
+                agreement.moment_arm = agreement.moment_arm.max(err);
+            }
+        }
+    }
+    println!(
+        "{name}: {} postures, max relative error: lengths {:.2e}, moment arms {:.2e}",
+        agreement.postures, agreement.length, agreement.moment_arm
+    );
+    agreement
+}
+
+#[test]
+fn muscle_hinge_agrees_with_opensim() {
+    let m = muscle_hinge::Model::default();
+    let a = check("muscle_hinge", &m, (&muscle_hinge::PARAMETERS, &m.to_array()), &muscle_hinge::COORDINATES, &muscle_hinge::MUSCLES);
+    assert!(a.postures >= 100, "the fixture has the θ grid and random postures around it");
+}
