@@ -363,6 +363,16 @@ def load(topology_path: str, input_path: str) -> tuple[Evaluated, dict]:
 # The OpenSim model
 
 
+def opensim():
+    """The opensim module, with its log file (opensim.log in the working directory) off
+    and its console log at warnings."""
+    import opensim as osim
+
+    osim.Logger.removeFileSink()
+    osim.Logger.setLevelString("warn")
+    return osim
+
+
 def frame_name(body: str, after: str | None) -> str:
     """The OpenSim body whose frame is `body`'s frame after the rotation by `after`."""
     return body if after is None else f"{body}_after_{after}"
@@ -370,7 +380,7 @@ def frame_name(body: str, after: str | None) -> str:
 
 def build(model: Evaluated, muscles: bool = True, locked: dict[str, float] | None = None):
     """The OpenSim Model (not yet initialised). `locked`: coordinate -> value, locked there."""
-    import opensim as osim
+    osim = opensim()
 
     m = osim.Model()
     m.setName(model.name)
@@ -441,7 +451,7 @@ def _inertia(osim, b: Body):
 def add_point_forces(m, model: Evaluated, forces: dict[str, list[float]]) -> None:
     """A PrescribedForce per named point: the force (constant, world frame) at the point
     (fixed in its body, at the topology's `at`)."""
-    import opensim as osim
+    osim = opensim()
 
     for name in sorted(forces):
         if name not in model.points:
@@ -495,9 +505,7 @@ def cpu_model() -> str:
 
 
 def opensim_version() -> str:
-    import opensim as osim
-
-    return osim.__version__
+    return opensim().__version__
 
 
 def write_json(path: str, obj: dict, rows: str) -> None:

@@ -63,9 +63,6 @@ def main(argv: list[str]) -> int:
         print(f"check_paths.py: {args.topology} has no [[muscles]]", file=sys.stderr)
         return 1
 
-    import opensim as osim
-
-    osim.Logger.setLevelString("warn")
     m = bm.build(model)
     s = m.initSystem()
     muscles = m.getMuscles()
