@@ -19,7 +19,7 @@
 
 use serde_json::Value;
 use solver::model::MusclePaths;
-use tests::models::muscle_hinge;
+use tests::models::{muscle_hinge, muscle_swivel};
 
 /// The relative tolerance of every comparison.
 const REL: f64 = 1e-9;
@@ -142,4 +142,13 @@ fn muscle_hinge_agrees_with_opensim() {
     let m = muscle_hinge::Model::default();
     let a = check("muscle_hinge", &m, (&muscle_hinge::PARAMETERS, &m.to_array()), &muscle_hinge::COORDINATES, &muscle_hinge::MUSCLES);
     assert!(a.postures >= 100, "the fixture has the θ grid and random postures around it");
+}
+
+/// Path points in the intermediate frame of a two-rotation joint (`after = "psi"`) and
+/// one named after the last rotation (the body frame).
+#[test]
+fn muscle_swivel_agrees_with_opensim() {
+    let m = muscle_swivel::Model::default();
+    let a = check("muscle_swivel", &m, (&muscle_swivel::PARAMETERS, &m.to_array()), &muscle_swivel::COORDINATES, &muscle_swivel::MUSCLES);
+    assert!(a.postures >= 100, "the fixture has the (ψ, θ) grid and random postures around it");
 }

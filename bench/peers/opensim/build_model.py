@@ -24,7 +24,9 @@ points (in ground or in the frame of the body, or of the intermediate body of
 `after`), with the four Hill parameters of the topology, a rigid tendon
 (ignore_tendon_compliance), no activation dynamics, fibre damping 0,
 passive_fiber_strain_at_one_norm_force 0.6 and max_contraction_velocity 10
-(OpenSim 4.6's defaults for the last three, set explicitly).
+(OpenSim 4.6's defaults for the last three, set explicitly). A topology
+whose muscles give no Hill parameters (all or none) keeps OpenSim's defaults
+for them: its paths can be checked, its static optimisation cannot.
 
 Inertia: the topology's if it gives one (about the CoM, body frame, as
 OpenSim's Body takes it); otherwise, since the TMT model is point masses,
@@ -212,10 +214,15 @@ class PathPoint:
 class Muscle:
     name: str
     path: list[PathPoint]
-    max_isometric_force: float
-    optimal_fiber_length: float
-    tendon_slack_length: float
-    pennation_angle: float
+    # The Hill parameters, None for a muscle that gives none (its path is still checked).
+    max_isometric_force: float | None
+    optimal_fiber_length: float | None
+    tendon_slack_length: float | None
+    pennation_angle: float | None
+
+    @property
+    def has_hill(self) -> bool:
+        return self.max_isometric_force is not None
 
 
 @dataclass
@@ -300,9 +307,11 @@ def evaluate_topology(topology: dict, values: dict[str, float]) -> Evaluated:
     for i, m in enumerate(topology.get("muscles", [])):
         where = f"[[muscles]] {m.get('name', '#' + str(i + 1))}"
         _keys(m, {"name", "doc", "path", *hill}, where)
-        missing = [k for k in ("name", "path", *hill) if k not in m]
-        if missing:
-            raise TopologyError(f"{where}: no {missing} (the OpenSim muscle needs all four Hill parameters)")
+        if "name" not in m or "path" not in m:
+            raise TopologyError(f"{where}: a muscle has a name and a path")
+        given = [k for k in hill if k in m]
+        if given and len(given) != len(hill):
+            raise TopologyError(f"{where}: the Hill parameters are all four or none; no {[k for k in hill if k not in m]}")
         path = []
         if not isinstance(m["path"], list) or len(m["path"]) < 2:
             raise TopologyError(f"{where}: a path has two or more points")
@@ -319,13 +328,18 @@ def evaluate_topology(topology: dict, values: dict[str, float]) -> Evaluated:
             if "at" not in pp:
                 raise TopologyError(f"{pwhere}: no `at`")
             path.append(PathPoint(body=body, after=after, at=scope.vector(pp["at"], f"{pwhere} at")))
-        v = {k: scope.value(m[k], f"{where} {k}") for k in hill}
-        for k in hill[:3]:
-            if not v[k] > 0:
-                raise TopologyError(f"{where}: {k} = {v[k]} is not positive")
-        if not 0 <= v["pennation_angle"] < math.pi / 2:
-            raise TopologyError(f"{where}: pennation_angle = {v['pennation_angle']} is outside [0, pi/2)")
+        if given:
+            v = {k: scope.value(m[k], f"{where} {k}") for k in hill}
+            for k in hill[:3]:
+                if not v[k] > 0:
+                    raise TopologyError(f"{where}: {k} = {v[k]} is not positive")
+            if not 0 <= v["pennation_angle"] < math.pi / 2:
+                raise TopologyError(f"{where}: pennation_angle = {v['pennation_angle']} is outside [0, pi/2)")
+        else:
+            v = {k: None for k in hill}
         muscles.append(Muscle(name=m["name"], path=path, **v))
+    if len({mu.max_isometric_force is None for mu in muscles}) > 1:
+        raise TopologyError("the Hill parameters are given for some muscles and not for others: all or none")
     return Evaluated(topology["name"], coordinates, gravity, bodies, points, muscles, scope)
 
 
@@ -423,10 +437,11 @@ def build(model: Evaluated, muscles: bool = True, locked: dict[str, float] | Non
         for mu in model.muscles:
             muscle = osim.DeGrooteFregly2016Muscle()
             muscle.setName(mu.name)
-            muscle.set_max_isometric_force(mu.max_isometric_force)
-            muscle.set_optimal_fiber_length(mu.optimal_fiber_length)
-            muscle.set_tendon_slack_length(mu.tendon_slack_length)
-            muscle.set_pennation_angle_at_optimal(mu.pennation_angle)
+            if mu.has_hill:
+                muscle.set_max_isometric_force(mu.max_isometric_force)
+                muscle.set_optimal_fiber_length(mu.optimal_fiber_length)
+                muscle.set_tendon_slack_length(mu.tendon_slack_length)
+                muscle.set_pennation_angle_at_optimal(mu.pennation_angle)
             muscle.set_ignore_tendon_compliance(True)
             muscle.set_ignore_activation_dynamics(True)
             muscle.set_fiber_damping(0.0)
@@ -446,6 +461,50 @@ def _inertia(osim, b: Body):
         return osim.Inertia(xx, yy, zz, xy, xz, yz)
     i = b.mass * PLACEHOLDER_RADIUS**2
     return osim.Inertia(i, i, i)
+
+
+def _elementary(axis: str, angle: float):
+    import numpy as np
+
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == "x":
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+    if axis == "y":
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+
+
+def frames(model: Evaluated, q) -> dict[str, tuple]:
+    """Every frame of the model at q, computed here with numpy as model-gen derives them
+    (independently of OpenSim): name (as frame_name) -> (R, origin) in the world frame."""
+    import numpy as np
+
+    value = dict(zip(model.coordinates, q, strict=True))
+    out = {"ground": (np.eye(3), np.zeros(3))}
+    for b in model.bodies:
+        r_parent, o_parent = out[b.parent]
+        origin = o_parent + r_parent @ np.array(b.joint)
+        r = r_parent
+        for axis, c in b.rotations:
+            r = r @ _elementary(axis, value[c])
+            out[frame_name(b.name, c)] = (r, origin)
+        out[b.name] = (r, origin)
+    return out
+
+
+def path_points_in_world(model: Evaluated, q) -> list[list]:
+    """Each muscle's path points in the world frame at q (numpy, as `frames`)."""
+    import numpy as np
+
+    f = frames(model, q)
+    out = []
+    for mu in model.muscles:
+        pts = []
+        for p in mu.path:
+            r, o = f[frame_name(p.body, p.after)]
+            pts.append(o + r @ np.array(p.at))
+        out.append(pts)
+    return out
 
 
 def add_point_forces(m, model: Evaluated, forces: dict[str, list[float]]) -> None:

@@ -73,7 +73,7 @@ def main(argv: list[str]) -> int:
     nq = len(coords)
 
     base = [np.array(p["q"], dtype=float) for p in data["postures"]]
-    labels = [{k: p[k] for k in ("setting_deg", "swa_deg", "theta_deg") if k in p} for p in data["postures"]]
+    labels = [{k: p[k] for k in ("setting_deg", "swa_deg", "theta_deg", "grid_deg") if k in p} for p in data["postures"]]
     rng = np.random.default_rng(args.seed)
     postures = [("input", lab, q) for lab, q in zip(labels, base)]
     for lab, q in zip(labels, base):
@@ -81,9 +81,16 @@ def main(argv: list[str]) -> int:
             postures.append(("random", lab, q + rng.uniform(-1.0, 1.0, nq)))
 
     rows = []
+    frames_diff = 0.0
     for kind, lab, q in postures:
         bm.set_posture(m, s, model, q)
         m.realizePosition(s)
+        # The model is the topology's: every path point where model-gen's frames put it.
+        for i, want in enumerate(bm.path_points_in_world(model, q)):
+            pts = muscles.get(i).getGeometryPath().getPathPointSet()
+            for k, w in enumerate(want):
+                x = pts.get(k).getLocationInGround(s)
+                frames_diff = max(frames_diff, max(abs(x.get(j) - w[j]) for j in range(3)))
         rows.append({"kind": kind, "near": lab, "q": [float(v) for v in q], "lengths": lengths(muscles, s), "moment_arms": moment_arms(muscles, coords, s)})
 
     # The sign of OpenSim's moment arm: central differences of its lengths.
@@ -126,8 +133,15 @@ def main(argv: list[str]) -> int:
         "seed": args.seed,
         "moment_arm_convention": convention,
         "moment_arm_sign_check": {"h": h, "max_abs_r_plus_dl_dq": worst_minus, "max_abs_r_minus_dl_dq": worst_plus, "postures": len(base)},
+        "path_points_check": {
+            "note": "the largest |x_OpenSim - x| of any path point at any posture (m), x computed with numpy from the topology's frames as model-gen derives them",
+            "max_abs": frames_diff,
+        },
         "postures": rows,
     }
+    if frames_diff > 1e-12:
+        print(f"check_paths.py: OpenSim's path points are up to {frames_diff} m from the topology's", file=sys.stderr)
+        return 1
     if args.reps > 0:
         t_arms, t_len = [], []
         for q in base:

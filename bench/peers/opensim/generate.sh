@@ -5,7 +5,8 @@
 # Makes a local virtual environment bench/peers/opensim/.venv (python3 -m venv,
 # gitignored) with the pinned opensim and numpy from PyPI, prints the models'
 # parameter values and postures with `cargo run -p bench --bin peer-input`, then
-# for muscle_hinge and the driver arm builds each model in OpenSim and writes
+# for muscle_hinge, muscle_swivel (paths only: no Hill parameters) and the
+# driver arm builds each model in OpenSim and writes
 #
 #   <model>_paths.json       check_paths.py: lengths and moment arms at many postures
 #   <model>_static_opt.json  static_opt.py: StaticOptimization on the Rust statics' torques
@@ -51,9 +52,9 @@ cargo build --quiet -p bench --bin peer-input
 peer_input="$root/target/debug/peer-input"
 run() { PYTHONHASHSEED=0 "$venv/bin/python" "$here/$1" "${@:2}"; }
 
-for model in muscle_hinge driver_arm; do
+for model in muscle_hinge muscle_swivel driver_arm; do
     case "$model" in
-        muscle_hinge) topology=tests/models/muscle_hinge.toml ;;
+        muscle_hinge | muscle_swivel) topology="tests/models/$model.toml" ;;
         driver_arm) topology=arm-dynamics/models/driver_arm.toml ;;
     esac
     "$peer_input" "$model" > "$work/$model.json"
@@ -63,7 +64,10 @@ for model in muscle_hinge driver_arm; do
     fi
     echo "$model:" >&2
     run check_paths.py "$topology" "$work/$model.json" "$out/${model}_paths.json" --topology-label "$topology"
-    run static_opt.py "$topology" "$work/$model.json" "$out/${model}_static_opt.json" --topology-label "$topology"
+    # muscle_swivel's muscles have no Hill parameters: paths only.
+    if [ "$model" != muscle_swivel ]; then
+        run static_opt.py "$topology" "$work/$model.json" "$out/${model}_static_opt.json" --topology-label "$topology"
+    fi
 done
 
 if [ "$check" = 1 ]; then

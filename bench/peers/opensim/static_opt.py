@@ -102,6 +102,9 @@ def main(argv: list[str]) -> int:
     if not model.muscles:
         print(f"static_opt.py: {args.topology} has no [[muscles]]", file=sys.stderr)
         return 1
+    if not all(mu.has_hill for mu in model.muscles):
+        print(f"static_opt.py: the muscles of {args.topology} give no Hill parameters", file=sys.stderr)
+        return 1
     osim = bm.opensim()
     locked_names = list(data.get("locked", []))
     free = [c for c in model.coordinates if c not in locked_names]
@@ -185,7 +188,7 @@ def main(argv: list[str]) -> int:
         dg = [osim.DeGrooteFregly2016Muscle.safeDownCast(pmus.get(i)) for i in range(pmus.getSize())]
         converged = FAILED not in log
         residual_free = max(abs(achieved[j] - p["tau"][j]) for j, c in enumerate(model.coordinates) if c in free)
-        label = {key: p[key] for key in ("setting_deg", "swa_deg", "theta_deg") if key in p}
+        label = {key: p[key] for key in ("setting_deg", "swa_deg", "theta_deg", "grid_deg") if key in p}
         row = {
             "posture": label,
             "q": p["q"],

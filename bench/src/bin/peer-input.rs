@@ -14,7 +14,11 @@
 //! * `muscle_hinge` (the reference model of `tests/models`): its defaults, θ
 //!   −90°…90° in steps of 5°, τ = −Q_g (gravity is the only load).
 //!
-//! Usage: `cargo run -p bench --bin peer-input -- driver_arm|muscle_hinge > input.json`.
+//! * `muscle_swivel` (the reference model of `tests/models` with path points
+//!   in the intermediate frame, `after = "psi"`): its defaults, ψ and θ each
+//!   −90°…90° in steps of 30° (49 postures), τ = −Q_g.
+//!
+//! Usage: `cargo run -p bench --bin peer-input -- driver_arm|muscle_hinge|muscle_swivel > input.json`.
 //! The output is deterministic (the shortest round-trip form of every number).
 
 use arm_dynamics::experiments::study::SETTINGS;
@@ -24,7 +28,7 @@ use arm_dynamics::model::posture::Arm;
 use arm_dynamics::model::statics::statics;
 use serde_json::{Value, json};
 use solver::model::{MassProperties, StaticsData};
-use tests::models::muscle_hinge;
+use tests::models::{muscle_hinge, muscle_swivel};
 
 /// The SWA grid of the driver arm and the θ grid of the hinge, degrees: −90…90 in steps of 5.
 fn grid_deg() -> Vec<f64> {
@@ -102,13 +106,41 @@ fn muscle_hinge() -> Value {
     })
 }
 
+fn muscle_swivel() -> Value {
+    let model = muscle_swivel::Model::default();
+    let grid: Vec<f64> = (-3..=3).map(|k| f64::from(k) * 30.0).collect();
+    let mut postures = Vec::new();
+    for &psi in &grid {
+        for &theta in &grid {
+            let mut q = [0.0; muscle_swivel::NQ];
+            q[muscle_swivel::q::PSI] = f64::to_radians(psi);
+            q[muscle_swivel::q::THETA] = f64::to_radians(theta);
+            let mut q_g = [0.0; muscle_swivel::NQ];
+            model.generalized_gravity(&q, &mut q_g);
+            postures.push(json!({ "grid_deg": [psi, theta], "q": q, "tau": q_g.map(|v| -v), "point_forces": {}, "points": {} }));
+        }
+    }
+    json!({
+        "model": "muscle_swivel",
+        "topology": "tests/models/muscle_swivel.toml",
+        "parameters": parameters(&muscle_swivel::PARAMETERS, &model.to_array()),
+        "coordinates": muscle_swivel::COORDINATES,
+        "muscles": muscle_swivel::MUSCLES,
+        "locked": [],
+        "loads": "gravity",
+        "postures": postures,
+        "unreached": [],
+    })
+}
+
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_default();
     let out = match which.as_str() {
         "driver_arm" => driver_arm(),
         "muscle_hinge" => muscle_hinge(),
+        "muscle_swivel" => muscle_swivel(),
         other => {
-            eprintln!("peer-input: unknown model {other:?}; usage: peer-input driver_arm|muscle_hinge");
+            eprintln!("peer-input: unknown model {other:?}; usage: peer-input driver_arm|muscle_hinge|muscle_swivel");
             std::process::exit(2);
         }
     };
