@@ -16,7 +16,10 @@ static optimisation leaves them out as the Rust model does. No reserve actuators
    constant over 11 samples, so that its spline derivatives, the target
    accelerations, are zero): activation exponent 2, bounds [0, 1] (the muscles'
    min_control/max_control), use_muscle_physiology true (a muscle's force is
-   a * calcInextensibleTendonActiveFiberForce(s, 1): F_max f_L(l_M) f_V(0) cos(alpha),
+   a * calcInextensibleTendonActiveFiberForce(s, 1), which for the
+   DeGrooteFregly2016Muscle of OpenSim 4.6 is the active force along the fibre,
+   F_max f_L(l_M) f_V(0), without the cos(alpha) of the base Muscle's version
+   (opensim-core issue 4390; checked here at every posture and recorded);
    OpenSim's SO does not add the passive fibre force), the model's force set,
    convergence_criterion CONV (IPOPT's tol) and max_iterations 1000. Its
    constraints are the free coordinates' accelerations, so the torques it matches
@@ -117,6 +120,7 @@ def main(argv: list[str]) -> int:
     pcoords = [paths.getCoordinateSet().get(c) for c in model.coordinates]
 
     rows, step_times, begin_times, id_diff, failed = [], [], [], 0.0, []
+    along_fibre, along_tendon = 0.0, 0.0
     for k, p in enumerate(data["postures"]):
         q = dict(zip(model.coordinates, p["q"], strict=True))
         m = bm.build(model, locked={c: q[c] for c in locked_names})
@@ -186,6 +190,12 @@ def main(argv: list[str]) -> int:
         achieved = [sum(tension[i] * arms[i][j] for i in range(len(names))) for j in range(len(pcoords))]
         paths.realizeDynamics(ps)
         dg = [osim.DeGrooteFregly2016Muscle.safeDownCast(pmus.get(i)) for i in range(pmus.getSize())]
+        f_max = [mu.max_isometric_force for mu in model.muscles]
+        for i, d in enumerate(dg):
+            f_act, f_l, cos_a = d.calcInextensibleTendonActiveFiberForce(ps, 1.0), d.getActiveForceLengthMultiplier(ps), d.getCosPennationAngle(ps)
+            if math.isfinite(f_act):
+                along_fibre = max(along_fibre, abs(f_act - f_max[i] * f_l) / f_max[i])
+                along_tendon = max(along_tendon, abs(f_act - f_max[i] * f_l * cos_a) / f_max[i])
         converged = FAILED not in log
         residual_free = max(abs(achieved[j] - p["tau"][j]) for j, c in enumerate(model.coordinates) if c in free)
         label = {key: p[key] for key in ("setting_deg", "swa_deg", "theta_deg", "grid_deg") if key in p}
@@ -205,6 +215,7 @@ def main(argv: list[str]) -> int:
             "pennation_angle": [d.getPennationAngle(ps) for d in dg],
             "active_force_length_multiplier": [d.getActiveForceLengthMultiplier(ps) for d in dg],
             "passive_force_multiplier": [d.getPassiveForceMultiplier(ps) for d in dg],
+            "force_velocity_multiplier": [d.getForceVelocityMultiplier(ps) for d in dg],
             "moment_arms": arms,
         }
         nonfinite: list[str] = []
@@ -238,7 +249,12 @@ def main(argv: list[str]) -> int:
             "max_iterations": 1000,
             "reserve_actuators": "none",
             "muscle": "DeGrooteFregly2016Muscle, ignore_tendon_compliance, ignore_activation_dynamics, fiber_damping 0, passive_fiber_strain_at_one_norm_force 0.6, max_contraction_velocity 10, active_force_width_scale 1",
-            "muscle_force": "tendon_forces = activation * active_force_at_full_activation (F_max f_L f_V(0) cos(alpha)); no passive fibre force in OpenSim's SO",
+            "muscle_force": "tendon_forces = activation * active_force_at_full_activation, which OpenSim 4.6's DeGrooteFregly2016Muscle computes as F_max f_L f_V(0) along the fibre, without cos(alpha) (see active_force_check; opensim-core issue 4390); no passive fibre force in OpenSim's SO",
+        },
+        "active_force_check": {
+            "note": "the largest |active_force_at_full_activation - F_max f_L| / F_max and |... - F_max f_L cos(alpha)| / F_max over the postures (f_L: getActiveForceLengthMultiplier, alpha: getPennationAngle)",
+            "max_rel_vs_f_max_f_l": along_fibre,
+            "max_rel_vs_f_max_f_l_cos_alpha": along_tendon,
         },
         "max_abs_tau_id_minus_tau": id_diff,
         "null": "a number OpenSim gave as NaN (listed per posture in non_finite), e.g. the pennation angle of a fibre of length zero",
