@@ -17,6 +17,8 @@
 //! The fixture's parameter values must be the model's exactly, and its
 //! coordinates and muscles the model's, in order.
 
+use arm_dynamics::model::generated as arm;
+use arm_dynamics::model::params::Params;
 use serde_json::Value;
 use solver::model::MusclePaths;
 use tests::models::{muscle_hinge, muscle_swivel};
@@ -55,6 +57,8 @@ struct Agreement {
     postures: usize,
     length: f64,
     moment_arm: f64,
+    /// The largest |a − b| / max(|a|, |b|) of the moment arms above the floor.
+    moment_arm_above_floor: f64,
 }
 
 /// Checks one model's kernels against its fixture.
@@ -127,12 +131,15 @@ fn check<const NQ: usize, const NM: usize>(
                     coordinates[j]
                 );
                 agreement.moment_arm = agreement.moment_arm.max(err);
+                if a.abs().max(b.abs()) > FLOOR * largest[i] {
+                    agreement.moment_arm_above_floor = agreement.moment_arm_above_floor.max((a - b).abs() / a.abs().max(b.abs()));
+                }
             }
         }
     }
     println!(
-        "{name}: {} postures, max relative error: lengths {:.2e}, moment arms {:.2e}",
-        agreement.postures, agreement.length, agreement.moment_arm
+        "{name}: {} postures, max relative error: lengths {:.2e}, moment arms {:.2e} ({:.2e} of those above the floor)",
+        agreement.postures, agreement.length, agreement.moment_arm, agreement.moment_arm_above_floor
     );
     agreement
 }
@@ -151,4 +158,13 @@ fn muscle_swivel_agrees_with_opensim() {
     let m = muscle_swivel::Model::default();
     let a = check("muscle_swivel", &m, (&muscle_swivel::PARAMETERS, &m.to_array()), &muscle_swivel::COORDINATES, &muscle_swivel::MUSCLES);
     assert!(a.postures >= 100, "the fixture has the (ψ, θ) grid and random postures around it");
+}
+
+/// The driver arm with its muscles: `Params::default()`, the thesis sweep of the three
+/// shoulder settings and random postures around it.
+#[test]
+fn driver_arm_agrees_with_opensim() {
+    let m = Params::default().model();
+    let a = check("driver_arm", &m, (&arm::PARAMETERS, &m.to_array()), &arm::COORDINATES, &arm::MUSCLES);
+    assert!(a.postures >= 3 * 37, "the fixture has the sweep of the three settings and random postures around it");
 }
