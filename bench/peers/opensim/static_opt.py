@@ -49,6 +49,8 @@ import time
 import build_model as bm
 
 FAILED = "OPTIMIZATION FAILED"
+# StaticOptimization's default convergence_criterion in OpenSim 4.6.
+DEFAULT_CONV = 1e-4
 
 
 def state_storage(osim, m, s, samples: int = 11):
@@ -81,11 +83,46 @@ def finite(v, path: str, found: list[str]):
     """v with every non-finite number replaced by None (JSON null), their keys listed in found."""
     if isinstance(v, list):
         return [finite(x, path, found) for x in v]
+    if isinstance(v, dict):
+        return {key: finite(x, f"{path}.{key}", found) for key, x in v.items()}
     if isinstance(v, float) and not math.isfinite(v):
         if path not in found:
             found.append(path)
         return None
     return v
+
+
+def optimise(osim, so, s, names: list[str], reps: int, k: int):
+    """One frame of the analysis at s: (activations, tendon forces, its log, the time of
+    begin(), the median time of `reps` further step()s or None)."""
+    sink = osim.StringLogSink()
+    osim.Logger.addSink(sink)
+    t0 = time.perf_counter()
+    so.begin(s)
+    t_begin = time.perf_counter() - t0
+    log = sink.getString()
+    osim.Logger.removeSink(sink)
+    act_names, activations = last_row(so.getActivationStorage())
+    force_names, forces = last_row(so.getForceStorage())
+    if act_names != names:
+        raise RuntimeError(f"the activations' columns {act_names} are not the muscles {names}")
+    force = dict(zip(force_names, forces))
+    tension = [force[n] for n in names]
+    t_step = None
+    if reps > 0:
+        times = []
+        sink = osim.StringLogSink()
+        osim.Logger.addSink(sink)
+        for rep in range(reps):
+            t0 = time.perf_counter()
+            so.step(s, rep + 1)
+            times.append(time.perf_counter() - t0)
+            again = last_row(so.getActivationStorage())[1]
+            if again != activations:
+                raise RuntimeError(f"posture {k}: a repeated frame gave other activations: {again} vs {activations}")
+        osim.Logger.removeSink(sink)
+        t_step = statistics.median(times)
+    return activations, tension, log, t_begin, t_step
 
 
 def main(argv: list[str]) -> int:
@@ -119,20 +156,24 @@ def main(argv: list[str]) -> int:
     pmus = paths.getMuscles()
     pcoords = [paths.getCoordinateSet().get(c) for c in model.coordinates]
 
-    rows, step_times, begin_times, id_diff, failed = [], [], [], 0.0, []
+    rows, step_times, begin_times, id_diff, failed, failed_default = [], [], [], 0.0, [], []
+    default_step_times = []
     along_fibre, along_tendon = 0.0, 0.0
     for k, p in enumerate(data["postures"]):
         q = dict(zip(model.coordinates, p["q"], strict=True))
         m = bm.build(model, locked={c: q[c] for c in locked_names})
         bm.add_point_forces(m, model, p.get("point_forces", {}))
-        so = osim.StaticOptimization(m)
-        so.setName("static_optimization")
-        so.setActivationExponent(2.0)
-        so.setUseModelForceSet(True)
-        so.setUseMusclePhysiology(True)
-        so.setConvergenceCriterion(args.conv)
-        so.setMaxIterations(1000)
-        m.addAnalysis(so)
+        analyses = []
+        for name, conv in (("static_optimization", args.conv), ("static_optimization_default", DEFAULT_CONV)):
+            so = osim.StaticOptimization(m)
+            so.setName(name)
+            so.setActivationExponent(2.0)
+            so.setUseModelForceSet(True)
+            so.setUseMusclePhysiology(True)
+            so.setConvergenceCriterion(conv)
+            so.setMaxIterations(1000)
+            m.addAnalysis(so)
+            analyses.append(so)
         s = m.initSystem()
         cs = m.getCoordinateSet()
         for c in free:
@@ -155,33 +196,18 @@ def main(argv: list[str]) -> int:
         m.realizeVelocity(s)
         id_diff = max(id_diff, max(abs(a - b) for a, b in zip(tau_id, p["tau"], strict=True)))
 
-        # 2. Static optimisation, its log captured.
+        # 2. Static optimisation, its log captured: at the criterion asked for, then at OpenSim's default.
         store, t = state_storage(osim, m, s)
-        so.setStatesStore(store)
         s.setTime(t)
-        sink = osim.StringLogSink()
-        osim.Logger.addSink(sink)
-        t0 = time.perf_counter()
-        so.begin(s)
-        begin_times.append(time.perf_counter() - t0)
-        log = sink.getString()
-        osim.Logger.removeSink(sink)
-        act_names, activations = last_row(so.getActivationStorage())
-        force_names, forces = last_row(so.getForceStorage())
-        if act_names != names:
-            raise RuntimeError(f"the activations' columns {act_names} are not the muscles {names}")
-        force = dict(zip(force_names, forces))
-        tension = [force[n] for n in names]
-        if args.reps > 0:
-            times = []
-            for rep in range(args.reps):
-                t0 = time.perf_counter()
-                so.step(s, rep + 1)
-                times.append(time.perf_counter() - t0)
-                again = last_row(so.getActivationStorage())[1]
-                if again != activations:
-                    raise RuntimeError(f"posture {k}: a repeated frame gave other activations: {again} vs {activations}")
-            step_times.append(statistics.median(times))
+        runs = []
+        for so in analyses:
+            so.setStatesStore(store)
+            runs.append(optimise(osim, so, s, names, args.reps, k))
+        (activations, tension, log, t_begin, t_step), default = runs[0], runs[1]
+        begin_times.append(t_begin)
+        if t_step is not None:
+            step_times.append(t_step)
+            default_step_times.append(default[4])
 
         # 3. The torques the activations achieve, and the muscle state SO used.
         bm.set_posture(paths, ps, model, p["q"])
@@ -198,6 +224,9 @@ def main(argv: list[str]) -> int:
                 along_tendon = max(along_tendon, abs(f_act - f_max[i] * f_l * cos_a) / f_max[i])
         converged = FAILED not in log
         residual_free = max(abs(achieved[j] - p["tau"][j]) for j, c in enumerate(model.coordinates) if c in free)
+        d_act, d_tension, d_log = default[0], default[1], default[2]
+        d_achieved = [sum(d_tension[i] * arms[i][j] for i in range(len(names))) for j in range(len(pcoords))]
+        d_converged = FAILED not in d_log
         label = {key: p[key] for key in ("setting_deg", "swa_deg", "theta_deg", "grid_deg") if key in p}
         row = {
             "posture": label,
@@ -217,6 +246,12 @@ def main(argv: list[str]) -> int:
             "passive_force_multiplier": [d.getPassiveForceMultiplier(ps) for d in dg],
             "force_velocity_multiplier": [d.getForceVelocityMultiplier(ps) for d in dg],
             "moment_arms": arms,
+            "default_criterion": {
+                "activations": d_act,
+                "tendon_forces": d_tension,
+                "max_abs_tau_error_free": max(abs(d_achieved[j] - p["tau"][j]) for j, c in enumerate(model.coordinates) if c in free),
+                "converged": d_converged,
+            },
         }
         nonfinite: list[str] = []
         row = {key: finite(v, key, nonfinite) for key, v in row.items()}
@@ -225,8 +260,17 @@ def main(argv: list[str]) -> int:
         if not converged:
             row["log"] = [line for line in log.splitlines() if line.strip()]
             failed.append(label)
+        if not d_converged:
+            row["default_criterion"]["log"] = [line for line in d_log.splitlines() if line.strip()]
+            failed_default.append(label)
         rows.append(row)
-        print(f"  {k + 1}/{len(data['postures'])} {label}: {'converged' if converged else 'FAILED'}, max |tau_achieved - tau| {residual_free:.3g}", file=sys.stderr)
+        status = lambda ok: "converged" if ok else "FAILED"  # noqa: E731
+        d_residual = row["default_criterion"]["max_abs_tau_error_free"]
+        print(
+            f"  {k + 1}/{len(data['postures'])} {label}: {status(converged)}, max |tau_achieved - tau| {residual_free:.3g}; "
+            f"at the default criterion {status(d_converged)}, {d_residual if d_residual is None else format(d_residual, '.3g')}",
+            file=sys.stderr,
+        )
 
     fixture = {
         "model": model.name,
@@ -246,6 +290,7 @@ def main(argv: list[str]) -> int:
             "use_muscle_physiology": True,
             "use_model_force_set": True,
             "convergence_criterion": args.conv,
+            "default_criterion": f"each posture's default_criterion: the same analysis at OpenSim's default convergence_criterion {DEFAULT_CONV}",
             "max_iterations": 1000,
             "reserve_actuators": "none",
             "muscle": "DeGrooteFregly2016Muscle, ignore_tendon_compliance, ignore_activation_dynamics, fiber_damping 0, passive_fiber_strain_at_one_norm_force 0.6, max_contraction_velocity 10, active_force_width_scale 1",
@@ -259,6 +304,7 @@ def main(argv: list[str]) -> int:
         "max_abs_tau_id_minus_tau": id_diff,
         "null": "a number OpenSim gave as NaN (listed per posture in non_finite), e.g. the pennation angle of a fibre of length zero",
         "failed": failed,
+        "failed_default_criterion": failed_default,
         "postures": rows,
     }
     if args.reps > 0:
@@ -269,12 +315,14 @@ def main(argv: list[str]) -> int:
             "python": platform.python_version(),
             "reps": args.reps,
             "frame_ms": {"median": ms(statistics.median(step_times)), "min": ms(min(step_times)), "max": ms(max(step_times))},
+            "frame_ms_default_criterion": {"median": ms(statistics.median(default_step_times)), "min": ms(min(default_step_times)), "max": ms(max(default_step_times))},
             "begin_ms": {"median": ms(statistics.median(begin_times)), "min": ms(min(begin_times)), "max": ms(max(begin_times))},
         }
     bm.write_json(args.out, fixture, "postures")
-    print(f"{args.out}: {len(rows)} postures, {len(failed)} failed; max |tau_ID - tau| {id_diff:.3g}", file=sys.stderr)
+    print(f"{args.out}: {len(rows)} postures, {len(failed)} failed ({len(failed_default)} at the default criterion); max |tau_ID - tau| {id_diff:.3g}", file=sys.stderr)
     if "timing" in fixture:
-        print(f"  OpenSim static optimisation per frame: {fixture['timing']['frame_ms']['median']} ms (median)", file=sys.stderr)
+        t = fixture["timing"]
+        print(f"  OpenSim static optimisation per frame: {t['frame_ms']['median']} ms at criterion {args.conv}, {t['frame_ms_default_criterion']['median']} ms at {DEFAULT_CONV} (medians)", file=sys.stderr)
     return 0
 
 
