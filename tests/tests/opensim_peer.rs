@@ -16,9 +16,18 @@
 //!
 //! The fixture's parameter values must be the model's exactly, and its
 //! coordinates and muscles the model's, in order.
+//!
+//! `driver_arm_static_opt.json` also holds the state of every OpenSim muscle at
+//! each posture of the sweep (rigid tendon, zero velocity); the last test checks
+//! `muscles::hill` against it: the normalised fibre length, cos α, f_L and f_PE
+//! to 1e-9 (relative for l̃, absolute for cos α and the multipliers, which are of
+//! order one). The comparison of the static optimisation itself is still to
+//! be written; `bench/peers/opensim/README.md` describes its fixture.
 
 use arm_dynamics::model::generated as arm;
 use arm_dynamics::model::params::Params;
+use model_runtime::model::MuscleData;
+use muscles::hill;
 use serde_json::Value;
 use solver::model::MusclePaths;
 use tests::models::{muscle_hinge, muscle_swivel};
@@ -167,4 +176,52 @@ fn driver_arm_agrees_with_opensim() {
     let m = Params::default().model();
     let a = check("driver_arm", &m, (&arm::PARAMETERS, &m.to_array()), &arm::COORDINATES, &arm::MUSCLES);
     assert!(a.postures >= 3 * 37, "the fixture has the sweep of the three settings and random postures around it");
+}
+
+/// The muscle model: `muscles::hill` at the generated lengths against the state
+/// OpenSim's DeGrooteFregly2016Muscle reports at the same posture.
+#[test]
+fn driver_arm_muscle_states_agree_with_opensim() {
+    let path = format!("{}/fixtures/opensim/driver_arm_static_opt.json", env!("CARGO_MANIFEST_DIR"));
+    let text =
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e} (bench/peers/opensim/generate.sh writes it)"));
+    let f: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
+    assert_eq!(strings(&f["muscles"], "muscles"), arm::MUSCLES);
+    let m = Params::default().model();
+    let given: Vec<f64> = f["parameters"].as_array().expect("parameters").iter().map(|p| p[1].as_f64().expect("a value")).collect();
+    assert_eq!(given, m.to_array(), "the fixture's parameters are not the model's; run bench/peers/opensim/generate.sh");
+    let mut params = [[0.0; 4]; arm::NM];
+    m.muscle_parameters(&mut params);
+    let mut worst = [0.0f64; 4];
+    let postures = f["postures"].as_array().expect("postures");
+    for (k, p) in postures.iter().enumerate() {
+        let q: [f64; arm::NQ] = numbers(&p["q"], "q").try_into().expect("8 coordinates");
+        let mut data = MuscleData::<{ arm::NQ }, { arm::NM }>::default();
+        m.muscle_paths(&q, &mut data);
+        let mut states = [hill::MuscleState::default(); arm::NM];
+        hill::states_at(&params, &data.lengths, &mut states).unwrap_or_else(|e| panic!("posture {k}: {e}"));
+        let fields = ["normalized_fiber_length", "pennation_angle", "active_force_length_multiplier", "passive_force_multiplier"];
+        let [lt, alpha, fl, fpe] = fields.map(|key| numbers(&p[key], key));
+        for (i, s) in states.iter().enumerate() {
+            let f_max_cos = params[i][0] * s.cos_pennation;
+            let errors = [
+                (s.normalized_fiber_length - lt[i]).abs() / lt[i],
+                (s.cos_pennation - alpha[i].cos()).abs(),
+                (s.active_force_length_multiplier - fl[i]).abs(),
+                (s.passive_force / f_max_cos - fpe[i]).abs(),
+            ];
+            for (w, (e, key)) in worst.iter_mut().zip(errors.iter().zip(fields)) {
+                assert!(*e <= REL, "posture {k}, {}: {key} differs from OpenSim's by {e:e}", arm::MUSCLES[i]);
+                *w = w.max(*e);
+            }
+        }
+    }
+    println!(
+        "driver_arm muscle states, {} postures: l~ {:.2e} (relative), cos α {:.2e}, f_L {:.2e}, f_PE {:.2e}",
+        postures.len(),
+        worst[0],
+        worst[1],
+        worst[2],
+        worst[3]
+    );
 }
