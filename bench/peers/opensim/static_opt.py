@@ -21,9 +21,10 @@ static optimisation leaves them out as the Rust model does. No reserve actuators
    F_max f_L(l_M) f_V(0), without the cos(alpha) of the base Muscle's version
    (opensim-core issue 4390; checked here at every posture and recorded);
    OpenSim's SO does not add the passive fibre force), the model's force set,
-   convergence_criterion CONV (IPOPT's tol) and max_iterations 1000. Its
-   constraints are the free coordinates' accelerations, so the torques it matches
-   are those of the free coordinates.
+   convergence_criterion CONV (IPOPT's tol) and max_iterations 1000; then the same
+   analysis at OpenSim's default criterion 1e-4 (each posture's
+   `default_criterion`). Its constraints are the free coordinates' accelerations,
+   so the torques it matches are those of the free coordinates.
 3. The check: tau_achieved = sum_i F_i r_i (the forces SO reports, OpenSim's moment
    arms) against the Rust tau, for the free coordinates; a posture where the
    optimiser reports a failure (its log says OPTIMIZATION FAILED) is `converged:
@@ -31,8 +32,8 @@ static optimisation leaves them out as the Rust model does. No reserve actuators
 
 Timing (under `timing`, not deterministic): the analysis's per-frame time is the
 median of REPS calls of its step() at each posture (record(): the IPOPT problem from
-a zero initial guess, as at every frame of an AnalyzeTool run), and the one-time
-begin() (model copy, initSystem, first frame) separately.
+a zero initial guess, as at every frame of an AnalyzeTool run), at both criteria,
+and the one-time begin() (model copy, initSystem, first frame) separately.
 
     python static_opt.py TOPOLOGY.toml INPUT.json OUT.json [--conv 1e-10] [--reps 5]
 """
