@@ -69,7 +69,10 @@ fn bench(c: &mut Criterion) {
         let warm = static_optimization(&previous, &o, None).expect("the previous step solves").multipliers;
         let cold = static_optimization(&problem, &o, None).expect("the problem solves");
         let again = static_optimization(&problem, &o, Some(&warm)).expect("the warm start solves");
-        eprintln!("p = {p}: {} Newton steps cold, {} warm", cold.iterations, again.iterations);
+        eprintln!(
+            "p = {p}: {} Newton steps and {} evaluations cold, {} and {} warm",
+            cold.iterations, cold.evaluations, again.iterations, again.evaluations
+        );
         g.bench_function(format!("static_opt-p{p}-cold"), |b| {
             b.iter(|| black_box(static_optimization(black_box(&problem), black_box(&o), None)))
         });

@@ -38,11 +38,16 @@
 //! ∇d(λ) = c − A a(λ),     −∇²d(λ) = A D Aᵀ,   Dᵢ = ∂aᵢ/∂gᵢ = aᵢ / ((p − 1) gᵢ) for a free muscle, 0 at a bound
 //! ```
 //!
-//! and Newton's method on the dual, (A D Aᵀ + μI) Δλ = c − A a(λ), with a
-//! backtracking (Armijo) line search on d, solves an NJ × NJ system per step
-//! (a Cholesky factorisation on the stack; μ = 10⁻¹⁰ max_j Σᵢ Aⱼᵢ² keeps it
-//! definite when fewer than NJ muscles are free and does not move the fixed
-//! point, Δλ = 0 ⇔ A a = c). For p = 2 the dual is piecewise quadratic and a
+//! and Newton's method on the dual solves (A D Aᵀ + μI) Δλ = c − A a(λ), an
+//! NJ × NJ system, per step by a Cholesky factorisation on the stack. The
+//! step is taken by a backtracking line search on d with the Armijo
+//! condition, backtracking by quadratic interpolation (Dennis & Schnabel
+//! 1996, *Numerical Methods for Unconstrained Optimization and Nonlinear
+//! Equations*, §6.3.2); near the solution, where round-off hides the dual's
+//! change, a step that halves the residual without lowering d beyond its
+//! round-off is taken too. μ = 10⁻¹⁰ maxⱼ Σᵢ Aⱼᵢ² keeps the matrix definite when
+//! fewer than NJ muscles are free and does not move the fixed point
+//! (Δλ = 0 ⇔ A a = c). For p = 2 the dual is piecewise quadratic and a
 //! step with the final active set lands on the exact solution. Every iterate
 //! satisfies the stationarity a(λ) and the bounds by construction; it stops
 //! when ‖A a − c‖∞ ≤ tolerance × scale, scale = max(‖τ‖∞, maxⱼ Σᵢ |Rⱼᵢ| (F_act,ᵢ + |F_pas,ᵢ|)).
@@ -142,6 +147,8 @@ pub struct StaticOptSolution<const NJ: usize, const NM: usize> {
     pub bound_multipliers: [f64; NM],
     /// Newton steps taken.
     pub iterations: usize,
+    /// Evaluations of a(λ) and the residual (one per trial point of the line search, and the start).
+    pub evaluations: usize,
     /// ‖R (a F_act + F_pas) − τ‖∞ at the solution (N·m).
     pub residual: f64,
 }
@@ -473,6 +480,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
     };
     let mut state = solver.evaluate(&lambda);
     let mut iterations = 0;
+    let mut evaluations = 1;
     while max_abs(&state.r) > tol {
         if iterations == options.max_iterations {
             return Err(failure(&solver, &state, iterations, scale));
@@ -485,6 +493,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
         loop {
             let trial: [f64; NJ] = std::array::from_fn(|j| lambda[j] + t * step[j]);
             let next = solver.evaluate(&trial);
+            evaluations += 1;
             // Armijo on the concave dual or, when round-off hides the dual's
             // change near the solution, a residual halved with the dual not
             // lower beyond its round-off
@@ -494,7 +503,11 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
                 state = next;
                 break;
             }
-            t *= 0.5;
+            // the maximiser of the quadratic through d(λ), its slope and d(λ + tΔ),
+            // kept within [t/10, t/2] (Dennis & Schnabel 1996, §6.3.2, for a minimum)
+            let curvature = (next.value - state.value - slope * t) / (t * t);
+            let t_quad = if curvature < 0.0 { -slope / (2.0 * curvature) } else { 0.5 * t };
+            t = t_quad.clamp(0.1 * t, 0.5 * t);
             if t < 1e-12 {
                 return Err(failure(&solver, &state, iterations, scale));
             }
@@ -519,6 +532,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
         multipliers: lambda,
         bound_multipliers,
         iterations,
+        evaluations,
         residual: max_abs(&state.r),
     })
 }
