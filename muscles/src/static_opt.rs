@@ -325,17 +325,27 @@ impl<const NJ: usize, const NM: usize> Solver<'_, NJ, NM> {
 
     fn evaluate(&self, lambda: &[f64; NJ]) -> Dual<NJ, NM> {
         let mut out = Dual { a: [0.0; NM], d: [0.0; NM], g: [0.0; NM], r: self.c, value: 0.0, value_scale: 0.0 };
+        // g = Aᵀλ row by row, so that the inner loop runs along a row (contiguous, independent sums)
+        for j in 0..NJ {
+            for i in 0..NM {
+                out.g[i] += self.a_mat[j][i] * lambda[j];
+            }
+        }
         for i in 0..NM {
-            let g: f64 = (0..NJ).map(|j| self.a_mat[j][i] * lambda[j]).sum();
+            let g = out.g[i];
             let (a, d) = self.activation(g);
             out.a[i] = a;
             out.d[i] = d;
-            out.g[i] = g;
             out.value += self.power(a) - g * a;
             out.value_scale += self.power(a) + (g * a).abs();
         }
+        // r = c − A a column by column: NJ independent sums
+        for i in 0..NM {
+            for j in 0..NJ {
+                out.r[j] -= self.a_mat[j][i] * out.a[i];
+            }
+        }
         for j in 0..NJ {
-            out.r[j] -= (0..NM).map(|i| self.a_mat[j][i] * out.a[i]).sum::<f64>();
             out.value += lambda[j] * self.c[j];
             out.value_scale += (lambda[j] * self.c[j]).abs();
         }
@@ -389,12 +399,23 @@ fn cholesky_solve<const N: usize>(h: &mut [[f64; N]; N], b: &mut [f64; N]) -> bo
 fn newton_step<const NJ: usize, const NM: usize>(a_mat: &[[f64; NM]; NJ], d: &[f64; NM], r: &[f64; NJ], mu: f64) -> [f64; NJ] {
     let mut mu = mu;
     loop {
+        // H = A D Aᵀ + μI, the lower triangle summed over the muscles in the
+        // outer loop (NJ(NJ+1)/2 independent sums), then mirrored
         let mut h = [[0.0; NJ]; NJ];
+        for i in 0..NM {
+            if d[i] == 0.0 {
+                continue;
+            }
+            for j in 0..NJ {
+                let w = a_mat[j][i] * d[i];
+                for k in 0..=j {
+                    h[j][k] += w * a_mat[k][i];
+                }
+            }
+        }
         for j in 0..NJ {
-            for k in 0..=j {
-                let s: f64 = (0..NM).map(|i| a_mat[j][i] * d[i] * a_mat[k][i]).sum();
-                h[j][k] = s;
-                h[k][j] = s;
+            for k in 0..j {
+                h[k][j] = h[j][k];
             }
             h[j][j] += mu;
         }
