@@ -33,10 +33,11 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn the_hot_paths_do_not_allocate() {
     let params = [[1000.0, 0.12, 0.20, 0.1], [1500.0, 0.10, 0.15, 0.2], [700.0, 0.09, 0.18, 0.0]];
-    let mut data = MuscleData::<2, 3>::default();
-    data.lengths = [0.32, 0.26, 0.27];
-    data.moment_arms = [[0.04, 0.0], [-0.025, 0.02], [0.0, -0.03]];
-    data.moment_arm_derivatives = [[[0.01, 0.0], [0.0, 0.0]], [[-0.005, 0.001], [0.001, 0.002]], [[0.0; 2], [0.0, 0.004]]];
+    let data = MuscleData::<2, 3> {
+        lengths: [0.32, 0.26, 0.27],
+        moment_arms: [[0.04, 0.0], [-0.025, 0.02], [0.0, -0.03]],
+        moment_arm_derivatives: [[[0.01, 0.0], [0.0, 0.0]], [[-0.005, 0.001], [0.001, 0.002]], [[0.0; 2], [0.0, 0.004]]],
+    };
     let r = [[0.04, -0.025, 0.0], [0.0, 0.02, -0.03]];
     let mut states = [MuscleState::default(); 3];
     let options = StaticOptOptions::default().with_exponent(3.0).with_min_activation(0.02);
