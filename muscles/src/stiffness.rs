@@ -17,7 +17,7 @@
 //! difference of τ(q).) K is symmetric because ∂rᵢ/∂q = −∂²lᵢ/∂q² is.
 //! This is the usual muscle contribution to joint stiffness (e.g. Hogan 1990,
 //! "Mechanical impedance of single- and multi-articular systems", in
-//! *Multiple Muscle Systems*, Springer, ch. 9).
+//! Winters & Woo (eds.), *Multiple Muscle Systems*, Springer).
 //!
 //! The damping follows the same way from Fᵢ = Fᵢ⁰ + bᵢ l̇ᵢ with l̇ = −rᵀq̇:
 //! τ = Σ rᵢ Fᵢ gives ∂τ/∂q̇ = −Σᵢ bᵢ rᵢ rᵢᵀ, so B = Σᵢ bᵢ rᵢ rᵢᵀ with τ = τ⁰ − B q̇
