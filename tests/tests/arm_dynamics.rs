@@ -28,8 +28,12 @@ fn arm() -> Arm {
 #[test]
 fn the_free_wheel_conserves_energy_and_holds_the_hands() {
     let arm = arm();
-    let rig =
-        Rig { swa_deg: 20.0, wheel_damping: 0.0, impedance: Impedance { stiffness: [[0.0; NQ]; NQ], damping: [[0.0; NQ]; NQ] }, ..Rig::default() };
+    let rig = Rig {
+        swa_deg: 20.0,
+        wheel_damping: 0.0,
+        impedance: Impedance { stiffness: [[0.0; NQ]; NQ], damping: [[0.0; NQ]; NQ] },
+        ..Rig::default()
+    };
     let (mut sys, z0) = rig.system(&arm, Excitation::None).unwrap();
     sys.loads.tau0 = [0.0; NQ];
     let (mut z, mut zd) = (z0, [0.0; 7]);

@@ -281,6 +281,7 @@ impl Rig {
 
     /// The system on the rig with an excitation, and its equilibrium state z₀.
     pub fn system<'m>(&self, arm: &'m Arm, excitation: Excitation) -> Result<(RigSystem<'m>, [f64; 7]), RigError> {
+        // The impedance first: a bad value is reported before any posture is solved.
         self.check()?;
         let eq = self.equilibrium(arm)?;
         self.system_at(arm, &eq, excitation)
@@ -300,6 +301,7 @@ impl Rig {
 
     /// The linearised arm at the rig's angle (spec §6): J_arm, b_arm, c_arm and the eigenfrequency.
     pub fn admittance(&self, arm: &Arm) -> Result<Admittance, RigError> {
+        // As in `system`: the impedance before the posture.
         self.check()?;
         let eq = self.equilibrium(arm)?;
         self.admittance_at(arm, &eq)
