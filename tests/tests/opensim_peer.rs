@@ -21,8 +21,8 @@
 //! each posture of the sweep (rigid tendon, zero velocity); the last test checks
 //! `muscles::hill` against it: the normalised fibre length, cos α, f_L and f_PE
 //! to 1e-9 (relative for l̃, absolute for cos α and the multipliers, which are of
-//! order one). The comparison of the static optimisation itself is still to
-//! be written; `bench/peers/opensim/README.md` describes its fixture.
+//! order one). The static optimisation is compared in the last test, on
+//! OpenSim's own definition of the muscle force (see its doc).
 
 use arm_dynamics::model::generated as arm;
 use arm_dynamics::model::params::Params;
@@ -223,5 +223,70 @@ fn driver_arm_muscle_states_agree_with_opensim() {
         worst[1],
         worst[2],
         worst[3]
+    );
+}
+
+/// `muscles::static_opt` on the driver arm against OpenSim's `StaticOptimization`
+/// at the 110 sweep postures where it converged (criterion 1e-10).
+///
+/// The problem is made OpenSim's: its SO takes a muscle's force as
+/// a · F_max f_L(l̃) (`calcInextensibleTendonActiveFiberForce` of
+/// `DeGrooteFregly2016Muscle` in 4.6: along the fibre, without cos α, and no
+/// passive force; bench/peers/opensim/README.md), so the Rust optimiser is given
+/// F_act = F_max f_L from `muscles::hill` and F_pas = 0, the moment arms of
+/// the generated kernels about the free coordinates and τ of the Rust statics
+/// (recomputed here, and checked against OpenSim's inverse dynamics). The
+/// activations agree to 1e-5: OpenSim's IPOPT stops at its constraint
+/// tolerance (`constr_viol_tol` 1e-4 in acceleration units), which leaves
+/// activations a few 1e-6 from the optimum; the Rust side meets τ to 1e-12.
+#[test]
+fn driver_arm_static_optimisation_agrees_with_opensim() {
+    use arm_dynamics::model::muscles::FREE_JOINTS;
+    use arm_dynamics::model::statics::statics;
+    use muscles::static_opt::{StaticOptOptions, StaticOptProblem, moment_arm_rows, static_optimization};
+    use solver::model::StaticsData;
+
+    let path = format!("{}/fixtures/opensim/driver_arm_static_opt.json", env!("CARGO_MANIFEST_DIR"));
+    let text =
+        std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e} (bench/peers/opensim/generate.sh writes it)"));
+    let f: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
+    assert_eq!(strings(&f["free_coordinates"], "free_coordinates"), FREE_JOINTS.map(|j| arm::COORDINATES[j]));
+    let (mut worst_a, mut worst_tau, mut compared) = (0.0f64, 0.0f64, 0);
+    for p in f["postures"].as_array().expect("postures") {
+        let label = &p["posture"];
+        let setting = numbers(&label["setting_deg"], "setting_deg");
+        let swa = label["swa_deg"].as_f64().expect("swa_deg");
+        let params = Params::default().with_shoulders(setting[0], setting[1]);
+        let m = params.model();
+        let q: [f64; arm::NQ] = numbers(&p["q"], "q").try_into().expect("8 coordinates");
+        let tau = statics(&params, &m, &q, swa, &mut StaticsData::default()).tau;
+        for (a, b) in tau.iter().zip(numbers(&p["tau_opensim_id"], "tau_opensim_id")) {
+            worst_tau = worst_tau.max((a - b).abs());
+        }
+        if p["converged"].as_bool() != Some(true) {
+            continue;
+        }
+        let mut data = MuscleData::<{ arm::NQ }, { arm::NM }>::default();
+        m.muscle_paths(&q, &mut data);
+        let mut rows = [[0.0; 4]; arm::NM];
+        m.muscle_parameters(&mut rows);
+        let mut states = [hill::MuscleState::default(); arm::NM];
+        hill::states_at(&rows, &data.lengths, &mut states).expect("the muscles at the sweep's lengths");
+        let active: [f64; arm::NM] = std::array::from_fn(|i| rows[i][0] * states[i].active_force_length_multiplier);
+        let r = moment_arm_rows(&data.moment_arms, &FREE_JOINTS).unwrap();
+        let torques = FREE_JOINTS.map(|j| tau[j]);
+        let problem = StaticOptProblem { moment_arms: &r, active_forces: &active, passive_forces: &[0.0; arm::NM], torques: &torques };
+        let s = static_optimization(&problem, &StaticOptOptions::default(), None).unwrap_or_else(|e| panic!("{label}: {e}"));
+        let theirs = numbers(&p["activations"], "activations");
+        for (i, (a, b)) in s.activations.iter().zip(&theirs).enumerate() {
+            assert!((a - b).abs() <= 1e-5, "{label}, {}: activation {a} here, {b} in OpenSim", arm::MUSCLES[i]);
+            worst_a = worst_a.max((a - b).abs());
+        }
+        compared += 1;
+    }
+    assert!(worst_tau <= 1e-12, "OpenSim's inverse dynamics differs from the statics by {worst_tau:e} N·m");
+    assert!(compared >= 100, "only {compared} converged postures in the fixture");
+    println!(
+        "driver_arm static optimisation, {compared} postures: activations within {worst_a:.2e} of OpenSim's; τ within {worst_tau:.2e} N·m"
     );
 }
