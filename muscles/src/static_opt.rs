@@ -38,11 +38,16 @@
 //! ∇d(λ) = c − A a(λ),     −∇²d(λ) = A D Aᵀ,   Dᵢ = ∂aᵢ/∂gᵢ = aᵢ / ((p − 1) gᵢ) for a free muscle, 0 at a bound
 //! ```
 //!
-//! and Newton's method on the dual, (A D Aᵀ + μI) Δλ = c − A a(λ), with a
-//! backtracking (Armijo) line search on d, solves an NJ × NJ system per step
-//! (a Cholesky factorisation on the stack; μ = 10⁻¹⁰ max_j Σᵢ Aⱼᵢ² keeps it
-//! definite when fewer than NJ muscles are free and does not move the fixed
-//! point, Δλ = 0 ⇔ A a = c). For p = 2 the dual is piecewise quadratic and a
+//! and Newton's method on the dual solves (A D Aᵀ + μI) Δλ = c − A a(λ), an
+//! NJ × NJ system, per step by a Cholesky factorisation on the stack. The
+//! step is taken by a backtracking line search on d with the Armijo
+//! condition, backtracking by quadratic interpolation (Dennis & Schnabel
+//! 1996, *Numerical Methods for Unconstrained Optimization and Nonlinear
+//! Equations*, §6.3.2); near the solution, where round-off hides the dual's
+//! change, a step that halves the residual without lowering d beyond its
+//! round-off is taken too. μ = 10⁻¹⁰ maxⱼ Σᵢ Aⱼᵢ² keeps the matrix definite when
+//! fewer than NJ muscles are free and does not move the fixed point
+//! (Δλ = 0 ⇔ A a = c). For p = 2 the dual is piecewise quadratic and a
 //! step with the final active set lands on the exact solution. Every iterate
 //! satisfies the stationarity a(λ) and the bounds by construction; it stops
 //! when ‖A a − c‖∞ ≤ tolerance × scale, scale = max(‖τ‖∞, maxⱼ Σᵢ |Rⱼᵢ| (F_act,ᵢ + |F_pas,ᵢ|)).
@@ -142,6 +147,8 @@ pub struct StaticOptSolution<const NJ: usize, const NM: usize> {
     pub bound_multipliers: [f64; NM],
     /// Newton steps taken.
     pub iterations: usize,
+    /// Evaluations of a(λ) and the residual (one per trial point of the line search, and the start).
+    pub evaluations: usize,
     /// ‖R (a F_act + F_pas) − τ‖∞ at the solution (N·m).
     pub residual: f64,
 }
@@ -318,17 +325,27 @@ impl<const NJ: usize, const NM: usize> Solver<'_, NJ, NM> {
 
     fn evaluate(&self, lambda: &[f64; NJ]) -> Dual<NJ, NM> {
         let mut out = Dual { a: [0.0; NM], d: [0.0; NM], g: [0.0; NM], r: self.c, value: 0.0, value_scale: 0.0 };
+        // g = Aᵀλ row by row, so that the inner loop runs along a row (contiguous, independent sums)
+        for j in 0..NJ {
+            for i in 0..NM {
+                out.g[i] += self.a_mat[j][i] * lambda[j];
+            }
+        }
         for i in 0..NM {
-            let g: f64 = (0..NJ).map(|j| self.a_mat[j][i] * lambda[j]).sum();
+            let g = out.g[i];
             let (a, d) = self.activation(g);
             out.a[i] = a;
             out.d[i] = d;
-            out.g[i] = g;
             out.value += self.power(a) - g * a;
             out.value_scale += self.power(a) + (g * a).abs();
         }
+        // r = c − A a column by column: NJ independent sums
+        for i in 0..NM {
+            for j in 0..NJ {
+                out.r[j] -= self.a_mat[j][i] * out.a[i];
+            }
+        }
         for j in 0..NJ {
-            out.r[j] -= (0..NM).map(|i| self.a_mat[j][i] * out.a[i]).sum::<f64>();
             out.value += lambda[j] * self.c[j];
             out.value_scale += (lambda[j] * self.c[j]).abs();
         }
@@ -382,12 +399,23 @@ fn cholesky_solve<const N: usize>(h: &mut [[f64; N]; N], b: &mut [f64; N]) -> bo
 fn newton_step<const NJ: usize, const NM: usize>(a_mat: &[[f64; NM]; NJ], d: &[f64; NM], r: &[f64; NJ], mu: f64) -> [f64; NJ] {
     let mut mu = mu;
     loop {
+        // H = A D Aᵀ + μI, the lower triangle summed over the muscles in the
+        // outer loop (NJ(NJ+1)/2 independent sums), then mirrored
         let mut h = [[0.0; NJ]; NJ];
+        for i in 0..NM {
+            if d[i] == 0.0 {
+                continue;
+            }
+            for j in 0..NJ {
+                let w = a_mat[j][i] * d[i];
+                for k in 0..=j {
+                    h[j][k] += w * a_mat[k][i];
+                }
+            }
+        }
         for j in 0..NJ {
-            for k in 0..=j {
-                let s: f64 = (0..NM).map(|i| a_mat[j][i] * d[i] * a_mat[k][i]).sum();
-                h[j][k] = s;
-                h[k][j] = s;
+            for k in 0..j {
+                h[k][j] = h[j][k];
             }
             h[j][j] += mu;
         }
@@ -473,6 +501,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
     };
     let mut state = solver.evaluate(&lambda);
     let mut iterations = 0;
+    let mut evaluations = 1;
     while max_abs(&state.r) > tol {
         if iterations == options.max_iterations {
             return Err(failure(&solver, &state, iterations, scale));
@@ -485,6 +514,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
         loop {
             let trial: [f64; NJ] = std::array::from_fn(|j| lambda[j] + t * step[j]);
             let next = solver.evaluate(&trial);
+            evaluations += 1;
             // Armijo on the concave dual or, when round-off hides the dual's
             // change near the solution, a residual halved with the dual not
             // lower beyond its round-off
@@ -494,7 +524,11 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
                 state = next;
                 break;
             }
-            t *= 0.5;
+            // the maximiser of the quadratic through d(λ), its slope and d(λ + tΔ),
+            // kept within [t/10, t/2] (Dennis & Schnabel 1996, §6.3.2, for a minimum)
+            let curvature = (next.value - state.value - slope * t) / (t * t);
+            let t_quad = if curvature < 0.0 { -slope / (2.0 * curvature) } else { 0.5 * t };
+            t = t_quad.clamp(0.1 * t, 0.5 * t);
             if t < 1e-12 {
                 return Err(failure(&solver, &state, iterations, scale));
             }
@@ -519,6 +553,7 @@ pub fn static_optimization<const NJ: usize, const NM: usize>(
         multipliers: lambda,
         bound_multipliers,
         iterations,
+        evaluations,
         residual: max_abs(&state.r),
     })
 }
