@@ -108,6 +108,23 @@ fn arm(c: &mut Criterion) {
     let mut g = c.benchmark_group("muscles");
     let mut data = MuscleData::default();
     g.bench_function("arm-muscle_paths", |b| b.iter(|| arm.model.muscle_paths(black_box(&at.q), &mut data)));
+    g.bench_function("arm-lengths-and-moment_arms", |b| {
+        b.iter(|| {
+            arm.model.muscle_lengths(black_box(&at.q), &mut data.lengths);
+            arm.model.muscle_moment_arms(black_box(&at.q), &mut data.moment_arms);
+        })
+    });
+    {
+        use muscles::static_opt::moment_arm_rows;
+        let r = moment_arm_rows(&at.muscles.map(|m| m.moment_arms), &arm_muscles::FREE_JOINTS).expect("the free joints");
+        let (act, pas) = (at.muscles.map(|m| m.active_force_at_full_activation), at.muscles.map(|m| m.passive_force));
+        let torques = arm_muscles::FREE_JOINTS.map(|j| at.tau[j]);
+        let problem = StaticOptProblem { moment_arms: &r, active_forces: &act, passive_forces: &pas, torques: &torques };
+        let o = StaticOptOptions::default();
+        let warm = arm_muscles::FREE_JOINTS.map(|j| near.multipliers[j]);
+        g.bench_function("arm-static_opt-cold", |b| b.iter(|| black_box(static_optimization(black_box(&problem), &o, None))));
+        g.bench_function("arm-static_opt-warm", |b| b.iter(|| black_box(static_optimization(black_box(&problem), &o, Some(&warm)))));
+    }
     g.bench_function("arm-solve-cold", |b| b.iter(|| black_box(arm_muscles::solve(&arm, 30.0, black_box(&at.q), &at.tau, &options, None))));
     g.bench_function("arm-solve-warm", |b| {
         b.iter(|| black_box(arm_muscles::solve(&arm, 30.0, black_box(&at.q), &at.tau, &options, Some(&near.multipliers))))
