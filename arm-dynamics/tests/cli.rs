@@ -354,17 +354,39 @@ fn stiffness_writes_the_admittance_against_swa() {
 }
 
 /// `--joints constant` is the default, today's table to the byte; `--joints
-/// muscles` is a usage error (status 2) until the muscle model is wired in.
+/// muscles` gives the same columns from the muscles' K and B, and names the
+/// angles where the muscles cannot hold the arm.
 #[test]
-fn stiffness_joints_constant_is_the_default_and_muscles_is_not_yet_available() {
+fn stiffness_joints_constant_is_the_default_and_muscles_give_their_own() {
     let bare = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45"]);
     let constant = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45", "--joints", "constant"]);
     assert!(bare.status.success(), "{}", stderr(&bare));
     assert_eq!(stdout(&bare), stdout(&constant));
-    let muscles = run(&["stiffness", "--joints", "muscles"]);
-    assert_eq!(status(&muscles), 2, "{}", stderr(&muscles));
-    assert!(stderr(&muscles).contains("--joints muscles is not yet available") && stderr(&muscles).contains("use --joints constant"));
-    assert!(stdout(&muscles).is_empty());
+    let muscles = run(&["stiffness", "--from", "0", "--to", "90", "--step", "45", "--joints", "muscles"]);
+    assert_eq!(status(&muscles), 0, "{}", stderr(&muscles));
+    let text = stdout(&muscles);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), stdout(&bare).lines().next(), "the same header");
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    // Three settings × three angles, but at (−20°, 20°) and 90° the muscles cannot hold γ3.
+    assert_eq!(rows.len(), 8, "{text}");
+    assert!(
+        stderr(&muscles).contains("shoulders (-20°, 20°), SWA 90°: no row") && stderr(&muscles).contains("gamma3"),
+        "{}",
+        stderr(&muscles)
+    );
+    let default_rows: Vec<Vec<f64>> = stdout(&bare).lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    for r in &rows {
+        let (j, c, f) = (r[3], r[5], r[9]);
+        assert!((f - (c / (j + 0.03)).sqrt() / std::f64::consts::TAU).abs() < 1e-12 * f);
+        // The same arm (J_arm) as with constant joints, stiffer joints (c_joints).
+        if let Some(d) = default_rows.iter().find(|d| d[0] == r[0] && d[2] == r[2]) {
+            assert_eq!(d[3], r[3], "J_arm does not depend on the joints");
+            assert!(r[6] > d[6], "c_joints {} from the muscles, {} constant", r[6], d[6]);
+        }
+    }
+    let bad = run(&["stiffness", "--joints", "muscles", "--cocontraction", "-0.1"]);
+    assert_eq!(status(&bad), 1, "{}", stderr(&bad));
 }
 
 /// `thesis-stiffness`: the documented columns, one row per setting and angle,

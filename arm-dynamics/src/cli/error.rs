@@ -61,8 +61,8 @@ pub const EXIT_STATUS: &str = "\
 Exit status:
   0  done
   1  bad input: a parameter file or log that cannot be read or holds a mistake, a parameter the model cannot use, an option value that is refused (--q with 7 numbers, --step 0, --band 5,1)
-  2  usage: an unknown command or option, a missing value, a value that is not a number, an option value not yet available (stiffness --joints muscles)
-  3  failed computation: no posture on the wheel at the angle asked, a simulation, linearisation or fit that failed
+  2  usage: an unknown command or option, a missing value, a value that is not a number
+  3  failed computation: no posture on the wheel at the angle asked, torques the muscles cannot produce, a simulation, linearisation or fit that failed
   4  output: a file or standard output could not be written";
 
 /// Why a command failed.
@@ -71,9 +71,6 @@ pub enum Error {
     /// An option value that parsed but is refused; the message names the option.
     #[error("{0}")]
     Value(String),
-    /// An option value that parses but names what is not yet available (usage, status 2); the message names the option.
-    #[error("{0}")]
-    Unavailable(String),
     /// The parameters.
     #[error(transparent)]
     Params(#[from] ParamsError),
@@ -119,7 +116,6 @@ impl Error {
     pub fn kind(&self) -> Kind {
         match self {
             Error::Value(_) | Error::Params(_) | Error::Log(_) => Kind::Input,
-            Error::Unavailable(_) => Kind::Usage,
             Error::Posture(_) | Error::Muscles(_) => Kind::Computation,
             Error::Rig(e) => rig(e),
             Error::Manoeuvre(e) => match e {
@@ -209,7 +205,6 @@ mod tests {
                 Kind::Input,
             ),
             (Error::Stdout(io()), Kind::Output),
-            (Error::Unavailable("--joints muscles".into()), Kind::Usage),
             (
                 RigError::ImpedanceSource(crate::model::impedance::ImpedanceSourceError {
                     source_name: "muscles",
