@@ -173,3 +173,64 @@ fn the_arm_picture_shows_the_posture_of_each_row() {
         }
     }
 }
+
+use arm_dynamics::figures::muscle;
+use arm_dynamics::model::generated::muscle as m;
+use arm_dynamics::model::muscles::{MuscleOptions, at_angle};
+
+/// The muscle figures draw, on their axes, and at SWA 0° show what the muscle model gives there.
+#[test]
+fn the_muscle_figures_show_the_muscle_model() {
+    let data = figures::collect(&Params::default(), &SweepRange { from: -60.0, to: 60.0, step: 10.0 }).unwrap();
+    let sweep = muscle::muscle_sweep(&data, -60.0, 60.0, 2.5);
+    let (activations, stiffness_k) = (muscle::muscle_activations(&sweep), muscle::joint_stiffness(&sweep));
+    let versus = muscle::stiffness_muscles(&data, -90.0, 90.0, 5.0);
+    for fig in [&activations, &stiffness_k, &versus] {
+        assert!(figures::NAMES.contains(&fig.name), "{}", fig.name);
+        let s = shown(fig).unwrap_or_else(|e| panic!("{}: {e}", fig.name));
+        on_axes(&s);
+        for (p, panel) in s.panels.iter().zip(&fig.panels) {
+            assert_eq!(texts(&p.legend), panel.series.iter().map(|s| s.label.as_str()).collect::<Vec<_>>(), "{}", fig.name);
+            assert!(p.curves.iter().all(|c| !c.runs.is_empty()), "{}: `{}`", fig.name, p.title);
+        }
+    }
+    // The model at SWA 0° for the main setting (−20°/20°), solved on its own.
+    let setting = data.sweeps[data.main].setting;
+    let arm = Arm::new(data.params.clone().with_shoulders(setting.0, setting.1));
+    let at = at_angle(&arm, 0.0, &MuscleOptions::default(), None).unwrap();
+    let at_zero = |fig: &arm_dynamics::figures::engine::Figure, panel: usize, label: &str| {
+        let s = fig.panels[panel].series.iter().find(|s| s.label == label).unwrap_or_else(|| panic!("no `{label}`"));
+        s.y[s.x.iter().position(|&x| x == 0.0).unwrap()]
+    };
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{what}: drawn {a}, the model {b}");
+    for (panel, label, muscle) in [
+        (0, "right: bic_long_r", m::BIC_LONG_R),
+        (0, "left: bic_short_l", m::BIC_SHORT_L),
+        (1, "right: fcr_r", m::FCR_R),
+        (2, "right: delt_ant_r", m::DELT_ANT_R),
+        (2, "left: delt_ant_l", m::DELT_ANT_L),
+        (3, "left: delt_post_l", m::DELT_POST_L),
+    ] {
+        close(at_zero(&activations, panel, label), at.muscles[muscle].activation, label);
+    }
+    assert!(at.muscles[m::DELT_ANT_R].activation > 0.1, "DA holds the wheel at 0°: {}", at.muscles[m::DELT_ANT_R].activation);
+    for (panel, label, j) in [(0, "K_β1β1 (right)", q::BETA1), (1, "K_β3β3 (left)", q::BETA3), (2, "K_γ2γ2 (right)", q::GAMMA2)] {
+        close(at_zero(&stiffness_k, panel, label), at.stiffness[j][j], label);
+    }
+    // f_n at 0° with the muscles: the rig's equilibrium there, the muscles solved on its (q₀, τ₀).
+    let rig = Rig::default();
+    let solve = |arm: &Arm, swa: f64, q0: &[f64; 8], tau0: &[f64; 8]| {
+        arm_dynamics::model::muscles::solve(arm, swa, q0, tau0, &MuscleOptions::default(), None).and_then(|m| m.impedance()).map_err(|e| {
+            arm_dynamics::model::impedance::ImpedanceSourceError { source_name: "the muscle model", swa_deg: swa, error: Box::new(e) }
+        })
+    };
+    let rows = stiffness::table_with(&data.params, &rig, &[0.0], solve);
+    let constant = stiffness::table(&data.params, &rig, &[0.0]);
+    for (row, fixed) in rows.iter().zip(&constant) {
+        let (row, fixed) = (row.as_ref().unwrap(), fixed.as_ref().unwrap());
+        let name = format!("α1 = {}°, α4 = {}°", row.setting.0, row.setting.1);
+        close(at_zero(&versus, 1, &format!("{name}, muscles")), row.admittance.f_n, &name);
+        assert_eq!(at_zero(&versus, 1, &format!("{name}, constant")), fixed.admittance.f_n, "{name}");
+        assert!(row.admittance.f_n > 2.0 * fixed.admittance.f_n, "{name}: the muscles stiffen the arm");
+    }
+}

@@ -3,14 +3,14 @@
 //! one row per θ, an angle without forces gets no row and is reported), or
 //! one angle in full as JSON.
 //!
-//! CSV columns: `swa_deg, objective`, then `activation_<m>`, `force_<m>` [N]
-//! and `length_<m>` [m] for every muscle m in `MUSCLES` order.
+//! CSV columns: `swa_deg, objective`, then `activation_<m>`, `force_<m>` \[N\]
+//! and `length_<m>` \[m\] for every muscle m in `MUSCLES` order.
 //!
 //! JSON keys (a contract): `swa_deg`, `q` (8, rad, the order of spec §1),
 //! `tau` (8, N·m, as in `sweep`), `objective`, `muscles` (per muscle: `name`,
-//! `arm` ("r" or "l"), `length` [m], `moment_arms` (8, r = −∂l/∂q [m]),
-//! `active_force_at_full_activation` [N], `passive_force` [N], `activation`,
-//! `force` [N], and also `stiffness` [N/m] and `damping` [N·s/m] along the
+//! `arm` ("r" or "l"), `length` \[m\], `moment_arms` (8, r = −∂l/∂q \[m\]),
+//! `active_force_at_full_activation` \[N\], `passive_force` \[N\], `activation`,
+//! `force` \[N\], and also `stiffness` [N/m] and `damping` [N·s/m] along the
 //! path), `joint_stiffness` and `joint_damping` (8 × 8, K and B).
 
 use serde_json::{Value, json};

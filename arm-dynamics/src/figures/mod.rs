@@ -16,11 +16,15 @@
 //!   plots of simulated rig logs.
 //! - [`bode`]: the Bode figure of any identification, and the `frf` command's
 //!   files with their plots.
+//! - [`muscle`]: the muscle model's activations and joint stiffness against
+//!   SWA, and the linearised arm with the muscles' stiffness beside the
+//!   constant one.
 
 pub mod arm3d;
 pub mod bode;
 pub mod dynamics;
 pub mod engine;
+pub mod muscle;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -54,7 +58,7 @@ pub struct FigureData {
 }
 
 /// Every figure, in the order they are drawn (the `--only` names).
-pub const NAMES: [&str; 11] = [
+pub const NAMES: [&str; 14] = [
     "joint_angles",
     "reaction_forces",
     "reaction_moments_swa",
@@ -66,6 +70,9 @@ pub const NAMES: [&str; 11] = [
     "rig_time",
     "stiffness",
     "bode",
+    "muscle_activations",
+    "joint_stiffness",
+    "stiffness_muscles",
 ];
 
 /// Why the figures could not be drawn.
@@ -133,6 +140,14 @@ impl Default for SweepRange {
     }
 }
 
+impl SweepRange {
+    /// The sweep of the muscle figures (`muscle_activations`, `joint_stiffness`): this one, but
+    /// in [`muscle::DEFAULT_STEP`] steps if it is the default (−60°…60° in 2.5° steps).
+    pub fn for_muscles(&self) -> SweepRange {
+        if *self == SweepRange::default() { SweepRange { step: muscle::DEFAULT_STEP, ..*self } } else { *self }
+    }
+}
+
 /// The sweeps of the three shoulder settings (and of the parameters' own, if it
 /// is none of them), with their unreachable angles left out.
 pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, FigureError> {
@@ -196,6 +211,8 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
     let setting = data.sweeps[data.main].setting;
     // The rig runs at the thesis's SWAs, simulated once for `rig_time` and `bode`.
     let mut runs: Option<Vec<dynamics::RigRun>> = None;
+    // The muscles of the main setting, solved once for `muscle_activations` and `joint_stiffness`.
+    let mut muscles: Option<muscle::MuscleSweep> = None;
     let mut written = Vec::new();
     for name in NAMES.into_iter().filter(|n| wanted(n)) {
         match name {
@@ -216,6 +233,15 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
                 }
             }
             "stiffness" => written.extend(engine::draw(dir, &dynamics::stiffness(&data, -90.0, 90.0, 5.0))?),
+            "muscle_activations" | "joint_stiffness" => {
+                let sweep = muscles.get_or_insert_with(|| {
+                    let SweepRange { from, to, step } = range.for_muscles();
+                    muscle::muscle_sweep(&data, from, to, step)
+                });
+                let fig = if name == "joint_stiffness" { muscle::joint_stiffness(sweep) } else { muscle::muscle_activations(sweep) };
+                written.extend(engine::draw(dir, &fig)?);
+            }
+            "stiffness_muscles" => written.extend(engine::draw(dir, &muscle::stiffness_muscles(&data, -90.0, 90.0, 5.0))?),
             _ => {
                 if let Some(fig) = sweep_figures.iter().find(|f| f.name == name) {
                     written.extend(engine::draw(dir, fig)?);

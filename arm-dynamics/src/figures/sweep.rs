@@ -26,7 +26,7 @@ use crate::experiments::sweep::Row;
 use crate::model::generated::{COORDINATES, NQ, q};
 
 /// The x axis of the figures over SWA.
-const SWA: &str = "Steering wheel angle θ [deg]";
+pub(crate) const SWA: &str = "Steering wheel angle θ [deg]";
 
 /// The coordinates' symbols, in the order of q: the generated names with their Greek letter
 /// (`alpha1` → α1, `beta2` → β2, `gamma3` → γ3).
@@ -283,7 +283,7 @@ fn reaction_panel(
 }
 
 /// "α1 = −20°, α4 = 20°".
-fn setting_name((a1, a4): (f64, f64)) -> String {
+pub(crate) fn setting_name((a1, a4): (f64, f64)) -> String {
     format!("α1 = {}°, α4 = {}°", format_tick(a1), format_tick(a4))
 }
 

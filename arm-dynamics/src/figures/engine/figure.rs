@@ -5,8 +5,9 @@
 //! A series is a line through its `(x, y)` points in the order given (x need not increase: a
 //! torque against its joint angle is a curve parametrised by the wheel angle); a point that
 //! cannot sit on the axes (not finite, or not positive on a log axis) is skipped and breaks the
-//! line there. A series may mark a band of x (the frequencies a fit used), shaded behind the
-//! curves.
+//! line there; a series may also break where consecutive points lie further apart in x than
+//! its `gap` (an angle of a sweep left out because nothing was solved there). A series may mark a
+//! band of x (the frequencies a fit used), shaded behind the curves.
 //!
 //! Colours ([`Colour::Rank`], the default): a series' colour is its rank among the series of its
 //! panel that have the same [`Style`]. With only solid lines that is its index; a dashed
@@ -71,12 +72,15 @@ pub struct Series {
     pub colour: Colour,
     /// A band of x it marks, if any.
     pub band: Option<Band>,
+    /// The line breaks between consecutive points more than this far apart in x (a sweep's
+    /// angles with no value left out); `None`: it never breaks for that.
+    pub gap: Option<f64>,
 }
 
 impl Series {
     /// A solid series coloured by its place in the panel.
     pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
-        Series { label: label.into(), x, y, style: Style::Solid, colour: Colour::Rank, band: None }
+        Series { label: label.into(), x, y, style: Style::Solid, colour: Colour::Rank, band: None, gap: None }
     }
 
     /// The same series drawn in `style`.
@@ -92,6 +96,12 @@ impl Series {
     /// The same series marking `band`.
     pub fn with_band(self, band: Band) -> Self {
         Series { band: Some(band), ..self }
+    }
+
+    /// The same series breaking its line between consecutive points more than `gap` apart in x:
+    /// a sweep's curve with an angle left out gets a gap there rather than a line across it.
+    pub fn with_gaps(self, gap: f64) -> Self {
+        Series { gap: Some(gap), ..self }
     }
 }
 
@@ -173,12 +183,18 @@ pub(crate) fn drawable(panel: &Panel, x: f64, y: f64) -> bool {
     panel.x_scale.accepts(x) && panel.y_scale.accepts(y)
 }
 
-/// The runs of consecutive drawable points of `s` in `panel`: a line breaks where a value is missing.
+/// The runs of consecutive drawable points of `s` in `panel`: a line breaks where a value is
+/// missing, and between points further apart in x than the series' `gap`.
 pub(crate) fn runs(panel: &Panel, s: &Series) -> Vec<Vec<(f64, f64)>> {
     let mut runs = vec![];
-    let mut run = vec![];
+    let mut run: Vec<(f64, f64)> = vec![];
     for (&x, &y) in s.x.iter().zip(&s.y) {
         if drawable(panel, x, y) {
+            if let (Some(gap), Some(&(last, _))) = (s.gap, run.last()) {
+                if (x - last).abs() > gap {
+                    runs.push(std::mem::take(&mut run));
+                }
+            }
             run.push((x, y));
         } else if !run.is_empty() {
             runs.push(std::mem::take(&mut run));
@@ -225,10 +241,23 @@ mod tests {
     }
 
     #[test]
+    fn a_line_breaks_where_points_lie_further_apart_than_its_gap() {
+        let s = Series::new("s", vec![0.0, 2.5, 5.0, 12.5, 15.0, 17.5], vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let panel = Panel::new("p", "x", "y", vec![s.clone()]);
+        assert_eq!(runs(&panel, &s).len(), 1, "no gap: one line");
+        let gapped = s.with_gaps(1.5 * 2.5);
+        assert_eq!(runs(&panel, &gapped), [vec![(0.0, 1.0), (2.5, 2.0), (5.0, 3.0)], vec![(12.5, 4.0), (15.0, 5.0), (17.5, 6.0)]]);
+    }
+
+    #[test]
     fn the_builders_set_one_field_each() {
         let band = Band { label: "b".into(), from: 1.0, to: 2.0 };
-        let s = Series::new("s", vec![], vec![]).with_style(Style::Dotted).with_colour(Colour::Darker(2)).with_band(band.clone());
-        assert_eq!((s.style, s.colour, s.band), (Style::Dotted, Colour::Darker(2), Some(band)));
+        let s = Series::new("s", vec![], vec![])
+            .with_style(Style::Dotted)
+            .with_colour(Colour::Darker(2))
+            .with_band(band.clone())
+            .with_gaps(2.0);
+        assert_eq!((s.style, s.colour, s.band, s.gap), (Style::Dotted, Colour::Darker(2), Some(band), Some(2.0)));
         let p = Panel::new("p", "x", "y", vec![]);
         assert_eq!((p.x_scale, p.y_scale), (Scale::Linear, Scale::Linear));
         assert_eq!(check_panel(&p).unwrap_err(), "panel `p` has no series");
