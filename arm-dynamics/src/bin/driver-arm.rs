@@ -78,8 +78,8 @@ fn run(command: Command) -> Result<(), Error> {
             let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
             Target::Stdout.text(&report::fits(&results, &written))
         }
-        Command::Stiffness { from, to, step, rig: rig_args, joints, muscles, params, out } => {
-            let (p, grid, rig) = (params.load()?, args::grid(from, to, step)?, rig_args.rig(0.0)?);
+        Command::Stiffness { range, rig: rig_args, joints, muscles, params, out } => {
+            let (p, grid, rig) = (params.load()?, range.grid()?, rig_args.rig(0.0)?);
             let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
             let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
             let target = Target::new(out.as_deref());
@@ -90,7 +90,7 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(rows.len() - failed.len());
             Ok(())
         }
-        Command::Muscles { arm, from, to, step, swa, json, muscles, out } => {
+        Command::Muscles { arm, range, swa, json, muscles, out } => {
             let (arm, options, target) = (Arm::new(arm.params()?), muscles.options()?, Target::new(out.as_deref()));
             match swa {
                 Some(swa) => {
@@ -102,7 +102,7 @@ fn run(command: Command) -> Result<(), Error> {
                     }
                 }
                 None => {
-                    let rows = muscle_table::sweep(&arm, &args::grid(from, to, step)?, &options);
+                    let rows = muscle_table::sweep(&arm, &range.grid()?, &options);
                     target.csv(&muscle_table::header(), |w| {
                         rows.iter().flatten().try_for_each(|at| writeln!(w, "{}", muscle_table::row(at))).map(Ok::<(), Error>)
                     })?;
@@ -113,8 +113,8 @@ fn run(command: Command) -> Result<(), Error> {
                 }
             }
         }
-        Command::ThesisStiffness { from, to, step, params, out } => {
-            let (p, grid) = (params.load()?, args::grid(from, to, step)?);
+        Command::ThesisStiffness { range, params, out } => {
+            let (p, grid) = (params.load()?, range.grid()?);
             let rows = thesis_stiffness::table(&p, &Rig::default(), &grid);
             let target = Target::new(out.as_deref());
             target.csv(&thesis_stiffness::header(), |w| {

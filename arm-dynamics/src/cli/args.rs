@@ -193,15 +193,9 @@ pub enum Command {
     /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Stiffness {
-        /// First SWA [deg].
-        #[arg(long, default_value_t = -90.0)]
-        from: f64,
-        /// Last SWA [deg].
-        #[arg(long, default_value_t = 90.0)]
-        to: f64,
-        /// SWA step [deg].
-        #[arg(long, default_value_t = 5.0)]
-        step: f64,
+        /// The angles.
+        #[command(flatten)]
+        range: WideRange,
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
@@ -224,15 +218,9 @@ pub enum Command {
         /// The parameters and the shoulders.
         #[command(flatten)]
         arm: ArmArgs,
-        /// First SWA [deg].
-        #[arg(long, default_value_t = -90.0)]
-        from: f64,
-        /// Last SWA [deg].
-        #[arg(long, default_value_t = 90.0)]
-        to: f64,
-        /// SWA step [deg].
-        #[arg(long, default_value_t = 5.0)]
-        step: f64,
+        /// The angles.
+        #[command(flatten)]
+        range: WideRange,
         /// One SWA [deg] only (with --json: the posture, the torques and every muscle in full).
         #[arg(long)]
         swa: Option<f64>,
@@ -249,15 +237,9 @@ pub enum Command {
     /// The thesis's stiffness estimate (ch. 4 §4.1, eq. 42–45): per joint the secant M_j/φ_j and tangent ∂M_j/∂φ_j along the sweep, eq. 43 at the wheel, and the linearised c_arm with the same joint stiffness, as CSV.
     #[command(name = "thesis-stiffness", allow_negative_numbers = true, after_help = EXIT_STATUS)]
     ThesisStiffness {
-        /// First SWA [deg].
-        #[arg(long, default_value_t = -90.0)]
-        from: f64,
-        /// Last SWA [deg].
-        #[arg(long, default_value_t = 90.0)]
-        to: f64,
-        /// SWA step [deg].
-        #[arg(long, default_value_t = 5.0)]
-        step: f64,
+        /// The angles.
+        #[command(flatten)]
+        range: WideRange,
         /// The parameters.
         #[command(flatten)]
         params: ParamsArg,
@@ -274,6 +256,28 @@ pub enum Joints {
     Constant,
     /// The muscle model's K = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q and B = Σ bᵢ rᵢ rᵢᵀ at each posture.
     Muscles,
+}
+
+/// The angles of the commands that reach the wheel's limits by default
+/// (`stiffness`, `thesis-stiffness`, `muscles`): −90°…90° in 5°.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct WideRange {
+    /// First SWA [deg].
+    #[arg(long, default_value_t = -90.0)]
+    pub from: f64,
+    /// Last SWA [deg].
+    #[arg(long, default_value_t = 90.0)]
+    pub to: f64,
+    /// SWA step [deg].
+    #[arg(long, default_value_t = 5.0)]
+    pub step: f64,
+}
+
+impl WideRange {
+    /// The grid, checked as [`grid`] checks it.
+    pub fn grid(&self) -> Result<Vec<f64>, Error> {
+        grid(self.from, self.to, self.step)
+    }
 }
 
 /// The muscle model's options (`muscles`, `stiffness --joints muscles`).
