@@ -11,6 +11,11 @@
 //! - `muscles/arm-solve-cold` and `-warm`: the muscles at one held posture
 //!   (`model::muscles::solve`: paths, Hill states, static optimisation, K and B),
 //!   cold and warm-started from the neighbouring angle.
+//! - `muscles/arm-static_opt-cold` and `-warm`: the static optimisation alone
+//!   at that posture (38 muscles about the free joints), and
+//!   `muscles/arm-static_opt-clarabel` the same p = 2 problem as a QP through
+//!   clarabel (interior point, its default tolerances, set-up included), the
+//!   well-kept alternative the crate's own Newton-on-the-dual was measured against.
 //! - `muscles/arm-sweep-without` and `-with`: the thesis sweep −60…60° step 1°
 //!   of postures and static torques (`sweep::sweep_rows`), and the same with the
 //!   muscles at every angle (`model::muscles::sweep`, warm-started).
@@ -124,6 +129,11 @@ fn arm(c: &mut Criterion) {
         let warm = arm_muscles::FREE_JOINTS.map(|j| near.multipliers[j]);
         g.bench_function("arm-static_opt-cold", |b| b.iter(|| black_box(static_optimization(black_box(&problem), &o, None))));
         g.bench_function("arm-static_opt-warm", |b| b.iter(|| black_box(static_optimization(black_box(&problem), &o, Some(&warm)))));
+        let ours = static_optimization(&problem, &o, None).expect("the arm's problem solves");
+        let theirs = clarabel_qp(&r, &act, &pas, &torques);
+        let worst = (0..theirs.len()).map(|i| (theirs[i] - ours.activations[i]).abs()).fold(0.0, f64::max);
+        eprintln!("clarabel at its default tolerances: largest activation difference {worst:.1e}");
+        g.bench_function("arm-static_opt-clarabel", |b| b.iter(|| black_box(clarabel_qp(black_box(&r), &act, &pas, &torques))));
     }
     g.bench_function("arm-solve-cold", |b| b.iter(|| black_box(arm_muscles::solve(&arm, 30.0, black_box(&at.q), &at.tau, &options, None))));
     g.bench_function("arm-solve-warm", |b| {
@@ -133,6 +143,36 @@ fn arm(c: &mut Criterion) {
     g.bench_function("arm-sweep-without", |b| b.iter(|| black_box(sweep_rows(&arm, black_box(&grid), |_| Ok::<(), ()>(())))));
     g.bench_function("arm-sweep-with", |b| b.iter(|| black_box(arm_muscles::sweep(&arm, black_box(&grid), &options))));
     g.finish();
+}
+
+/// min Σ a² s.t. R (a F_act + F_pas) = τ, 0 ≤ a ≤ 1, as clarabel's QP
+/// min ½ aᵀ(2I)a s.t. A a + s = b, s in the zero cone (NJ) × the non-negative cone (2 NM).
+fn clarabel_qp<const NJ: usize, const NM: usize>(r: &[[f64; NM]; NJ], act: &[f64; NM], pas: &[f64; NM], tau: &[f64; NJ]) -> Vec<f64> {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+    let p_mat = CscMatrix::new(NM, NM, (0..=NM).collect(), (0..NM).collect(), vec![2.0; NM]);
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], vec![], vec![]);
+    for i in 0..NM {
+        for j in 0..NJ {
+            if r[j][i] != 0.0 {
+                rowval.push(j);
+                nzval.push(r[j][i] * act[i]);
+            }
+        }
+        rowval.extend([NJ + i, NJ + NM + i]);
+        nzval.extend([1.0, -1.0]);
+        colptr.push(rowval.len());
+    }
+    let a_mat = CscMatrix::new(NJ + 2 * NM, NM, colptr, rowval, nzval);
+    let mut b: Vec<f64> = (0..NJ).map(|j| tau[j] - (0..NM).map(|i| r[j][i] * pas[i]).sum::<f64>()).collect();
+    b.extend(std::iter::repeat_n(1.0, NM));
+    b.extend(std::iter::repeat_n(0.0, NM));
+    let cones = [SupportedConeT::ZeroConeT(NJ), SupportedConeT::NonnegativeConeT(2 * NM)];
+    let settings = DefaultSettings { verbose: false, ..DefaultSettings::default() };
+    let mut solver = DefaultSolver::new(&p_mat, &vec![0.0; NM], &a_mat, &b, &cones, settings).expect("clarabel set-up");
+    solver.solve();
+    assert_eq!(solver.solution.status, SolverStatus::Solved);
+    solver.solution.x.clone()
 }
 
 criterion_group!(benches, bench, arm);

@@ -3,6 +3,7 @@
 pub mod blocks;
 pub mod cholesky;
 pub mod dynamics;
+pub mod equilibrium;
 pub mod inverse;
 pub mod linearize;
 pub mod lu;

@@ -8,5 +8,6 @@ pub mod impedance;
 pub mod muscles;
 pub mod params;
 pub mod posture;
+pub mod redundant;
 pub mod statics;
 pub mod wheel;
