@@ -21,7 +21,8 @@
 //!             [ C(q, u)          ]                 [ (C_q)_f     0    ]
 //! ```
 //!
-//! solved by [`newton`] on the (NF + NC)-square system, with the exact
+//! solved by [`newton`](crate::newton::newton) on the (NF + NC)-square system (each torque row divided
+//! by max(1, K_ii) so that stiff joints converge to their rounding floor), with the exact
 //! Hessian of the Lagrangian H = K − K_g − Σ F_k · ∂²p_k/∂q² + Σ λ_i ∂²C_i/∂q²
 //! (K_g = ∂Q_g/∂q from [`Potential::gravity_stiffness`]). The second
 //! derivatives of the points and constraints come from the convective kernels
@@ -166,6 +167,14 @@ where
         std::array::from_fn(|k| if k < NF { q[self.free[k]] } else { lambda[k - NF] })
     }
 
+    /// The scale a torque row of coordinate `i` is divided by, max(1, K_ii) in
+    /// N·m/rad: a stiff joint's residual is measured in radians of its spring,
+    /// since its rounding floor is K_ii times the ulp of q (a soft joint's
+    /// stays in N·m). The equations and their solution do not change.
+    fn row_scale(&self, i: usize) -> f64 {
+        self.energy.springs.stiffness[i][i].max(1.0)
+    }
+
     /// The Hessian of the Lagrangian over the free coordinates, H_ff (NF × NF):
     /// K − K_g plus the second-order parts of the constraint forces and the loads.
     pub fn hessian(&self, q: &[f64; NQ], lambda: &[f64; NC]) -> [[f64; NF]; NF] {
@@ -213,10 +222,13 @@ where
         let h = self.hessian(&q, &lambda);
         *j = [[0.0; NK]; NK];
         for (a, &ia) in self.free.iter().enumerate() {
-            r[a] = g[ia] + (0..NC).map(|i| c_q[i][ia] * lambda[i]).sum::<f64>();
-            j[a][..NF].copy_from_slice(&h[a]);
+            let w = 1.0 / self.row_scale(ia);
+            r[a] = w * (g[ia] + (0..NC).map(|i| c_q[i][ia] * lambda[i]).sum::<f64>());
+            for b in 0..NF {
+                j[a][b] = w * h[a][b];
+            }
             for i in 0..NC {
-                j[a][NF + i] = c_q[i][ia];
+                j[a][NF + i] = w * c_q[i][ia];
                 j[NF + i][a] = c_q[i][ia];
             }
         }
@@ -306,6 +318,11 @@ where
     let mut x: [f64; NK] = sys.unknowns(q, lambda);
     let mut j = [[0.0; NK]; NK];
     let info = newton_with_jacobian(&sys, &mut x, opts, &mut j)?;
+    // Undo the rows' scaling: the inertia is that of the symmetric KKT matrix.
+    for (a, &ia) in free.iter().enumerate() {
+        let scale = sys.row_scale(ia);
+        j[a].iter_mut().for_each(|v| *v *= scale);
+    }
     minimum_check(&j, NF)?;
     *q = sys.configuration(&x);
     *lambda = std::array::from_fn(|i| x[NF + i]);

@@ -79,6 +79,13 @@ pub enum LinearizeError {
         /// Smallest over largest LU pivot.
         pivot_ratio: f64,
     },
+    /// The reduced stiffness of a system with more than one degree of freedom
+    /// is not positive definite: no static shape follows a torque at the
+    /// coordinate (the posture is unstable or indifferent in some motion).
+    #[error(
+        "the stiffness on the constraints' null space is not positive definite: the posture is unstable or indifferent in a motion the wheel does not fix"
+    )]
+    NotPositive,
     /// The equations of motion could not be solved there.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
@@ -149,4 +156,194 @@ pub fn linearize<S: Dae<N, M>, const N: usize, const M: usize>(
         lambda,
         residual_acceleration,
     })
+}
+
+/// Linearises `sys` at (t, z₀, ż = 0) as felt at coordinate `s` when the
+/// constraints leave d = N − M ≥ 1 degrees of freedom: the static
+/// (Guyan) condensation onto s.
+///
+/// With V an orthonormal basis of the null space of Φ_z (from its SVD), the
+/// reduced matrices are M_r = Vᵀ M V, B_r = −Vᵀ (∂f/∂ż) V and
+/// K_r = −Vᵀ (∂f/∂z) V − λ₀ᵀ Φ_zz(V, V) (symmetrised; Φ_zz(a, b) by
+/// polarisation of γ). The other d − 1 motions follow the wheel
+/// quasi-statically: the static mode w is the null-space motion with w_s = 1
+/// that minimises wᵀ K w, i.e. the constrained deflection under a torque at s
+/// alone (Guyan 1965, "Reduction of stiffness and mass matrices", AIAA J.
+/// 3(2):380), and
+///
+/// ```text
+/// J = wᵀ M w        b = wᵀ B w        c = wᵀ K w = 1 / (e_sᵀ V K_r⁻¹ Vᵀ e_s)
+/// ```
+///
+/// c is exact for the static stiffness felt at s; J and b are the inertia and
+/// damping of that shape (exact when d = 1, where w is the null vector of
+/// [`linearize`] and the two agree; an approximation of the lowest mode
+/// otherwise). K_r must be positive definite for a static mode to exist.
+pub fn condense<S: Dae<N, M>, const N: usize, const M: usize>(
+    sys: &S,
+    t: f64,
+    z0: &[f64; N],
+    s: usize,
+    step: f64,
+) -> Result<Reduced<N, M>, LinearizeError> {
+    if N <= M {
+        return Err(LinearizeError::NotOneDof { n: N, m: M, want: N.saturating_sub(1) });
+    }
+    if s >= N {
+        return Err(LinearizeError::Coordinate(s));
+    }
+    let d = N - M;
+    let mut terms = Terms::default();
+    let zero = [0.0; N];
+    sys.terms(t, z0, &zero, &mut terms);
+    let motion = accelerations(t, &terms)?;
+    let lambda = motion.lambda;
+    // The null space of Φ_z: the last d right singular vectors (the full V of Φ_zᵀ Φ_z's eigenvectors).
+    let jac = nalgebra::DMatrix::from_fn(M, N, |r, c| terms.jac[r][c]);
+    let gram = jac.transpose() * &jac;
+    let eig = nalgebra::SymmetricEigen::new(gram);
+    let mut order: Vec<usize> = (0..N).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let largest = eig.eigenvalues[order[N - 1]].max(f64::MIN_POSITIVE);
+    // The d-th smallest must be zero and the (d+1)-th not: Φ_z has full rank M.
+    let rank_gap = eig.eigenvalues[order[d]] / largest;
+    if rank_gap < 1e-13 {
+        return Err(LinearizeError::Singular { coordinate: s, pivot_ratio: rank_gap.max(0.0).sqrt() });
+    }
+    let basis: Vec<[f64; N]> = order[..d].iter().map(|&k| std::array::from_fn(|i| eig.eigenvectors[(i, k)])).collect();
+    let dot = |a: &[f64; N], b: &[f64; N]| -> f64 { (0..N).map(|i| a[i] * b[i]).sum() };
+    let mat = |m: &[[f64; N]; N], a: &[f64; N], b: &[f64; N]| -> f64 { (0..N).map(|i| a[i] * dot(&m[i], b)).sum() };
+
+    // Directional derivatives of f along each basis vector, in z and in ż.
+    let scale = step;
+    let (mut plus, mut minus) = (Terms::default(), Terms::default());
+    let mut fz = Vec::with_capacity(d);
+    let mut fzd = Vec::with_capacity(d);
+    for v in &basis {
+        let vd: [f64; N] = v.map(|x| x * scale);
+        sys.terms(t, z0, &vd, &mut plus);
+        sys.terms(t, z0, &vd.map(|x| -x), &mut minus);
+        fzd.push(std::array::from_fn::<f64, N, _>(|i| (plus.force[i] - minus.force[i]) / (2.0 * scale)));
+        let zp: [f64; N] = std::array::from_fn(|i| z0[i] + vd[i]);
+        let zm: [f64; N] = std::array::from_fn(|i| z0[i] - vd[i]);
+        sys.terms(t, &zp, &zero, &mut plus);
+        sys.terms(t, &zm, &zero, &mut minus);
+        fz.push(std::array::from_fn::<f64, N, _>(|i| (plus.force[i] - minus.force[i]) / (2.0 * scale)));
+    }
+    // λ₀ᵀ Φ_zz(a, b) = −λ₀ᵀ (γ(a, b) − γ₀) by polarisation: γ(ż) − γ₀ = −Φ_zz(ż, ż) at rest in the inputs.
+    let gamma_at = |zd: &[f64; N]| -> f64 {
+        let mut at = Terms::default();
+        sys.terms(t, z0, zd, &mut at);
+        (0..M).map(|r| lambda[r] * (at.gamma[r] - terms.gamma[r])).sum()
+    };
+    let diag: Vec<f64> = basis.iter().map(|v| gamma_at(v)).collect();
+    let (mut mr, mut br, mut kr, mut kpre) = (vec![vec![0.0; d]; d], vec![vec![0.0; d]; d], vec![vec![0.0; d]; d], vec![vec![0.0; d]; d]);
+    for a in 0..d {
+        for b in a..d {
+            let lg = if a == b {
+                diag[a]
+            } else {
+                let sum: [f64; N] = std::array::from_fn(|i| basis[a][i] + basis[b][i]);
+                0.5 * (gamma_at(&sum) - diag[a] - diag[b])
+            };
+            mr[a][b] = mat(&terms.mass, &basis[a], &basis[b]);
+            br[a][b] = -0.5 * (dot(&basis[a], &fzd[b]) + dot(&basis[b], &fzd[a]));
+            kpre[a][b] = -lg;
+            kr[a][b] = -0.5 * (dot(&basis[a], &fz[b]) + dot(&basis[b], &fz[a])) + kpre[a][b];
+            for m in [&mut mr, &mut br, &mut kr, &mut kpre] {
+                m[b][a] = m[a][b];
+            }
+        }
+    }
+    // The static mode: η = K_r⁻¹ Vᵀ e_s scaled so that w_s = (V η)_s = 1.
+    let k = nalgebra::DMatrix::from_fn(d, d, |a, b| kr[a][b]);
+    let chol = nalgebra::Cholesky::new(k).ok_or(LinearizeError::NotPositive)?;
+    let rhs = nalgebra::DVector::from_fn(d, |a, _| basis[a][s]);
+    let eta = chol.solve(&rhs);
+    let ws: f64 = (0..d).map(|a| basis[a][s] * eta[a]).sum();
+    if ws.abs() < 1e-13 {
+        return Err(LinearizeError::Singular { coordinate: s, pivot_ratio: ws.abs() });
+    }
+    let eta: Vec<f64> = eta.iter().map(|e| e / ws).collect();
+    let quad = |m: &Vec<Vec<f64>>| -> f64 { (0..d).map(|a| eta[a] * (0..d).map(|b| m[a][b] * eta[b]).sum::<f64>()).sum() };
+    let mode: [f64; N] = std::array::from_fn(|i| (0..d).map(|a| basis[a][i] * eta[a]).sum());
+    Ok(Reduced {
+        mode,
+        inertia: quad(&mr),
+        damping: quad(&br),
+        stiffness: quad(&kr),
+        preload_stiffness: quad(&kpre),
+        lambda,
+        residual_acceleration: motion.zdd.iter().fold(0.0f64, |a, x| a.max(x.abs())),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three masses on a line: z₀ on a spring k₁ and damper b₁ to the ground,
+    /// z₁ on a spring k₂ to z₀, z₂ tied to z₁ by the constraint z₂ − z₁ = 0
+    /// (N = 3, M = 1, two degrees of freedom), with a preload P through a
+    /// constraint that is linear, so its geometric term vanishes.
+    struct Chain {
+        m: [f64; 3],
+        k: [f64; 2],
+        b1: f64,
+    }
+
+    impl Dae<3, 1> for Chain {
+        fn terms(&self, _: f64, z: &[f64; 3], zd: &[f64; 3], out: &mut Terms<3, 1>) {
+            out.mass = [[self.m[0], 0.0, 0.0], [0.0, self.m[1], 0.0], [0.0, 0.0, self.m[2]]];
+            let stretch = z[1] - z[0];
+            out.force = [-self.k[0] * z[0] - self.b1 * zd[0] + self.k[1] * stretch, -self.k[1] * stretch, 0.0];
+            out.phi = [z[2] - z[1]];
+            out.jac = [[0.0, -1.0, 1.0]];
+            out.phi_t = [0.0];
+            out.gamma = [0.0];
+        }
+    }
+
+    /// The wheel-like coordinate z₀ feels k₁ alone (the rest follows it
+    /// without force), the inertia of all three masses and the damper b₁.
+    #[test]
+    fn the_static_condensation_of_a_chain_is_its_closed_form() {
+        let sys = Chain { m: [1.0, 2.0, 0.5], k: [300.0, 50.0], b1: 4.0 };
+        let r = condense(&sys, 0.0, &[0.0; 3], 0, 1e-6).unwrap();
+        assert!((r.stiffness - 300.0).abs() < 1e-8, "{r:?}");
+        assert!((r.inertia - 3.5).abs() < 1e-12, "{r:?}");
+        assert!((r.damping - 4.0).abs() < 1e-8, "{r:?}");
+        assert!((r.mode[0] - 1.0).abs() < 1e-15 && (r.mode[1] - 1.0).abs() < 1e-12 && (r.mode[2] - 1.0).abs() < 1e-12, "{:?}", r.mode);
+        // Felt at z₁ instead, the chain is k₁ and k₂ in series.
+        let r1 = condense(&sys, 0.0, &[0.0; 3], 1, 1e-6).unwrap();
+        let series = 1.0 / (1.0 / 300.0 + 1.0 / 50.0);
+        assert!((r1.stiffness - series).abs() < 1e-8, "{} vs {series}", r1.stiffness);
+    }
+
+    /// With one degree of freedom the condensation is the null-vector linearisation.
+    #[test]
+    fn with_one_degree_of_freedom_it_is_the_linearisation() {
+        struct Tied(Chain);
+        impl Dae<3, 2> for Tied {
+            fn terms(&self, t: f64, z: &[f64; 3], zd: &[f64; 3], out: &mut Terms<3, 2>) {
+                let mut one = Terms::<3, 1>::default();
+                self.0.terms(t, z, zd, &mut one);
+                out.mass = one.mass;
+                out.force = one.force;
+                // z₁ = 2 z₀ besides z₂ = z₁.
+                out.phi = [one.phi[0], z[1] - 2.0 * z[0]];
+                out.jac = [one.jac[0], [-2.0, 1.0, 0.0]];
+                out.phi_t = [0.0; 2];
+                out.gamma = [0.0; 2];
+            }
+        }
+        let sys = Tied(Chain { m: [1.0, 2.0, 0.5], k: [300.0, 50.0], b1: 4.0 });
+        let a = linearize(&sys, 0.0, &[0.0; 3], 0, 1e-6).unwrap();
+        let b = condense(&sys, 0.0, &[0.0; 3], 0, 1e-6).unwrap();
+        for (x, y) in [(a.stiffness, b.stiffness), (a.inertia, b.inertia), (a.damping, b.damping)] {
+            assert!((x - y).abs() <= 1e-10 * x.abs(), "{x} vs {y}");
+        }
+        // J = m₀ + 4 (m₁ + m₂), c = k₁ + k₂ (2 − 1)².
+        assert!((a.inertia - 11.0).abs() < 1e-12 && (a.stiffness - 350.0).abs() < 1e-8, "{a:?}");
+    }
 }

@@ -13,13 +13,13 @@
 use std::ops::ControlFlow;
 
 use solver::dynamics::{DynamicsError, Integrator, RunOptions, RunReport, simulate};
-use solver::linearize::{LinearizeError, linearize};
+use solver::linearize::{LinearizeError, Reduced, condense, linearize};
 use solver::model::StaticsData;
 use solver::multibody::{Dof, Loads, Multibody};
 
 use crate::model::generated::{self as arm, NC, NQ, NU, NX, q, u};
 use crate::model::impedance::{Impedance, ImpedanceError, ImpedanceSourceError};
-use crate::model::posture::{Arm, PostureError};
+use crate::model::posture::{Arm, FREE, PostureError};
 use crate::model::statics::{driver_torque, statics_with_torque};
 
 /// The state: the six free arm coordinates, then the wheel.
@@ -34,6 +34,21 @@ pub const DOFS: [Dof; 7] = [
 ];
 /// Where θ is in the state: after the six arm coordinates.
 pub const WHEEL: usize = 6;
+/// The state of the arm with free shoulder abductions (issue 14): all eight
+/// coordinates in q order, then the wheel.
+pub const DOFS_FREE_ABDUCTION: [Dof; 9] = [
+    Dof::Coordinate(q::ALPHA1),
+    Dof::Coordinate(q::ALPHA4),
+    Dof::Coordinate(q::BETA1),
+    Dof::Coordinate(q::BETA2),
+    Dof::Coordinate(q::BETA3),
+    Dof::Coordinate(q::BETA4),
+    Dof::Coordinate(q::GAMMA2),
+    Dof::Coordinate(q::GAMMA3),
+    Dof::Input(u::THETA),
+];
+/// Where θ is in that state.
+pub const WHEEL_FREE_ABDUCTION: usize = 8;
 /// The rig's wheel inertia J_str [kg·m²] (thesis §3.2, spec §7).
 pub const J_STR: f64 = 0.03;
 /// The rig's wheel damping b_str [N·m·s/rad] (thesis §3.2, spec §7).
@@ -218,8 +233,11 @@ pub struct Admittance {
     pub f_n: f64,
     /// The damping ratio b_tot / (2 √(c_arm J_tot)).
     pub zeta: f64,
-    /// ∂q/∂θ of the free coordinates.
+    /// ∂q/∂θ of the six free coordinates of the eight-hinge arm (the order of [`DOFS`]).
     pub mode: [f64; 6],
+    /// ∂q/∂θ of all NQ coordinates (zero for locked ones): for a redundant
+    /// arm, the static mode the other joints follow the wheel in.
+    pub joint_mode: [f64; NQ],
 }
 
 impl Admittance {
@@ -312,10 +330,37 @@ impl Rig {
         let (sys, z0) = self.system_at(arm, eq, Excitation::None)?;
         let r = linearize(&sys, 0.0, &z0, WHEEL, 1e-6)?;
         let mode: [f64; 6] = std::array::from_fn(|k| r.mode[k]);
-        let c_joints = self.impedance.stiffness_along(&joint_mode(&mode));
+        Ok(self.admittance_of(&r, mode, joint_mode(&mode)))
+    }
+
+    /// The linearised arm with free shoulder abductions (issue 14) about an
+    /// equilibrium `eq` of it ([`crate::model::redundant::free_abduction`]
+    /// gives q₀, spec §5 τ₀): the eight coordinates and the wheel, six hand
+    /// constraints, three degrees of freedom condensed onto the wheel
+    /// ([`solver::linearize::condense`]: the abductions and the rest follow
+    /// the wheel quasi-statically). The rig's impedance must hold the
+    /// abductions too ([`crate::model::redundant::with_abduction`]).
+    pub fn admittance_free_abduction(&self, arm: &Arm, eq: &Equilibrium) -> Result<Admittance, RigError> {
+        self.check()?;
+        let Equilibrium { q0, tau0, m_str } = *eq;
+        let loads =
+            RigLoads { q0, tau0, impedance: self.impedance, wheel_damping: self.wheel_damping, bias: -m_str, excitation: Excitation::None };
+        let theta0 = self.swa_deg.to_radians();
+        let sys = Multibody::new(&arm.model, DOFS_FREE_ABDUCTION, q0, [theta0], [self.wheel_inertia], loads)
+            .map_err(|e| RigError::Setting(format!("the rig's state map does not fit the model: {e}")))?;
+        let z0 = sys.state(&q0, &[theta0]);
+        let r = condense(&sys, 0.0, &z0, WHEEL_FREE_ABDUCTION, 1e-6)?;
+        let joint: [f64; NQ] = std::array::from_fn(|k| r.mode[k]);
+        let mode = FREE.map(|i| joint[i]);
+        Ok(self.admittance_of(&r, mode, joint))
+    }
+
+    /// The admittance of a reduced model whose last state entry is the wheel.
+    fn admittance_of<const N: usize, const M: usize>(&self, r: &Reduced<N, M>, mode: [f64; 6], joint_mode: [f64; NQ]) -> Admittance {
+        let c_joints = self.impedance.stiffness_along(&joint_mode);
         let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
         let f_n = if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN };
-        Ok(Admittance {
+        Admittance {
             swa_deg: self.swa_deg,
             j_arm: j_tot - self.wheel_inertia,
             b_arm: b_tot - self.wheel_damping,
@@ -328,7 +373,8 @@ impl Rig {
             f_n,
             zeta: b_tot / (2.0 * (c * j_tot).sqrt()),
             mode,
-        })
+            joint_mode,
+        }
     }
 }
 

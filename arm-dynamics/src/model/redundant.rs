@@ -32,7 +32,7 @@ use solver::equilibrium::{EquilibriumModel, Path, PathError, PathState, PointFor
 use solver::posture::BranchTest;
 
 use crate::model::generated::{NPX, NQ, point, q};
-use crate::model::impedance::DEFAULT_STIFFNESS;
+use crate::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS, Impedance};
 use crate::model::params::Params;
 use crate::model::posture::{Arm, FREE, PostureError, natural_branch};
 use crate::model::statics::driver_torque;
@@ -71,15 +71,15 @@ impl<'a, M, const NQ: usize, const NPX: usize, const NF: usize> Redundant<'a, M,
 where
     M: EquilibriumModel<NQ, 1, 6, NPX>,
 {
-    /// Springs of diagonal stiffness `k` about `rest`, holding it against
+    /// Springs of stiffness `k` (symmetric) about `rest`, holding it against
     /// gravity (τ_r = −Q_g(q_r)) under [`PostureLaw::Equilibrium`], free of
     /// torque under [`PostureLaw::Rest`].
-    pub fn springs_about(model: &M, k: &[f64; NQ], rest: [f64; NQ], law: PostureLaw) -> Springs<NQ> {
+    pub fn springs_about(model: &M, k: &[[f64; NQ]; NQ], rest: [f64; NQ], law: PostureLaw) -> Springs<NQ> {
         let mut qg = [0.0; NQ];
         if law == PostureLaw::Equilibrium {
             model.generalized_gravity(&rest, &mut qg);
         }
-        Springs::diagonal(k, rest, qg.map(|v| -v))
+        Springs { stiffness: *k, rest, rest_torque: qg.map(|v| -v) }
     }
 
     /// The hand loads of spec §5 at wheel angle θ (rad), F = −(M_str / 2 r_sw) t̂,
@@ -152,36 +152,49 @@ fn at_degrees(e: PathError, deg: f64) -> PathError {
 /// not a fit.
 pub const ABDUCTION_STIFFNESS: f64 = DEFAULT_STIFFNESS[0];
 
-/// The eight-hinge model's joint springs in q order: α1, α4 [`ABDUCTION_STIFFNESS`],
-/// β1, β4 shoulder flexion, β2, β3 elbow, γ2, γ3 humeral rotation ([`DEFAULT_STIFFNESS`]).
-pub fn eight_hinge_stiffness() -> [f64; NQ] {
-    let [shoulder, rotation, elbow] = DEFAULT_STIFFNESS;
-    let mut k = [0.0; NQ];
-    (k[q::ALPHA1], k[q::ALPHA4]) = (ABDUCTION_STIFFNESS, ABDUCTION_STIFFNESS);
-    (k[q::BETA1], k[q::BETA4], k[q::BETA2], k[q::BETA3]) = (shoulder, shoulder, elbow, elbow);
-    (k[q::GAMMA2], k[q::GAMMA3]) = (rotation, rotation);
-    k
+/// The damping of the free abductions [N·m·s/rad]: that of shoulder flexion
+/// ([`DEFAULT_DAMPING`]), the same assumption as [`ABDUCTION_STIFFNESS`].
+pub const ABDUCTION_DAMPING: f64 = DEFAULT_DAMPING[0];
+
+/// The default joint impedance with the abductions' springs and dampers
+/// added ([`ABDUCTION_STIFFNESS`], [`ABDUCTION_DAMPING`]) where `impedance`
+/// has none: the impedance of the free-abduction arm.
+pub fn with_abduction(mut impedance: Impedance) -> Impedance {
+    for a in [q::ALPHA1, q::ALPHA4] {
+        if impedance.stiffness[a][a] == 0.0 {
+            impedance.stiffness[a][a] = ABDUCTION_STIFFNESS;
+        }
+        if impedance.damping[a][a] == 0.0 {
+            impedance.damping[a][a] = ABDUCTION_DAMPING;
+        }
+    }
+    impedance
+}
+
+/// The eight-hinge model's joint springs: [`with_abduction`] of the default impedance.
+pub fn eight_hinge_stiffness() -> [[f64; NQ]; NQ] {
+    with_abduction(Impedance::default()).stiffness
 }
 
 /// Every coordinate of the eight-hinge model: the abductions free.
 pub const ALL: [usize; NQ] = [q::ALPHA1, q::ALPHA4, q::BETA1, q::BETA2, q::BETA3, q::BETA4, q::GAMMA2, q::GAMMA3];
 
 /// The eight-hinge arm with free shoulder abductions (variant b): its
-/// equilibria on the grid `swa_deg` under `law`, with the springs `k` (q order).
-pub fn free_abduction(arm: &Arm, k: &[f64; NQ], law: PostureLaw, swa_deg: &[f64]) -> Result<Vec<Found<NQ>>, PostureError> {
+/// equilibria on the grid `swa_deg` under `law`, with the springs `k` (NQ × NQ, q order).
+pub fn free_abduction(arm: &Arm, k: &[[f64; NQ]; NQ], law: PostureLaw, swa_deg: &[f64]) -> Result<Vec<Found<NQ>>, PostureError> {
     eight_hinge::<NQ, 14>(arm, k, law, swa_deg, ALL)
 }
 
 /// The same model with the abductions locked, through the same equilibrium
 /// solver (NF = NC: the constraints fix the posture; the test that the
 /// redundant path reproduces the eight-hinge one).
-pub fn locked_abduction(arm: &Arm, k: &[f64; NQ], law: PostureLaw, swa_deg: &[f64]) -> Result<Vec<Found<NQ>>, PostureError> {
+pub fn locked_abduction(arm: &Arm, k: &[[f64; NQ]; NQ], law: PostureLaw, swa_deg: &[f64]) -> Result<Vec<Found<NQ>>, PostureError> {
     eight_hinge::<6, 12>(arm, k, law, swa_deg, FREE)
 }
 
 fn eight_hinge<const NF: usize, const NK: usize>(
     arm: &Arm,
-    k: &[f64; NQ],
+    k: &[[f64; NQ]; NQ],
     law: PostureLaw,
     swa_deg: &[f64],
     free: [usize; NF],
