@@ -389,6 +389,37 @@ fn stiffness_joints_constant_is_the_default_and_muscles_give_their_own() {
     assert_eq!(status(&bad), 1, "{}", stderr(&bad));
 }
 
+/// `stiffness --model free-abduction`: the same columns, every angle of the
+/// thesis's range reached, the same arm as the eight-hinge one at SWA 0 to
+/// within the abductions' own compliance, softer at the wheel at 90°; the
+/// rest law runs too; the muscles are refused with the reason.
+#[test]
+fn stiffness_model_free_abduction_condenses_the_free_shoulders() {
+    let eight = run(&["stiffness", "--from", "0", "--to", "90", "--step", "45"]);
+    let free = run(&["stiffness", "--from", "0", "--to", "90", "--step", "45", "--model", "free-abduction"]);
+    assert_eq!(status(&free), 0, "{}", stderr(&free));
+    let (e, f) = (stdout(&eight), stdout(&free));
+    assert_eq!(e.lines().next(), f.lines().next(), "the same header");
+    let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect() };
+    let (e, f) = (rows(&e), rows(&f));
+    assert_eq!(f.len(), 9);
+    for (a, b) in e.iter().zip(&f) {
+        assert_eq!((a[0], a[2]), (b[0], b[2]));
+        let (c8, c) = (a[5], b[5]);
+        if b[2] == 0.0 {
+            assert!((c - c8).abs() < 0.01 * c8 && c < c8, "SWA 0: {c} vs {c8}");
+        }
+        if b[2] == 90.0 {
+            assert!(c < 0.7 * c8, "SWA 90: c_arm {c} free vs {c8} locked");
+        }
+    }
+    let rest = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45", "--model", "free-abduction", "--posture-law", "rest"]);
+    assert_eq!(status(&rest), 0, "{}", stderr(&rest));
+    let muscles = run(&["stiffness", "--model", "free-abduction", "--joints", "muscles"]);
+    assert_eq!(status(&muscles), 1, "{}", stderr(&muscles));
+    assert!(stderr(&muscles).contains("--joints constant"), "{}", stderr(&muscles));
+}
+
 /// `thesis-stiffness`: the documented columns, one row per setting and angle,
 /// no NaN anywhere, an empty cell only for a K that is not reported, and
 /// c_joints (the rig's, K = diag(K_tangent)) equal to c_thesis_defined.

@@ -5,7 +5,7 @@
 use std::process::ExitCode;
 use std::time::Instant;
 
-use arm_dynamics::cli::args::{self, Command};
+use arm_dynamics::cli::args::{self, Command, Joints, ModelName};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
@@ -78,10 +78,22 @@ fn run(command: Command) -> Result<(), Error> {
             let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
             Target::Stdout.text(&report::fits(&results, &written))
         }
-        Command::Stiffness { range, rig: rig_args, joints, muscles, params, out } => {
+        Command::Stiffness { range, rig: rig_args, model, joints, muscles, params, out } => {
             let (p, grid, rig) = (params.load()?, range.grid()?, rig_args.rig(0.0)?);
-            let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
-            let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
+            let rows = match model.model {
+                ModelName::EightHinge => {
+                    let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
+                    stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0))
+                }
+                ModelName::FreeAbduction if joints == Joints::Constant => {
+                    stiffness::table_free_abduction(&p, &rig, &grid, model.posture_law.law())
+                }
+                ModelName::FreeAbduction => {
+                    return Err(Error::Value(
+                        "--model free-abduction takes --joints constant: the muscle model's stiffness is not yet coupled to the redundant posture law (its springs set the posture); drop --joints muscles or use --model eight-hinge".into(),
+                    ));
+                }
+            };
             let target = Target::new(out.as_deref());
             target
                 .csv(stiffness::HEADER, |w| rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>))?;

@@ -26,6 +26,7 @@ use crate::model::impedance::{Constant, Impedance, ImpedanceSourceError, JointIm
 use crate::model::muscles::{self, MuscleFailure, MuscleOptions};
 use crate::model::params::Params;
 use crate::model::posture::Arm;
+use crate::model::redundant::PostureLaw;
 use solver::dynamics::Integrator;
 
 /// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
@@ -199,6 +200,9 @@ pub enum Command {
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
+        /// Which arm model, and how its posture is chosen.
+        #[command(flatten)]
+        model: ModelArgs,
         /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's K and B from static optimisation at each posture).
         #[arg(long, default_value = "constant")]
         joints: Joints,
@@ -256,6 +260,49 @@ pub enum Joints {
     Constant,
     /// The muscle model's K = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q and B = Σ bᵢ rᵢ rᵢᵀ at each posture.
     Muscles,
+}
+
+/// The arm models (issue 14).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelName {
+    /// The thesis's five bodies and eight hinges, the shoulder abductions locked (the default).
+    #[default]
+    EightHinge,
+    /// The same bodies with the shoulder abductions α1, α4 free, each on a
+    /// joint spring (`model::redundant`): the posture from the static
+    /// equilibrium, the admittance condensed onto the wheel.
+    FreeAbduction,
+}
+
+/// How a redundant model's posture is chosen (`--posture-law`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum LawName {
+    /// The static equilibrium of the joint springs about the rest posture, gravity and the hand loads (the default).
+    #[default]
+    Equilibrium,
+    /// The least spring-weighted deviation from the rest posture, without gravity or loads.
+    Rest,
+}
+
+impl LawName {
+    /// The law of `model::redundant`.
+    pub fn law(self) -> PostureLaw {
+        match self {
+            LawName::Equilibrium => PostureLaw::Equilibrium,
+            LawName::Rest => PostureLaw::Rest,
+        }
+    }
+}
+
+/// The model and its posture law.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct ModelArgs {
+    /// The arm model: eight-hinge (the thesis's, the default) or free-abduction (the shoulder abductions on springs).
+    #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
+    pub model: ModelName,
+    /// How a redundant model (not eight-hinge) chooses its posture on the rim.
+    #[arg(long, value_enum, default_value_t = LawName::Equilibrium)]
+    pub posture_law: LawName,
 }
 
 /// The angles of the commands that reach the wheel's limits by default

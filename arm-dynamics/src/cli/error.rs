@@ -143,7 +143,9 @@ impl Error {
 fn rig(e: &RigError) -> Kind {
     match e {
         RigError::Impedance(_) | RigError::Setting(_) | RigError::Dynamics(DynamicsError::Options(_)) => Kind::Input,
-        RigError::Posture(_) | RigError::Dynamics(_) | RigError::Linearize(_) | RigError::ImpedanceSource(_) => Kind::Computation,
+        RigError::Posture(_) | RigError::Equilibrium(_) | RigError::Dynamics(_) | RigError::Linearize(_) | RigError::ImpedanceSource(_) => {
+            Kind::Computation
+        }
     }
 }
 

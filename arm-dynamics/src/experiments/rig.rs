@@ -13,6 +13,7 @@
 use std::ops::ControlFlow;
 
 use solver::dynamics::{DynamicsError, Integrator, RunOptions, RunReport, simulate};
+use solver::equilibrium::PathError;
 use solver::linearize::{LinearizeError, Reduced, condense, linearize};
 use solver::model::StaticsData;
 use solver::multibody::{Dof, Loads, Multibody};
@@ -189,6 +190,9 @@ pub enum RigError {
     /// No static posture at the rig's angle.
     #[error("no static posture at the rig's angle: {0}")]
     Posture(#[from] PostureError),
+    /// No equilibrium posture of a redundant arm at the rig's angle.
+    #[error("no equilibrium posture at the rig's angle: {0}")]
+    Equilibrium(#[from] PathError),
     /// A bad impedance.
     #[error(transparent)]
     Impedance(#[from] ImpedanceError),

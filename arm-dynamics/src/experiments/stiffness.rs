@@ -3,11 +3,15 @@
 //! observation (the eigenfrequency drops with SWA, above all from 45° to 90°;
 //! thesis ch. 4 §4.4, figure 15).
 
-use crate::experiments::rig::{Admittance, Rig, RigError};
+use solver::model::StaticsData;
+
+use crate::experiments::rig::{Admittance, Equilibrium, Preload, Rig, RigError};
 use crate::experiments::study::SETTINGS;
 use crate::model::impedance::{Constant, JointImpedance};
 use crate::model::params::Params;
 use crate::model::posture::Arm;
+use crate::model::redundant::{PostureLaw, free_abduction, with_abduction};
+use crate::model::statics::{driver_torque, statics_with_torque};
 
 /// The CSV header of the stiffness table.
 pub const HEADER: &str = "alpha1_deg,alpha4_deg,swa_deg,j_arm,b_arm,c_arm,c_joints,c_gravity,c_preload,f_n_hz,zeta";
@@ -57,6 +61,39 @@ pub fn table_with(params: &Params, rig: &Rig, grid_deg: &[f64], mut impedance: i
             let admittance = r.equilibrium(&arm).and_then(|eq| {
                 let at = Rig { impedance: impedance.at(&arm, swa, &eq.q0, &eq.tau0)?, ..r };
                 at.admittance_at(&arm, &eq)
+            });
+            rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
+        }
+    }
+    rows
+}
+
+/// [`table`] for the arm with free shoulder abductions (issue 14): per
+/// setting (the rest posture's α), the equilibrium postures along the grid
+/// under `law` with the rig's joint springs ([`with_abduction`] of its
+/// impedance), spec §5's τ₀ with the rig's preload there, and the
+/// admittance condensed onto the wheel ([`Rig::admittance_free_abduction`]).
+pub fn table_free_abduction(params: &Params, rig: &Rig, grid_deg: &[f64], law: PostureLaw) -> Vec<Result<StiffnessRow, Failure>> {
+    let impedance = with_abduction(rig.impedance);
+    let mut rows = Vec::new();
+    for setting in SETTINGS {
+        let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
+        let found = match free_abduction(&arm, &impedance.stiffness, law, grid_deg) {
+            Ok(f) => f,
+            Err(e) => {
+                rows.extend(grid_deg.iter().map(|&swa| Err((setting, swa, RigError::Posture(e)))));
+                continue;
+            }
+        };
+        for (&swa, f) in grid_deg.iter().zip(found) {
+            let r = Rig { swa_deg: swa, impedance, ..*rig };
+            let admittance = f.map_err(RigError::from).and_then(|(q0, _)| {
+                let m_str = match rig.preload {
+                    Preload::None => 0.0,
+                    Preload::Profile => driver_torque(&arm.params, swa),
+                };
+                let tau0 = statics_with_torque(&arm.params, &arm.model, &q0, swa, m_str, &mut StaticsData::default()).tau;
+                r.admittance_free_abduction(&arm, &Equilibrium { q0, tau0, m_str })
             });
             rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
         }
