@@ -236,7 +236,7 @@ pub fn condense<S: Dae<N, M>, const N: usize, const M: usize>(
         sys.terms(t, z0, zd, &mut at);
         (0..M).map(|r| lambda[r] * (at.gamma[r] - terms.gamma[r])).sum()
     };
-    let diag: Vec<f64> = basis.iter().map(|v| gamma_at(v)).collect();
+    let diag: Vec<f64> = basis.iter().map(&gamma_at).collect();
     let (mut mr, mut br, mut kr, mut kpre) = (vec![vec![0.0; d]; d], vec![vec![0.0; d]; d], vec![vec![0.0; d]; d], vec![vec![0.0; d]; d]);
     for a in 0..d {
         for b in a..d {
