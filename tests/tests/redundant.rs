@@ -3,6 +3,9 @@
 //! of the angle (a second formulation) and against the eight-hinge arm as
 //! the abductions stiffen.
 
+// Component-wise comparisons read best indexed.
+#![allow(clippy::needless_range_loop)]
+
 use arm_dynamics::experiments::rig::{Equilibrium, Rig};
 use arm_dynamics::model::generated::{Model, NPX, NQ, q};
 use arm_dynamics::model::impedance::Impedance;
