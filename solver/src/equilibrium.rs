@@ -86,7 +86,7 @@ impl<const NQ: usize> Springs<NQ> {
 pub struct PointForce {
     /// The point's index (its coordinates are rows 3·point … 3·point + 2 of the point kernels).
     pub point: usize,
-    /// The force in the world frame [N].
+    /// The force in the world frame \[N\].
     pub force: [f64; 3],
 }
 
