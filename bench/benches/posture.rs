@@ -14,10 +14,19 @@
 //!   postures alone, on one core.
 //! - `sweep/16-parameter-sets`: 16 independent sweeps (drivers of 60…100 kg)
 //!   of 121 angles each, sequentially and on both cores.
+//! - `variants/…` (issue 14), −90°…90° in 5° at α = ∓20°, one core:
+//!   `eight-hinge-postures` and `free-abduction-postures` the posture sweeps
+//!   (the continuation; the equilibrium on the rim with the abductions free),
+//!   `eight-hinge-stiffness` and `free-abduction-stiffness` the stiffness
+//!   tables of the three settings (`stiffness::table`, `table_free_abduction`).
 
 use std::hint::black_box;
 
+use arm_dynamics::experiments::rig::Rig;
+use arm_dynamics::experiments::stiffness::{table, table_free_abduction};
 use arm_dynamics::experiments::study::SETTINGS;
+use arm_dynamics::model::impedance::Impedance;
+use arm_dynamics::model::redundant::{PostureLaw, free_abduction, with_abduction};
 use arm_dynamics::model::generated::{q, u};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
@@ -119,6 +128,22 @@ fn bench(c: &mut Criterion) {
     let drivers: Vec<Arm> = (0..16).map(|k| Arm::new(Params::anthropometric(60.0 + 2.5 * k as f64, 1.77))).collect();
     g.bench_function("16-parameter-sets", |b| b.iter(|| black_box(drivers.iter().map(|a| thesis_sweep(a, &coarse)).sum::<f64>())));
     g.bench_function("16-parameter-sets-2-cores", |b| b.iter(|| black_box(sweep_many(&drivers, |a| thesis_sweep(a, &coarse)))));
+    g.finish();
+
+    let mut g = c.benchmark_group("variants");
+    g.sample_size(10);
+    let wide = grid(-90.0, 90.0, 5.0);
+    let arm = Arm::new(Params::default());
+    let k = with_abduction(Impedance::default()).stiffness;
+    let rig = Rig::default();
+    g.bench_function("eight-hinge-postures", |b| b.iter(|| black_box(posture_sweep(&arm, &wide))));
+    g.bench_function("free-abduction-postures", |b| {
+        b.iter(|| black_box(free_abduction(&arm, &k, PostureLaw::Equilibrium, &wide).expect("the rest posture").len()))
+    });
+    g.bench_function("eight-hinge-stiffness", |b| b.iter(|| black_box(table(&arm.params, &rig, &wide).len())));
+    g.bench_function("free-abduction-stiffness", |b| {
+        b.iter(|| black_box(table_free_abduction(&arm.params, &rig, &wide, PostureLaw::Equilibrium).len()))
+    });
     g.finish();
 }
 
