@@ -389,6 +389,36 @@ fn stiffness_joints_constant_is_the_default_and_muscles_give_their_own() {
     assert_eq!(status(&bad), 1, "{}", stderr(&bad));
 }
 
+/// `sweep --model free-abduction`: the same columns; the abductions move off
+/// their locked values away from SWA 0, while the elbows do not — the elbow
+/// angle is fixed by the shoulder–hand distance alone, which neither model
+/// changes (a closed-form check of the redundant posture).
+#[test]
+fn sweep_model_free_abduction_moves_the_shoulders_not_the_elbows() {
+    let grid = ["--from", "-90", "--to", "90", "--step", "30"];
+    let eight = run(&[&["sweep"][..], &grid].concat());
+    let free = run(&[&["sweep", "--model", "free-abduction"][..], &grid].concat());
+    assert_eq!(status(&free), 0, "{}", stderr(&free));
+    let (e, f) = (stdout(&eight), stdout(&free));
+    assert_eq!(e.lines().next(), f.lines().next(), "the same header");
+    let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect() };
+    let (e, f) = (rows(&e), rows(&f));
+    assert_eq!(e.len(), 7);
+    assert_eq!(f.len(), 7);
+    // Columns: swa_deg, m_str, alpha1, alpha4, beta1, beta2, beta3, …
+    for (a, b) in e.iter().zip(&f) {
+        assert_eq!(a[0], b[0]);
+        for elbow in [5, 6] {
+            assert!((a[elbow] - b[elbow]).abs() < 1e-10, "SWA {}: elbow {} vs {}", a[0], a[elbow], b[elbow]);
+        }
+        if a[0] == 0.0 {
+            assert!((a[2] - b[2]).abs() < 1e-13 && (a[3] - b[3]).abs() < 1e-13);
+        } else {
+            assert!((a[2] - b[2]).abs() > 1e-3 || (a[3] - b[3]).abs() > 1e-3, "SWA {}: the abductions stay locked", a[0]);
+        }
+    }
+}
+
 /// `stiffness --model free-abduction`: the same columns, every angle of the
 /// thesis's range reached, the same arm as the eight-hinge one at SWA 0 to
 /// within the abductions' own compliance, softer at the wheel at 90°; the

@@ -37,7 +37,16 @@ fn run(command: Command) -> Result<(), Error> {
             let value = eval::evaluate(&p, &q, &qd, swa);
             Target::Stdout.text(&(serde_json::to_string_pretty(&value).map_err(|e| Error::Stdout(e.into()))? + "\n"))
         }
-        Command::Sweep { arm, from, to, step, out } => {
+        Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
+            let (arm, grid, target) = (Arm::new(arm.params()?), args::grid(from, to, step)?, Target::new(out.as_deref()));
+            let (rows, missing) = target.write(|w| sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w))?;
+            for (swa, e) in &missing {
+                eprintln!("SWA {swa}°: no equilibrium: {e}");
+            }
+            target.note_rows(rows);
+            Ok(())
+        }
+        Command::Sweep { arm, from, to, step, model: _, out } => {
             let (arm, grid) = (Arm::new(arm.params()?), args::grid(from, to, step)?);
             let (target, progress) = (Target::new(out.as_deref()), Progress::new(grid.len(), 20_000));
             let report = target.write(|w| sweep::write_sweep(&arm, &grid, w, |_| progress.tick()))?;

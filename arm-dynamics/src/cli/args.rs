@@ -70,6 +70,9 @@ pub enum Command {
         /// SWA step [deg].
         #[arg(long, default_value_t = 1.0)]
         step: f64,
+        /// Which arm model, and how its posture is chosen.
+        #[command(flatten)]
+        model: ModelArgs,
         /// Write the CSV here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,

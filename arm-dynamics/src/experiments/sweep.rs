@@ -6,8 +6,12 @@ use std::io::{self, Write};
 use solver::model::StaticsData;
 use solver::sweep::SweepSummary;
 
+use solver::equilibrium::PathError;
+
 use crate::model::generated::NQ;
+use crate::model::impedance::Impedance;
 use crate::model::posture::{Arm, PostureError};
+use crate::model::redundant::{PostureLaw, free_abduction, with_abduction};
 use crate::model::statics::{Statics, statics};
 
 /// The header of spec §8, in order.
@@ -103,6 +107,36 @@ pub fn sweep_rows<E>(arm: &Arm, grid: &[f64], mut sink: impl FnMut(&Row) -> Resu
         Ok(())
     })?;
     Ok(result.map(|summary| SweepReport { summary, unreachable }))
+}
+
+/// [`write_sweep`] for the arm with free shoulder abductions (issue 14): the
+/// same columns (the abductions now move), the posture of each angle the
+/// equilibrium of [`free_abduction`] under `law` with the default joint
+/// springs ([`with_abduction`]). Returns the rows written and the angles
+/// without an equilibrium, with the reason.
+pub fn write_sweep_free_abduction(
+    arm: &Arm,
+    grid: &[f64],
+    law: PostureLaw,
+    out: &mut dyn Write,
+) -> io::Result<Result<(usize, Vec<(f64, PathError)>), PostureError>> {
+    let found = match free_abduction(arm, &with_abduction(Impedance::default()).stiffness, law, grid) {
+        Ok(f) => f,
+        Err(e) => return Ok(Err(e)),
+    };
+    writeln!(out, "{HEADER}")?;
+    let (mut data, mut rows, mut missing) = (StaticsData::default(), 0, Vec::new());
+    for (&swa, f) in grid.iter().zip(found) {
+        match f {
+            Ok((q, _)) => {
+                let row = Row { swa_deg: swa, q, statics: statics(&arm.params, &arm.model, &q, swa, &mut data) };
+                writeln!(out, "{}", row.csv())?;
+                rows += 1;
+            }
+            Err(e) => missing.push((swa, e)),
+        }
+    }
+    Ok(Ok((rows, missing)))
 }
 
 /// Unreachable angles as ranges: "−90° … −75.5°, 80°" (consecutive grid values joined).

@@ -18,7 +18,12 @@
 //! posture with no constraint force, and turning the wheel moves it away
 //! against the joint springs K. The torques reported at a posture are those of
 //! spec §5, τ = −Q_ext (the hands push the profile's loads and nothing else);
-//! λ, the rim forces the springs alone would need, is a by-product.
+//! λ, the rim forces the springs alone would need, is a by-product. The hand
+//! loads act at the constrained grip points, so their generalised force
+//! J_Cᵀ F = C_qᵀ F lies in the constraints' range: the rim takes them (λ
+//! shifts by F) and they do not move the posture, which therefore does not
+//! depend on M_str or on the rig's preload; they are kept in Π so that λ is
+//! the whole rim force.
 //!
 //! The other posture law offered, [`PostureLaw::Rest`], is the least
 //! K-weighted deviation from the rest posture, min ½ (q − q_r)ᵀ K (q − q_r),
