@@ -109,6 +109,9 @@ pub fn sweep_rows<E>(arm: &Arm, grid: &[f64], mut sink: impl FnMut(&Row) -> Resu
     Ok(result.map(|summary| SweepReport { summary, unreachable }))
 }
 
+/// The rows a redundant sweep wrote, and the angles without an equilibrium with the reason.
+pub type RedundantSweep = (usize, Vec<(f64, PathError)>);
+
 /// [`write_sweep`] for the arm with free shoulder abductions (issue 14): the
 /// same columns (the abductions now move), the posture of each angle the
 /// equilibrium of [`free_abduction`] under `law` with the default joint
@@ -119,7 +122,7 @@ pub fn write_sweep_free_abduction(
     grid: &[f64],
     law: PostureLaw,
     out: &mut dyn Write,
-) -> io::Result<Result<(usize, Vec<(f64, PathError)>), PostureError>> {
+) -> io::Result<Result<RedundantSweep, PostureError>> {
     let found = match free_abduction(arm, &with_abduction(Impedance::default()).stiffness, law, grid) {
         Ok(f) => f,
         Err(e) => return Ok(Err(e)),
