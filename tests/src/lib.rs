@@ -63,3 +63,11 @@ pub fn chain_topology(n: usize) -> model_gen::Topology {
 }
 
 include!("../build_chain.rs");
+
+/// The topology of a redundant variant of the driver arm,
+/// `arm-dynamics/models/variants/<file>` (`driver_arm_wrist.toml`, …).
+pub fn arm_variant_topology(file: &str) -> model_gen::Topology {
+    let path = format!("{}/../arm-dynamics/models/variants/{file}", env!("CARGO_MANIFEST_DIR"));
+    let source = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
+    model_gen::Topology::parse(&format!("models/variants/{file}"), &source).unwrap_or_else(|e| panic!("{e}"))
+}

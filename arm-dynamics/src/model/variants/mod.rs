@@ -229,15 +229,22 @@ mod tests {
         let text = e.to_string();
         assert!(text.starts_with("the parameter `cg3` is ") && text.contains("outside the hand") && text.contains("`cgh3`"), "{text}");
         assert!(Split::of(&p, Hand::Left).is_ok(), "the left arm is untouched");
-        for (cg, ok) in [(accepted[0] * (1.0 - 1e-12), false), (accepted[0] * (1.0 + 1e-12), true), (accepted[1] * (1.0 - 1e-12), true), (accepted[1] * (1.0 + 1e-12), false)]
-        {
+        for (cg, ok) in [
+            (accepted[0] * (1.0 - 1e-12), false),
+            (accepted[0] * (1.0 + 1e-12), true),
+            (accepted[1] * (1.0 - 1e-12), true),
+            (accepted[1] * (1.0 + 1e-12), false),
+        ] {
             p.cg3 = cg;
             assert_eq!(Split::of(&p, Hand::Right).is_ok(), ok, "cg3 = {cg}, accepted {accepted:?}");
         }
         let mut p = Params::default();
         p.cg5 = 0.9 * p.l5;
         let e = Split::of(&p, Hand::Left).unwrap_err();
-        assert!(matches!(e, VariantError::HandComOutsideHand { parameter: "cg5", hand_com_name: "cgh5", hand_com, hand_end, .. } if hand_com > hand_end), "{e}");
+        assert!(
+            matches!(e, VariantError::HandComOutsideHand { parameter: "cg5", hand_com_name: "cgh5", hand_com, hand_end, .. } if hand_com > hand_end),
+            "{e}"
+        );
         assert!(matches!(wrist::model(&p), Err(VariantError::HandComOutsideHand { parameter: "cg5", .. })));
         assert!(matches!(wrist_girdle::model(&p), Err(VariantError::HandComOutsideHand { parameter: "cg5", .. })));
         assert!(girdle::model(&p).is_ok(), "the girdle variant does not split the forearm");

@@ -17,16 +17,8 @@ use crate::model::wheel::Hand;
 include!(concat!(env!("OUT_DIR"), "/driver_arm_wrist_girdle.rs"));
 
 /// The indices of the new coordinates, the four of the wrists, then the four of the girdle.
-pub const EXTRA: [usize; 8] = [
-    q::WRIST_FLEX_R,
-    q::WRIST_DEV_R,
-    q::WRIST_FLEX_L,
-    q::WRIST_DEV_L,
-    q::CLAV_PROT_R,
-    q::CLAV_ELEV_R,
-    q::CLAV_PROT_L,
-    q::CLAV_ELEV_L,
-];
+pub const EXTRA: [usize; 8] =
+    [q::WRIST_FLEX_R, q::WRIST_DEV_R, q::WRIST_FLEX_L, q::WRIST_DEV_L, q::CLAV_PROT_R, q::CLAV_ELEV_R, q::CLAV_PROT_L, q::CLAV_ELEV_L];
 
 /// The eight-hinge configuration `q8` (spec §1 order) with the wrists and the girdle at zero.
 pub fn embed(q8: &[f64; crate::model::generated::NQ]) -> [f64; NQ] {
