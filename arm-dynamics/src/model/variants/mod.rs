@@ -218,8 +218,8 @@ mod tests {
     /// parameter, and the bounds of the message are where the refusal starts.
     #[test]
     fn a_bad_split_is_refused_naming_the_parameter() {
-        let mut p = Params::default();
-        p.cg3 = 0.3 * p.l3;
+        let d = Params::default();
+        let mut p = Params { cg3: 0.3 * d.l3, ..d };
         let e = Split::of(&p, Hand::Right).unwrap_err();
         let VariantError::HandComOutsideHand { parameter, value, hand_com_name, hand_com, accepted, .. } = e.clone() else {
             panic!("{e:?}")
@@ -238,8 +238,8 @@ mod tests {
             p.cg3 = cg;
             assert_eq!(Split::of(&p, Hand::Right).is_ok(), ok, "cg3 = {cg}, accepted {accepted:?}");
         }
-        let mut p = Params::default();
-        p.cg5 = 0.9 * p.l5;
+        let d = Params::default();
+        let p = Params { cg5: 0.9 * d.l5, ..d };
         let e = Split::of(&p, Hand::Left).unwrap_err();
         assert!(
             matches!(e, VariantError::HandComOutsideHand { parameter: "cg5", hand_com_name: "cgh5", hand_com, hand_end, .. } if hand_com > hand_end),
@@ -248,8 +248,7 @@ mod tests {
         assert!(matches!(wrist::model(&p), Err(VariantError::HandComOutsideHand { parameter: "cg5", .. })));
         assert!(matches!(wrist_girdle::model(&p), Err(VariantError::HandComOutsideHand { parameter: "cg5", .. })));
         assert!(girdle::model(&p).is_ok(), "the girdle variant does not split the forearm");
-        let mut p = Params::default();
-        p.m3 = -1.0;
+        let p = Params { m3: -1.0, ..Params::default() };
         for e in [wrist::model(&p).unwrap_err(), girdle::model(&p).unwrap_err(), wrist_girdle::model(&p).unwrap_err()] {
             assert!(matches!(&e, VariantError::Params(ParamsError::Invalid { name, .. }) if name == "m3"), "{e}");
         }
