@@ -105,7 +105,9 @@ pub enum VariantError {
 /// The hand's CoM is derived, not Winter's (0.506 of the hand from the
 /// wrist): it is placed where the eight-hinge CoM requires,
 ///
-///     m_f cg_f + m_h (l_f + cg_h) = m cg,
+/// ```text
+/// m_f cg_f + m_h (l_f + cg_h) = m cg,
+/// ```
 ///
 /// so that a variant with its new joints at zero has the eight-hinge model's
 /// centre of mass, gravity and potential exactly. Winter's separate and
