@@ -102,8 +102,8 @@ pub enum VariantError {
 /// m_h = m · 0.006/0.022 (computed as m − m_f, exact again). The forearm's
 /// CoM at Winter's 0.430 of its length from the elbow.
 ///
-/// The hand's CoM is derived, not Winter's (0.506 of the hand from the
-/// wrist): it is placed where the eight-hinge CoM requires,
+/// The hand's CoM is derived, not taken from Winter's table: it is placed
+/// where the eight-hinge CoM requires,
 ///
 /// ```text
 /// m_f cg_f + m_h (l_f + cg_h) = m cg,
