@@ -429,7 +429,9 @@ fn stiffness_model_free_abduction_condenses_the_free_shoulders() {
     let free = run(&["stiffness", "--from", "0", "--to", "90", "--step", "45", "--model", "free-abduction"]);
     assert_eq!(status(&free), 0, "{}", stderr(&free));
     let (e, f) = (stdout(&eight), stdout(&free));
-    assert_eq!(e.lines().next(), f.lines().next(), "the same header");
+    let header = f.lines().next().unwrap();
+    assert!(header.starts_with(e.lines().next().unwrap()), "the eight-hinge columns first: {header}");
+    assert!(header.ends_with(",q_alpha1_deg,q_alpha4_deg,v_alpha1,v_alpha4,v_beta1,v_beta2,v_beta3,v_beta4,v_gamma2,v_gamma3"), "{header}");
     let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect() };
     let (e, f) = (rows(&e), rows(&f));
     assert_eq!(f.len(), 9);

@@ -37,6 +37,12 @@ fn run(command: Command) -> Result<(), Error> {
             let value = eval::evaluate(&p, &q, &qd, swa);
             Target::Stdout.text(&(serde_json::to_string_pretty(&value).map_err(|e| Error::Stdout(e.into()))? + "\n"))
         }
+        Command::Sweep { model, .. } if !matches!(model.model, ModelName::EightHinge | ModelName::FreeAbduction) => {
+            Err(Error::Value(format!(
+                "sweep --model {}: the wrist and girdle variants have their stiffness table (driver-arm stiffness --model {0}) but no sweep CSV yet; use eight-hinge or free-abduction",
+                model.model.name()
+            )))
+        }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
             let (arm, grid, target) = (Arm::new(arm.params()?), args::grid(from, to, step)?, Target::new(out.as_deref()));
             let (rows, missing) = target.write(|w| sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w))?;
@@ -89,26 +95,29 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Stiffness { range, rig: rig_args, model, joints, muscles, params, out } => {
             let (p, grid, rig) = (params.load()?, range.grid()?, rig_args.rig(0.0)?);
-            let rows = match model.model {
-                ModelName::EightHinge => {
-                    let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
-                    stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0))
-                }
-                ModelName::FreeAbduction if joints == Joints::Constant => {
-                    stiffness::table_free_abduction(&p, &rig, &grid, model.posture_law.law())
-                }
-                ModelName::FreeAbduction => {
-                    return Err(Error::Value(
-                        "--model free-abduction takes --joints constant: the muscle model's stiffness is not yet coupled to the redundant posture law (its springs set the posture); drop --joints muscles or use --model eight-hinge".into(),
-                    ));
-                }
-            };
             let target = Target::new(out.as_deref());
-            target
-                .csv(stiffness::HEADER, |w| rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>))?;
-            let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-            eprint!("{}", report::stiffness_failures(&failed));
-            target.note_rows(rows.len() - failed.len());
+            let Some(variant) = model.model.variant() else {
+                let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
+                let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
+                target.csv(stiffness::HEADER, |w| {
+                    rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
+                })?;
+                let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+                eprint!("{}", report::stiffness_failures(&failed));
+                target.note_rows(rows.len() - failed.len());
+                return Ok(());
+            };
+            if joints != Joints::Constant {
+                return Err(Error::Value(format!(
+                    "--model {} takes --joints constant: the muscle model's stiffness is not coupled to a redundant arm's posture law (its springs set the posture), and the variants have no muscles yet; drop --joints muscles or use --model eight-hinge",
+                    model.model.name()
+                )));
+            }
+            let csv =
+                variant.csv(&p, &rig, &model.new_joints()?, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))?;
+            target.csv(&csv.header, |w| csv.lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
+            eprint!("{}", report::stiffness_failures(&csv.failures.iter().collect::<Vec<_>>()));
+            target.note_rows(csv.lines.len());
             Ok(())
         }
         Command::Muscles { arm, range, swa, json, muscles, out } => {

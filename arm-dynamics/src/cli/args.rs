@@ -18,6 +18,7 @@ use clap::{Parser, Subcommand};
 use super::Error;
 use super::error::EXIT_STATUS;
 use crate::experiments::rig::{B_STR, Excitation, J_STR, Preload, Rig, RigError};
+use crate::experiments::variants::{NewJoints, Variant};
 use crate::identify::fit::FitOptions;
 use crate::identify::log::Columns;
 use crate::identify::welch::WelchOptions;
@@ -275,6 +276,36 @@ pub enum ModelName {
     /// joint spring (`model::redundant`): the posture from the static
     /// equilibrium, the admittance condensed onto the wheel.
     FreeAbduction,
+    /// Free abductions and a 2-DoF wrist per arm (`model::variants::wrist`; `stiffness` only).
+    Wrist,
+    /// Free abductions and a moving shoulder girdle, the clavicles' protraction and elevation (`model::variants::girdle`; `stiffness` only).
+    Girdle,
+    /// Free abductions, wrists and girdle (`model::variants::wrist_girdle`; `stiffness` only).
+    WristGirdle,
+}
+
+impl ModelName {
+    /// The redundant variant's table, or `None` for the eight-hinge model.
+    pub fn variant(self) -> Option<Variant> {
+        match self {
+            ModelName::EightHinge => None,
+            ModelName::FreeAbduction => Some(Variant::FreeAbduction),
+            ModelName::Wrist => Some(Variant::Wrist),
+            ModelName::Girdle => Some(Variant::Girdle),
+            ModelName::WristGirdle => Some(Variant::WristGirdle),
+        }
+    }
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelName::EightHinge => "eight-hinge",
+            ModelName::FreeAbduction => "free-abduction",
+            ModelName::Wrist => "wrist",
+            ModelName::Girdle => "girdle",
+            ModelName::WristGirdle => "wrist-girdle",
+        }
+    }
 }
 
 /// How a redundant model's posture is chosen (`--posture-law`).
@@ -300,12 +331,44 @@ impl LawName {
 /// The model and its posture law.
 #[derive(Debug, PartialEq, clap::Args)]
 pub struct ModelArgs {
-    /// The arm model: eight-hinge (the thesis's, the default) or free-abduction (the shoulder abductions on springs).
+    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints; stiffness only).
     #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
     pub model: ModelName,
     /// How a redundant model (not eight-hinge) chooses its posture on the rim.
     #[arg(long, value_enum, default_value_t = LawName::Equilibrium)]
     pub posture_law: LawName,
+    /// The wrists' springs as FLEXION,DEVIATION [N·m/rad] (wrist, wrist-girdle; damping in the defaults' ratio).
+    #[arg(long, value_name = "FLEXION,DEVIATION", value_delimiter = ',', num_args = 1, allow_hyphen_values = true, default_value = "5,10")]
+    pub wrist_stiffness: Vec<f64>,
+    /// The clavicles' springs as PROTRACTION,ELEVATION [N·m/rad] (girdle, wrist-girdle; damping in the defaults' ratio).
+    #[arg(
+        long,
+        value_name = "PROTRACTION,ELEVATION",
+        value_delimiter = ',',
+        num_args = 1,
+        allow_hyphen_values = true,
+        default_value = "20,20"
+    )]
+    pub girdle_stiffness: Vec<f64>,
+}
+
+impl ModelArgs {
+    /// The new joints' springs and dampers, checked.
+    pub fn new_joints(&self) -> Result<NewJoints, Error> {
+        for (option, values) in [("--wrist-stiffness", &self.wrist_stiffness), ("--girdle-stiffness", &self.girdle_stiffness)] {
+            if values.len() != 2 {
+                return Err(Error::Value(format!("{option} takes two values separated by a comma, like 5,10; got {}", values.len())));
+            }
+        }
+        // The defaults shown, "5,10" and "20,20", are WRIST_STIFFNESS and GIRDLE_STIFFNESS (a test checks it).
+        let d = NewJoints::default();
+        let pair = |k: &[f64], base: [(f64, f64); 2]| -> [(f64, f64); 2] {
+            [0, 1].map(|i| (k[i], if base[i].0 > 0.0 { base[i].1 * k[i] / base[i].0 } else { base[i].1 }))
+        };
+        let j = NewJoints { wrist: pair(&self.wrist_stiffness, d.wrist), girdle: pair(&self.girdle_stiffness, d.girdle) };
+        j.validate().map_err(Error::Value)?;
+        Ok(j)
+    }
 }
 
 /// The angles of the commands that reach the wheel's limits by default
@@ -601,6 +664,19 @@ mod tests {
     use clap::CommandFactory;
 
     use super::*;
+
+    /// The new joints' defaults on the command line are the library's.
+    #[test]
+    fn the_new_joints_defaults_are_the_constants() {
+        let Ok(Cli { command: Command::Stiffness { model, .. } }) = Cli::try_parse_from(["driver-arm", "stiffness"]) else { panic!() };
+        assert_eq!(model.new_joints().unwrap(), NewJoints::default());
+        let Ok(Cli { command: Command::Stiffness { model, .. } }) =
+            Cli::try_parse_from(["driver-arm", "stiffness", "--girdle-stiffness", "-1,2"])
+        else {
+            panic!()
+        };
+        assert!(matches!(model.new_joints(), Err(Error::Value(m)) if m.contains("clavicle protraction stiffness is -1")));
+    }
     use crate::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS};
 
     fn parse(args: &[&str]) -> Result<Cli, clap::Error> {

@@ -11,3 +11,4 @@ pub mod stiffness;
 pub mod study;
 pub mod sweep;
 pub mod thesis_stiffness;
+pub mod variants;

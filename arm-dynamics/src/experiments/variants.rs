@@ -1,0 +1,534 @@
+//! The redundant variants of the arm on the rig (issue 14): per shoulder
+//! setting, the equilibrium postures along SWA ([`crate::model::redundant`])
+//! and the admittance condensed onto the wheel
+//! ([`solver::linearize::condense`]), for any generated variant whose first
+//! eight coordinates, first four points and first five bodies are the
+//! eight-hinge model's (`model::variants`, and the eight-hinge model itself
+//! with the abductions free).
+//!
+//! The joint springs and dampers are the rig's for the eight hinges (the
+//! abductions' [`with_abduction`]) and, for the new joints, [`WRIST_STIFFNESS`],
+//! [`GIRDLE_STIFFNESS`] and their dampers. The rest posture is the eight-hinge
+//! posture at SWA 0 of the setting, the new joints at zero (a neutral wrist,
+//! the clavicles as the eight-hinge model fixes them).
+
+use solver::equilibrium::EquilibriumModel;
+use solver::linearize::condense;
+use solver::model::Combined;
+use solver::multibody::{Dof, Loads, Multibody};
+
+use crate::experiments::rig::{Admittance, Preload, Rig, RigError};
+use crate::experiments::stiffness::{Failure, StiffnessRow};
+use crate::experiments::study::SETTINGS;
+use crate::model::generated::{self as arm, q};
+use crate::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS};
+use crate::model::params::Params;
+use crate::model::posture::{Arm, FREE};
+use crate::model::redundant::{PostureLaw, Redundant, with_abduction};
+use crate::model::statics::driver_torque;
+use crate::model::wheel::{Hand, Wheel};
+
+/// Wrist stiffness, flexion–extension and radial–ulnar deviation [N·m/rad].
+///
+/// The relaxed wrist is soft (of order 1 N·m/rad, stiffer in deviation than in
+/// flexion: Formica, Charles, Zollo, Guglielmelli, Hogan & Krebs 2012, "The
+/// passive stiffness of the wrist and forearm", J. Neurophysiol.
+/// 108(4):1158–1166), and gripping raises it (Falzarano et al. 2021, Front.
+/// Hum. Neurosci. 15:726841). A driver grips the rim, so the defaults are
+/// set several times the passive order, deviation twice flexion: an
+/// assumption of this project to vary, not a measured value (the papers'
+/// tables were not at hand).
+pub const WRIST_STIFFNESS: [f64; 2] = [5.0, 10.0];
+/// Wrist damping, flexion and deviation [N·m·s/rad]: the ratio damping /
+/// stiffness of the elbow's defaults (0.8/15), an assumption like the stiffness.
+pub const WRIST_DAMPING: [f64; 2] = [5.0 * 0.8 / 15.0, 10.0 * 0.8 / 15.0];
+/// Shoulder-girdle (sterno-clavicular) stiffness, protraction and elevation
+/// [N·m/rad]: no measurement of it is at hand; the shoulder flexion's
+/// [`DEFAULT_STIFFNESS`] is used for both, an assumption to vary.
+pub const GIRDLE_STIFFNESS: [f64; 2] = [DEFAULT_STIFFNESS[0], DEFAULT_STIFFNESS[0]];
+/// Shoulder-girdle damping [N·m·s/rad]: the shoulder flexion's [`DEFAULT_DAMPING`].
+pub const GIRDLE_DAMPING: [f64; 2] = [DEFAULT_DAMPING[0], DEFAULT_DAMPING[0]];
+
+/// What a variant is on the wheel beyond its kernels.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout<'a, const NQ: usize> {
+    /// The coordinates' names, in order.
+    pub coordinates: &'a [&'a str; NQ],
+    /// The new coordinates and the (stiffness, damping) of each.
+    pub extra: &'a [(usize, f64, f64)],
+    /// The shoulder points A, F when they move (the girdle), else `None` (fixed at (0,0,0), (0,l1,0)).
+    pub shoulders: Option<[usize; 2]>,
+}
+
+/// One row of a variant's table: the eight-hinge columns of [`StiffnessRow`]
+/// and the posture and static mode of every coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VariantRow<const NQ: usize> {
+    /// The setting and the admittance, as the eight-hinge table has them
+    /// (`joint_mode` the first eight coordinates of `mode`).
+    pub row: StiffnessRow,
+    /// The equilibrium posture \[rad\].
+    pub q: [f64; NQ],
+    /// The static mode ∂q/∂θ the joints follow the wheel in.
+    pub mode: [f64; NQ],
+}
+
+/// The joint springs and dampers about (q₀, τ₀) and the wheel's damping and bias.
+#[derive(Clone, Copy, Debug)]
+struct SpringLoads<const NQ: usize> {
+    q0: [f64; NQ],
+    tau0: [f64; NQ],
+    k: [[f64; NQ]; NQ],
+    b: [[f64; NQ]; NQ],
+    wheel_damping: f64,
+    bias: f64,
+}
+
+impl<const NQ: usize> Loads<NQ, 1> for SpringLoads<NQ> {
+    fn forces(&self, _: f64, q: &[f64; NQ], qd: &[f64; NQ], _: &[f64; 1], ud: &[f64; 1], on_q: &mut [f64; NQ], on_u: &mut [f64; 1]) {
+        for (i, f) in on_q.iter_mut().enumerate() {
+            *f = self.tau0[i] - (0..NQ).map(|j| self.k[i][j] * (q[j] - self.q0[j]) + self.b[i][j] * qd[j]).sum::<f64>();
+        }
+        on_u[0] = self.bias - self.wheel_damping * ud[0];
+    }
+
+    fn potential(&self, q: &[f64; NQ], u: &[f64; 1]) -> f64 {
+        let d: [f64; NQ] = std::array::from_fn(|i| q[i] - self.q0[i]);
+        (0..NQ).map(|i| d[i] * (0.5 * (0..NQ).map(|j| self.k[i][j] * d[j]).sum::<f64>() - self.tau0[i])).sum::<f64>() - self.bias * u[0]
+    }
+}
+
+/// The variant's springs and dampers: the rig's for the eight hinges (with the abductions'), the layout's for the new joints.
+fn impedance<const NQ: usize>(rig: &Rig, layout: &Layout<'_, NQ>) -> ([[f64; NQ]; NQ], [[f64; NQ]; NQ]) {
+    let eight = with_abduction(rig.impedance);
+    let (mut k, mut b) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
+    for i in 0..arm::NQ {
+        for j in 0..arm::NQ {
+            (k[i][j], b[i][j]) = (eight.stiffness[i][j], eight.damping[i][j]);
+        }
+    }
+    for &(i, ki, bi) in layout.extra {
+        (k[i][i], b[i][i]) = (ki, bi);
+    }
+    (k, b)
+}
+
+/// The natural branch of spec §4 for a variant: the eight-hinge angle ranges
+/// and both elbows below their shoulder–hand lines, with the variant's points.
+fn natural_branch<M, const NQ: usize, const NPX: usize>(model: &M, l1: f64, layout: &Layout<'_, NQ>, q: &[f64; NQ]) -> bool
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX>,
+{
+    let (half_pi, pi) = (std::f64::consts::FRAC_PI_2, std::f64::consts::PI);
+    let turn = |g: f64| g > -pi && g <= pi;
+    if !(q[q::BETA2].abs() < half_pi && q[q::BETA3].abs() < half_pi && turn(q[q::GAMMA2]) && turn(q[q::GAMMA3])) {
+        return false;
+    }
+    let mut p = [0.0; NPX];
+    model.point_positions(q, &mut p);
+    let at = |i: usize| [p[3 * i], p[3 * i + 1], p[3 * i + 2]];
+    let (a, f) = layout.shoulders.map_or(([0.0, 0.0, 0.0], [0.0, l1, 0.0]), |[r, l]| (at(r), at(l)));
+    let below = |s: [f64; 3], hand: [f64; 3], elbow: [f64; 3]| {
+        let d: [f64; 3] = std::array::from_fn(|k| hand[k] - s[k]);
+        let e: [f64; 3] = std::array::from_fn(|k| elbow[k] - s[k]);
+        let t = (0..3).map(|k| d[k] * e[k]).sum::<f64>() / (0..3).map(|k| d[k] * d[k]).sum::<f64>();
+        e[2] < t * d[2]
+    };
+    use arm::point::{ELBOW_L, ELBOW_R, HAND_L, HAND_R};
+    below(a, at(HAND_R), at(ELBOW_R)) && below(f, at(HAND_L), at(ELBOW_L))
+}
+
+/// τ₀ of spec §5 at q₀ with the driver torque `m_str`: −(Q_g + J_Cᵀ F_rh + J_Dᵀ F_lh).
+fn static_torque<M, const NQ: usize, const NPX: usize>(model: &M, params: &Params, q0: &[f64; NQ], theta: f64, m_str: f64) -> [f64; NQ]
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX>,
+{
+    let (mut qg, mut jp) = ([0.0; NQ], [[0.0; NQ]; NPX]);
+    model.generalized_gravity(q0, &mut qg);
+    model.point_jacobians(q0, &mut jp);
+    let wheel = Wheel::new(params);
+    let k = -m_str / (2.0 * params.r_sw);
+    let mut tau = qg.map(|v| -v);
+    for (point, hand) in [(arm::point::HAND_R, Hand::Right), (arm::point::HAND_L, Hand::Left)] {
+        let f = wheel.tangent(hand, theta).map(|t| k * t);
+        for (i, t) in tau.iter_mut().enumerate() {
+            *t -= (0..3).map(|c| jp[3 * point + c][i] * f[c]).sum::<f64>();
+        }
+    }
+    tau
+}
+
+/// The table of a variant: per setting and angle of `grid_deg`, the
+/// equilibrium and its condensed admittance, or why there is none. `make`
+/// gives the variant's kernels from the parameters; `embed` puts an
+/// eight-hinge configuration into its coordinates. NK = NQ + 6 (the KKT
+/// system with every coordinate free), NZ = NQ + 1 (the state with the wheel).
+#[allow(clippy::too_many_arguments)]
+pub fn table<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NK: usize, const NZ: usize>(
+    make: impl Fn(&Params) -> Result<M, E>,
+    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &[f64],
+    law: PostureLaw,
+) -> Result<Vec<Result<VariantRow<NQ>, Failure>>, E>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
+{
+    let (k, b) = impedance(rig, layout);
+    let all: [usize; NQ] = std::array::from_fn(|i| i);
+    let dofs: [Dof; NZ] = std::array::from_fn(|i| if i < NQ { Dof::Coordinate(i) } else { Dof::Input(0) });
+    let mut rows = Vec::new();
+    for setting in SETTINGS {
+        let p = params.clone().with_shoulders(setting.0, setting.1);
+        let model = make(&p)?;
+        let rest = match Arm::new(p.clone()).start() {
+            Ok(s) => embed(&s.q),
+            Err(e) => {
+                rows.extend(grid_deg.iter().map(|&swa| Err((setting, swa, RigError::Posture(e)))));
+                continue;
+            }
+        };
+        // The rest law knows no gravity: its kernels are made with g = 0.
+        let posture_model = if law == PostureLaw::Rest {
+            let mut weightless = p.clone();
+            weightless.g = 0.0;
+            make(&weightless)?
+        } else {
+            model.clone()
+        };
+        let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&posture_model, &k, rest, law);
+        let redundant =
+            Redundant { model: &posture_model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params: &p, law };
+        let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, p.l1, layout, q);
+        let found = redundant.sweep::<NK>(grid_deg, Some(&branch));
+        for (&swa, f) in grid_deg.iter().zip(found) {
+            let row = f.map_err(RigError::from).and_then(|(q0, _)| {
+                let m_str = if rig.preload == Preload::Profile { driver_torque(&p, swa) } else { 0.0 };
+                let theta = swa.to_radians();
+                let tau0 = static_torque::<M, NQ, NPX>(&model, &p, &q0, theta, m_str);
+                let loads = SpringLoads { q0, tau0, k, b, wheel_damping: rig.wheel_damping, bias: -m_str };
+                let sys = Multibody::new(&model, dofs, q0, [theta], [rig.wheel_inertia], loads)
+                    .map_err(|e| RigError::Setting(format!("the variant's state map does not fit the model: {e}")))?;
+                let z0 = sys.state(&q0, &[theta]);
+                let r = condense(&sys, 0.0, &z0, NQ, 1e-6)?;
+                let mode: [f64; NQ] = std::array::from_fn(|i| r.mode[i]);
+                let c_joints: f64 = (0..NQ).map(|i| mode[i] * (0..NQ).map(|j| k[i][j] * mode[j]).sum::<f64>()).sum();
+                let joint_mode: [f64; arm::NQ] = std::array::from_fn(|i| mode[i]);
+                let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
+                let admittance = Admittance {
+                    swa_deg: swa,
+                    j_arm: j_tot - rig.wheel_inertia,
+                    b_arm: b_tot - rig.wheel_damping,
+                    c_arm: c,
+                    c_joints,
+                    c_preload: r.preload_stiffness,
+                    c_gravity: c - c_joints - r.preload_stiffness,
+                    j_tot,
+                    b_tot,
+                    f_n: if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN },
+                    zeta: b_tot / (2.0 * (c * j_tot).sqrt()),
+                    mode: FREE.map(|i| joint_mode[i]),
+                    joint_mode,
+                };
+                Ok(VariantRow { row: StiffnessRow { setting, admittance }, q: q0, mode })
+            });
+            rows.push(row.map_err(|e| (setting, swa, e)));
+        }
+    }
+    Ok(rows)
+}
+
+/// The springs and dampers of the new joints: (stiffness [N·m/rad], damping [N·m·s/rad])
+/// of wrist flexion, wrist deviation, clavicle protraction and clavicle elevation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewJoints {
+    /// Wrist flexion–extension and radial–ulnar deviation.
+    pub wrist: [(f64, f64); 2],
+    /// Clavicle protraction and elevation.
+    pub girdle: [(f64, f64); 2],
+}
+
+impl Default for NewJoints {
+    /// [`WRIST_STIFFNESS`], [`WRIST_DAMPING`], [`GIRDLE_STIFFNESS`], [`GIRDLE_DAMPING`].
+    fn default() -> Self {
+        NewJoints {
+            wrist: [(WRIST_STIFFNESS[0], WRIST_DAMPING[0]), (WRIST_STIFFNESS[1], WRIST_DAMPING[1])],
+            girdle: [(GIRDLE_STIFFNESS[0], GIRDLE_DAMPING[0]), (GIRDLE_STIFFNESS[1], GIRDLE_DAMPING[1])],
+        }
+    }
+}
+
+impl NewJoints {
+    /// The layout entries of the wrists at these coordinates (flexion, deviation per arm).
+    fn wrists(&self, [flex_r, dev_r, flex_l, dev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
+        let [(kf, bf), (kd, bd)] = self.wrist;
+        [(flex_r, kf, bf), (dev_r, kd, bd), (flex_l, kf, bf), (dev_l, kd, bd)]
+    }
+
+    /// The layout entries of the clavicles at these coordinates (protraction, elevation per side).
+    fn girdles(&self, [prot_r, elev_r, prot_l, elev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
+        let [(kp, bp), (ke, be)] = self.girdle;
+        [(prot_r, kp, bp), (elev_r, ke, be), (prot_l, kp, bp), (elev_l, ke, be)]
+    }
+
+    /// Every value finite and ≥ 0, or the message naming the one that is not.
+    pub fn validate(&self) -> Result<(), String> {
+        let named = [
+            ("wrist flexion stiffness", self.wrist[0].0),
+            ("wrist flexion damping", self.wrist[0].1),
+            ("wrist deviation stiffness", self.wrist[1].0),
+            ("wrist deviation damping", self.wrist[1].1),
+            ("clavicle protraction stiffness", self.girdle[0].0),
+            ("clavicle protraction damping", self.girdle[0].1),
+            ("clavicle elevation stiffness", self.girdle[1].0),
+            ("clavicle elevation damping", self.girdle[1].1),
+        ];
+        match named.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some((name, v)) => Err(format!("the {name} is {v}: give a finite value ≥ 0")),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The arm models the tables know, by their command-line names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    /// The eight hinges with the abductions free.
+    FreeAbduction,
+    /// Free abductions and a 2-DoF wrist per arm (`model::variants::wrist`).
+    Wrist,
+    /// Free abductions and a moving shoulder girdle (`model::variants::girdle`).
+    Girdle,
+    /// Free abductions, wrists and girdle (`model::variants::wrist_girdle`).
+    WristGirdle,
+}
+
+/// A variant's table as CSV lines: [`header`] and one line per solved row,
+/// and the failures (setting, angle, why) in order.
+pub struct Csv {
+    /// The header.
+    pub header: String,
+    /// The rows.
+    pub lines: Vec<String>,
+    /// The angles without a row.
+    pub failures: Vec<Failure>,
+}
+
+/// The header of a variant's table: the stiffness table's columns, then per
+/// coordinate beyond the eight-hinge model's (and the free abductions) its
+/// equilibrium angle `q_<name>_deg`, then per coordinate the
+/// static mode `v_<name>` = ∂q/∂θ [rad/rad].
+pub fn header<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize]) -> String {
+    let mut h = String::from(crate::experiments::stiffness::HEADER);
+    for &i in extra {
+        h.push_str(&format!(",q_{}_deg", coordinates[i]));
+    }
+    for name in coordinates {
+        h.push_str(&format!(",v_{name}"));
+    }
+    h
+}
+
+fn lines<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize], rows: Vec<Result<VariantRow<NQ>, Failure>>) -> Csv {
+    let mut out = Csv { header: header(coordinates, extra), lines: Vec::new(), failures: Vec::new() };
+    for r in rows {
+        match r {
+            Ok(v) => {
+                let mut line = v.row.csv();
+                for &i in extra {
+                    line.push_str(&format!(",{}", v.q[i].to_degrees()));
+                }
+                for m in v.mode {
+                    line.push_str(&format!(",{m}"));
+                }
+                out.lines.push(line);
+            }
+            Err(f) => out.failures.push(f),
+        }
+    }
+    out
+}
+
+impl Variant {
+    /// The table of this variant over `grid_deg` for the three settings, as CSV.
+    pub fn csv(
+        self,
+        params: &Params,
+        rig: &Rig,
+        joints: &NewJoints,
+        grid_deg: &[f64],
+        law: PostureLaw,
+    ) -> Result<Csv, crate::model::variants::VariantError> {
+        use crate::model::variants::{self as v, girdle, wrist, wrist_girdle};
+        Ok(match self {
+            Variant::FreeAbduction => {
+                let layout = Layout { coordinates: &arm::COORDINATES, extra: &[], shoulders: None };
+                let rows = table::<_, std::convert::Infallible, { arm::NQ }, { arm::NX }, { arm::NPX }, { arm::NQ + 6 }, { arm::NQ + 1 }>(
+                    |p| Ok(p.model()),
+                    |q8| *q8,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )
+                .unwrap_or_else(|e| match e {});
+                lines(&arm::COORDINATES, &[q::ALPHA1, q::ALPHA4], rows)
+            }
+            Variant::Wrist => {
+                let extra = joints.wrists(wrist::EXTRA);
+                let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
+                let rows = table::<_, v::VariantError, { wrist::NQ }, { wrist::NX }, { wrist::NPX }, { wrist::NQ + 6 }, { wrist::NQ + 1 }>(
+                    wrist::model,
+                    wrist::embed,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )?;
+                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(wrist::EXTRA).collect();
+                lines(&wrist::COORDINATES, &extra, rows)
+            }
+            Variant::Girdle => {
+                let extra = joints.girdles(girdle::EXTRA);
+                let layout = Layout {
+                    coordinates: &girdle::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+                };
+                let rows = table::<
+                    _,
+                    v::VariantError,
+                    { girdle::NQ },
+                    { girdle::NX },
+                    { girdle::NPX },
+                    { girdle::NQ + 6 },
+                    { girdle::NQ + 1 },
+                >(girdle::model, girdle::embed, &layout, params, rig, grid_deg, law)?;
+                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(girdle::EXTRA).collect();
+                lines(&girdle::COORDINATES, &extra, rows)
+            }
+            Variant::WristGirdle => {
+                let (w, g) = (
+                    joints.wrists([0, 1, 2, 3].map(|k| wrist_girdle::EXTRA[k])),
+                    joints.girdles([4, 5, 6, 7].map(|k| wrist_girdle::EXTRA[k])),
+                );
+                let extra = [w, g].concat();
+                let layout = Layout {
+                    coordinates: &wrist_girdle::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([wrist_girdle::point::SHOULDER_R, wrist_girdle::point::SHOULDER_L]),
+                };
+                let rows = table::<
+                    _,
+                    v::VariantError,
+                    { wrist_girdle::NQ },
+                    { wrist_girdle::NX },
+                    { wrist_girdle::NPX },
+                    { wrist_girdle::NQ + 6 },
+                    { wrist_girdle::NQ + 1 },
+                >(wrist_girdle::model, wrist_girdle::embed, &layout, params, rig, grid_deg, law)?;
+                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(wrist_girdle::EXTRA).collect();
+                lines(&wrist_girdle::COORDINATES, &extra, rows)
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiments::stiffness::table_free_abduction;
+
+    /// The generic table on the eight-hinge kernels with free abductions is
+    /// the free-abduction table, computed through other code (the rig's
+    /// impedance loads and state map): the same numbers to rounding.
+    #[test]
+    fn the_generic_table_is_the_free_abduction_table() {
+        let (p, rig, grid) = (Params::default(), Rig::default(), [-60.0, 0.0, 45.0, 90.0]);
+        let csv = Variant::FreeAbduction.csv(&p, &rig, &NewJoints::default(), &grid, PostureLaw::Equilibrium).unwrap();
+        let direct = table_free_abduction(&p, &rig, &grid, PostureLaw::Equilibrium);
+        assert!(csv.failures.is_empty());
+        assert_eq!(csv.lines.len(), direct.len());
+        for (line, d) in csv.lines.iter().zip(&direct) {
+            let ours: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            let theirs: Vec<f64> = d.as_ref().unwrap().csv().split(',').map(|v| v.parse().unwrap()).collect();
+            for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+                assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "column {k}: {a} vs {b} in {line}");
+            }
+        }
+        assert!(csv.header.starts_with(crate::experiments::stiffness::HEADER));
+        assert!(
+            csv.header.ends_with(",q_alpha1_deg,q_alpha4_deg,v_alpha1,v_alpha4,v_beta1,v_beta2,v_beta3,v_beta4,v_gamma2,v_gamma3"),
+            "{}",
+            csv.header
+        );
+    }
+
+    /// With the new joints made stiff, every variant tends to the
+    /// free-abduction arm: c_arm's gap falls as 1/K (the wrist variant's J_arm
+    /// keeps its forearm's dumbbell inertia, so only c_arm is compared).
+    #[test]
+    fn stiff_new_joints_give_the_free_abduction_arm() {
+        let (p, rig, grid) = (Params::default(), Rig::default(), [45.0]);
+        let base: f64 = Variant::FreeAbduction.csv(&p, &rig, &NewJoints::default(), &grid, PostureLaw::Equilibrium).unwrap().lines[0]
+            .split(',')
+            .nth(5)
+            .unwrap()
+            .parse()
+            .unwrap();
+        use crate::model::variants::{girdle, wrist};
+        let c_of = |stiff: f64, which: Variant| -> f64 {
+            let rows = match which {
+                Variant::Wrist => {
+                    let extra = wrist::EXTRA.map(|i| (i, stiff, 1.0));
+                    let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
+                    table::<_, _, { wrist::NQ }, { wrist::NX }, { wrist::NPX }, { wrist::NQ + 6 }, { wrist::NQ + 1 }>(
+                        wrist::model,
+                        wrist::embed,
+                        &layout,
+                        &p,
+                        &rig,
+                        &grid,
+                        PostureLaw::Equilibrium,
+                    )
+                    .unwrap()
+                    .into_iter()
+                    .map(|r| r.map(|v| v.row.admittance.c_arm))
+                    .collect::<Vec<_>>()
+                }
+                _ => {
+                    let extra = girdle::EXTRA.map(|i| (i, stiff, 1.0));
+                    let layout = Layout {
+                        coordinates: &girdle::COORDINATES,
+                        extra: &extra,
+                        shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+                    };
+                    table::<_, _, { girdle::NQ }, { girdle::NX }, { girdle::NPX }, { girdle::NQ + 6 }, { girdle::NQ + 1 }>(
+                        girdle::model,
+                        girdle::embed,
+                        &layout,
+                        &p,
+                        &rig,
+                        &grid,
+                        PostureLaw::Equilibrium,
+                    )
+                    .unwrap()
+                    .into_iter()
+                    .map(|r| r.map(|v| v.row.admittance.c_arm))
+                    .collect::<Vec<_>>()
+                }
+            };
+            rows[0].as_ref().map_err(|e| format!("{e:?}")).copied().unwrap()
+        };
+        for which in [Variant::Wrist, Variant::Girdle] {
+            let (soft, stiff) = (c_of(1e4, which) - base, c_of(1e6, which) - base);
+            assert!(soft.abs() > 1e-8 && soft.abs() < 1e-2 * base, "{which:?}: {soft}");
+            let ratio = soft / stiff;
+            assert!((60.0..160.0).contains(&ratio), "{which:?}: the gap falls as 1/K: {soft} {stiff} ({ratio})");
+        }
+    }
+}
