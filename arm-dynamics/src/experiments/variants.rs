@@ -159,10 +159,11 @@ where
 }
 
 /// The table of a variant: per setting and angle of `grid_deg`, the
-/// equilibrium and its condensed admittance, or why there is none. `make`
+/// equilibrium with every coordinate free and its condensed admittance, or
+/// why there is none ([`table_with_free`] with all coordinates free). `make`
 /// gives the variant's kernels from the parameters; `embed` puts an
 /// eight-hinge configuration into its coordinates. NK = NQ + 6 (the KKT
-/// system with every coordinate free), NZ = NQ + 1 (the state with the wheel).
+/// system), NZ = NQ + 1 (the state with the wheel).
 #[allow(clippy::too_many_arguments)]
 pub fn table<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NK: usize, const NZ: usize>(
     make: impl Fn(&Params) -> Result<M, E>,
@@ -176,9 +177,28 @@ pub fn table<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NK:
 where
     M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
 {
-    let (k, b) = impedance(rig, layout);
     let all: [usize; NQ] = std::array::from_fn(|i| i);
-    let dofs: [Dof; NZ] = std::array::from_fn(|i| if i < NQ { Dof::Coordinate(i) } else { Dof::Input(0) });
+    table_with_free::<M, E, NQ, NX, NPX, NQ, NK, NZ>(make, embed, layout, params, rig, grid_deg, law, all)
+}
+
+/// [`table`] with only the coordinates `free` moving (the others held at the
+/// rest posture: locked). NK = NF + 6, NZ = NF + 1.
+#[allow(clippy::too_many_arguments)]
+pub fn table_with_free<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NF: usize, const NK: usize, const NZ: usize>(
+    make: impl Fn(&Params) -> Result<M, E>,
+    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &[f64],
+    law: PostureLaw,
+    free: [usize; NF],
+) -> Result<Vec<Result<VariantRow<NQ>, Failure>>, E>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
+{
+    let (k, b) = impedance(rig, layout);
+    let dofs: [Dof; NZ] = std::array::from_fn(|i| if i < NF { Dof::Coordinate(free[i]) } else { Dof::Input(0) });
     let mut rows = Vec::new();
     for setting in SETTINGS {
         let p = params.clone().with_shoulders(setting.0, setting.1);
@@ -198,9 +218,9 @@ where
         } else {
             model.clone()
         };
-        let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&posture_model, &k, rest, law);
+        let springs = Redundant::<M, NQ, NPX, NF>::springs_about(&posture_model, &k, rest, law);
         let redundant =
-            Redundant { model: &posture_model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params: &p, law };
+            Redundant { model: &posture_model, springs, free, hands: [arm::point::HAND_R, arm::point::HAND_L], params: &p, law };
         let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, p.l1, layout, q);
         let found = redundant.sweep::<NK>(grid_deg, Some(&branch));
         for (&swa, f) in grid_deg.iter().zip(found) {
@@ -212,8 +232,11 @@ where
                 let sys = Multibody::new(&model, dofs, q0, [theta], [rig.wheel_inertia], loads)
                     .map_err(|e| RigError::Setting(format!("the variant's state map does not fit the model: {e}")))?;
                 let z0 = sys.state(&q0, &[theta]);
-                let r = condense(&sys, 0.0, &z0, NQ, 1e-6)?;
-                let mode: [f64; NQ] = std::array::from_fn(|i| r.mode[i]);
+                let r = condense(&sys, 0.0, &z0, NF, 1e-6)?;
+                let mut mode = [0.0; NQ];
+                for (k, &i) in free.iter().enumerate() {
+                    mode[i] = r.mode[k];
+                }
                 let c_joints: f64 = (0..NQ).map(|i| mode[i] * (0..NQ).map(|j| k[i][j] * mode[j]).sum::<f64>()).sum();
                 let joint_mode: [f64; arm::NQ] = std::array::from_fn(|i| mode[i]);
                 let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
@@ -466,6 +489,72 @@ mod tests {
             "{}",
             csv.header
         );
+    }
+
+    /// Each variant with its new joints and the abductions locked is the
+    /// eight-hinge arm: the same table to rounding (for the wrists the same
+    /// c_arm, the J_arm larger by the forearms' dumbbell inertia, `model::variants`).
+    #[test]
+    fn locked_variants_are_the_eight_hinge_arm() {
+        use crate::experiments::stiffness::table as eight_hinge;
+        use crate::model::variants::{girdle, wrist};
+        let (p, rig, grid) = (Params::default(), Rig::default(), [-75.0, -30.0, 0.0, 45.0, 90.0]);
+        let want = eight_hinge(&p, &rig, &grid);
+        let joints = NewJoints::default();
+        let (we, ge) = (joints.wrists(wrist::EXTRA), joints.girdles(girdle::EXTRA));
+        let wl = Layout { coordinates: &wrist::COORDINATES, extra: &we, shoulders: None };
+        let gl = Layout {
+            coordinates: &girdle::COORDINATES,
+            extra: &ge,
+            shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+        };
+        let law = PostureLaw::Equilibrium;
+        let w = table_with_free::<_, _, { wrist::NQ }, { wrist::NX }, { wrist::NPX }, 6, 12, 7>(
+            wrist::model,
+            wrist::embed,
+            &wl,
+            &p,
+            &rig,
+            &grid,
+            law,
+            FREE,
+        )
+        .unwrap();
+        let g = table_with_free::<_, _, { girdle::NQ }, { girdle::NX }, { girdle::NPX }, 6, 12, 7>(
+            girdle::model,
+            girdle::embed,
+            &gl,
+            &p,
+            &rig,
+            &grid,
+            law,
+            FREE,
+        )
+        .unwrap();
+        for ((row, w), g) in want.iter().zip(&w).zip(&g) {
+            let row = row.as_ref().unwrap();
+            let (e, w, g) = (row.admittance, w.as_ref().unwrap(), g.as_ref().unwrap());
+            let q8 = Arm::new(p.clone().with_shoulders(row.setting.0, row.setting.1)).posture(e.swa_deg).unwrap();
+            let close =
+                |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "SWA {}: {what} {a} vs {b}", e.swa_deg);
+            let ga = g.row.admittance;
+            for (a, b, what) in [
+                (ga.c_arm, e.c_arm, "c_arm"),
+                (ga.j_arm, e.j_arm, "J_arm"),
+                (ga.b_arm, e.b_arm, "b_arm"),
+                (ga.f_n, e.f_n, "f_n"),
+                (ga.c_joints, e.c_joints, "c_joints"),
+            ] {
+                close(a, b, what);
+            }
+            close(w.row.admittance.c_arm, e.c_arm, "wrist c_arm");
+            assert!(w.row.admittance.j_arm > e.j_arm, "the wrist variant's forearm inertia");
+            assert!(w.q[arm::NQ..].iter().chain(&g.q[arm::NQ..]).all(|v| *v == 0.0), "the new joints stay at rest");
+            for i in 0..arm::NQ {
+                assert!((g.q[i] - q8[i]).abs() <= 1e-11 && (w.q[i] - q8[i]).abs() <= 1e-11, "SWA {}: q[{i}]", e.swa_deg);
+                close(g.mode[i], e.joint_mode[i], "mode");
+            }
+        }
     }
 
     /// With the new joints made stiff, every variant tends to the
