@@ -495,6 +495,7 @@ mod tests {
     /// eight-hinge arm: the same table to rounding (for the wrists the same
     /// c_arm, the J_arm larger by the forearms' dumbbell inertia, `model::variants`).
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn locked_variants_are_the_eight_hinge_arm() {
         use crate::experiments::stiffness::table as eight_hinge;
         use crate::model::variants::{girdle, wrist};
