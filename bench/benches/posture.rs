@@ -18,13 +18,16 @@
 //!   `eight-hinge-postures` and `free-abduction-postures` the posture sweeps
 //!   (the continuation; the equilibrium on the rim with the abductions free),
 //!   `eight-hinge-stiffness` and `free-abduction-stiffness` the stiffness
-//!   tables of the three settings (`stiffness::table`, `table_free_abduction`).
+//!   tables of the three settings (`stiffness::table`, `table_free_abduction`);
+//!   `wrist-stiffness`, `girdle-stiffness`, `wrist-girdle-stiffness` those of
+//!   the variants (12, 12 and 16 coordinates, `experiments::variants`).
 
 use std::hint::black_box;
 
 use arm_dynamics::experiments::rig::Rig;
 use arm_dynamics::experiments::stiffness::{table, table_free_abduction};
 use arm_dynamics::experiments::study::SETTINGS;
+use arm_dynamics::experiments::variants::{NewJoints, Variant};
 use arm_dynamics::model::generated::{q, u};
 use arm_dynamics::model::impedance::Impedance;
 use arm_dynamics::model::params::Params;
@@ -144,6 +147,11 @@ fn bench(c: &mut Criterion) {
     g.bench_function("free-abduction-stiffness", |b| {
         b.iter(|| black_box(table_free_abduction(&arm.params, &rig, &wide, PostureLaw::Equilibrium).len()))
     });
+    for (name, variant) in [("wrist-stiffness", Variant::Wrist), ("girdle-stiffness", Variant::Girdle), ("wrist-girdle-stiffness", Variant::WristGirdle)] {
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(variant.csv(&arm.params, &rig, &NewJoints::default(), &wide, PostureLaw::Equilibrium).expect("the default parameters split").lines.len()))
+        });
+    }
     g.finish();
 }
 
