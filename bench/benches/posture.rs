@@ -147,9 +147,19 @@ fn bench(c: &mut Criterion) {
     g.bench_function("free-abduction-stiffness", |b| {
         b.iter(|| black_box(table_free_abduction(&arm.params, &rig, &wide, PostureLaw::Equilibrium).len()))
     });
-    for (name, variant) in [("wrist-stiffness", Variant::Wrist), ("girdle-stiffness", Variant::Girdle), ("wrist-girdle-stiffness", Variant::WristGirdle)] {
+    for (name, variant) in
+        [("wrist-stiffness", Variant::Wrist), ("girdle-stiffness", Variant::Girdle), ("wrist-girdle-stiffness", Variant::WristGirdle)]
+    {
         g.bench_function(name, |b| {
-            b.iter(|| black_box(variant.csv(&arm.params, &rig, &NewJoints::default(), &wide, PostureLaw::Equilibrium).expect("the default parameters split").lines.len()))
+            b.iter(|| {
+                black_box(
+                    variant
+                        .csv(&arm.params, &rig, &NewJoints::default(), &wide, PostureLaw::Equilibrium)
+                        .expect("the default parameters split")
+                        .lines
+                        .len(),
+                )
+            })
         });
     }
     g.finish();

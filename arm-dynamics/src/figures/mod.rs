@@ -26,6 +26,7 @@ pub mod dynamics;
 pub mod engine;
 pub mod muscle;
 pub mod sweep;
+pub mod variants;
 
 use std::path::{Path, PathBuf};
 
@@ -58,7 +59,7 @@ pub struct FigureData {
 }
 
 /// Every figure, in the order they are drawn (the `--only` names).
-pub const NAMES: [&str; 14] = [
+pub const NAMES: [&str; 15] = [
     "joint_angles",
     "reaction_forces",
     "reaction_moments_swa",
@@ -73,6 +74,7 @@ pub const NAMES: [&str; 14] = [
     "muscle_activations",
     "joint_stiffness",
     "stiffness_muscles",
+    "stiffness_variants",
 ];
 
 /// Why the figures could not be drawn.
@@ -242,6 +244,7 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
                 written.extend(engine::draw(dir, &fig)?);
             }
             "stiffness_muscles" => written.extend(engine::draw(dir, &muscle::stiffness_muscles(&data, -90.0, 90.0, 5.0))?),
+            "stiffness_variants" => written.extend(engine::draw(dir, &variants::stiffness_variants(&data, -90.0, 90.0, 5.0))?),
             _ => {
                 if let Some(fig) = sweep_figures.iter().find(|f| f.name == name) {
                     written.extend(engine::draw(dir, fig)?);
