@@ -153,10 +153,10 @@ fn clarabel_qp<const NJ: usize, const NM: usize>(r: &[[f64; NM]; NJ], act: &[f64
     let p_mat = CscMatrix::new(NM, NM, (0..=NM).collect(), (0..NM).collect(), vec![2.0; NM]);
     let (mut colptr, mut rowval, mut nzval) = (vec![0], vec![], vec![]);
     for i in 0..NM {
-        for j in 0..NJ {
-            if r[j][i] != 0.0 {
+        for (j, row) in r.iter().enumerate() {
+            if row[i] != 0.0 {
                 rowval.push(j);
-                nzval.push(r[j][i] * act[i]);
+                nzval.push(row[i] * act[i]);
             }
         }
         rowval.extend([NJ + i, NJ + NM + i]);

@@ -359,9 +359,21 @@ impl Rig {
         Ok(self.admittance_of(&r, mode, joint))
     }
 
-    /// The admittance of a reduced model whose last state entry is the wheel.
+    /// The admittance of a reduced model whose last state entry is the wheel,
+    /// c_joints along the joint mode with the rig's impedance.
     fn admittance_of<const N: usize, const M: usize>(&self, r: &Reduced<N, M>, mode: [f64; 6], joint_mode: [f64; NQ]) -> Admittance {
-        let c_joints = self.impedance.stiffness_along(&joint_mode);
+        self.admittance_from(r, mode, joint_mode, self.impedance.stiffness_along(&joint_mode))
+    }
+
+    /// The admittance of a reduced model (J_tot, b_tot, c and the preload
+    /// part from `r`) with c_joints given: the rig's wheel is taken off J and b.
+    pub(crate) fn admittance_from<const N: usize, const M: usize>(
+        &self,
+        r: &Reduced<N, M>,
+        mode: [f64; 6],
+        joint_mode: [f64; NQ],
+        c_joints: f64,
+    ) -> Admittance {
         let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
         let f_n = if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN };
         Admittance {

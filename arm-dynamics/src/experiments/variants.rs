@@ -17,7 +17,7 @@ use solver::linearize::condense;
 use solver::model::Combined;
 use solver::multibody::{Dof, Loads, Multibody};
 
-use crate::experiments::rig::{Admittance, Preload, Rig, RigError};
+use crate::experiments::rig::{Preload, Rig, RigError};
 use crate::experiments::stiffness::{Failure, StiffnessRow};
 use crate::experiments::study::SETTINGS;
 use crate::model::generated::{self as arm, q};
@@ -239,22 +239,7 @@ where
                 }
                 let c_joints: f64 = (0..NQ).map(|i| mode[i] * (0..NQ).map(|j| k[i][j] * mode[j]).sum::<f64>()).sum();
                 let joint_mode: [f64; arm::NQ] = std::array::from_fn(|i| mode[i]);
-                let (j_tot, b_tot, c) = (r.inertia, r.damping, r.stiffness);
-                let admittance = Admittance {
-                    swa_deg: swa,
-                    j_arm: j_tot - rig.wheel_inertia,
-                    b_arm: b_tot - rig.wheel_damping,
-                    c_arm: c,
-                    c_joints,
-                    c_preload: r.preload_stiffness,
-                    c_gravity: c - c_joints - r.preload_stiffness,
-                    j_tot,
-                    b_tot,
-                    f_n: if c > 0.0 { (c / j_tot).sqrt() / std::f64::consts::TAU } else { f64::NAN },
-                    zeta: b_tot / (2.0 * (c * j_tot).sqrt()),
-                    mode: FREE.map(|i| joint_mode[i]),
-                    joint_mode,
-                };
+                let admittance = Rig { swa_deg: swa, ..*rig }.admittance_from(&r, FREE.map(|i| joint_mode[i]), joint_mode, c_joints);
                 Ok(VariantRow { row: StiffnessRow { setting, admittance }, q: q0, mode })
             });
             rows.push(row.map_err(|e| (setting, swa, e)));

@@ -23,8 +23,11 @@ const MODELS: [(Option<Variant>, &str); 5] = [
     (Some(Variant::WristGirdle), "free abductions, wrists and girdle"),
 ];
 
-/// (setting, SWA, f_n) of one model's table, and the angles without a row.
-fn rows(data: &FigureData, model: Option<Variant>, grid: &[f64]) -> (Vec<((f64, f64), f64, f64)>, usize) {
+/// A solved point of a table: (setting α1, α4 \[deg\], SWA \[deg\], f_n \[Hz\]).
+type Point = ((f64, f64), f64, f64);
+
+/// The solved points of one model's table, and how many angles have none.
+fn rows(data: &FigureData, model: Option<Variant>, grid: &[f64]) -> (Vec<Point>, usize) {
     let rig = Rig::default();
     match model {
         None => {
@@ -63,7 +66,7 @@ pub fn stiffness_variants(data: &FigureData, from: f64, to: f64, step: f64) -> F
         }
         let mut panel = Panel::new(title, "SWA [deg]", "f_n [Hz]", Vec::new());
         for setting in SETTINGS {
-            let mine: Vec<&((f64, f64), f64, f64)> = rows.iter().filter(|r| r.0 == setting).collect();
+            let mine: Vec<&Point> = rows.iter().filter(|r| r.0 == setting).collect();
             let label = format!("α1 = {}°, α4 = {}°", format_tick(setting.0), format_tick(setting.1));
             panel
                 .series

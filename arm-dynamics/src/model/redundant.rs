@@ -224,6 +224,19 @@ mod tests {
 
     use crate::model::generated::Model;
 
+    /// The free-abduction arm with the default springs about `rest`, as `free_abduction` sets it up.
+    fn free_arm(arm: &Arm, rest: [f64; NQ]) -> Redundant<'_, Model, NQ, NPX, NQ> {
+        let springs = Redundant::<Model, NQ, NPX, NQ>::springs_about(&arm.model, &eight_hinge_stiffness(), rest, PostureLaw::Equilibrium);
+        Redundant {
+            model: &arm.model,
+            springs,
+            free: ALL,
+            hands: [point::HAND_R, point::HAND_L],
+            params: &arm.params,
+            law: PostureLaw::Equilibrium,
+        }
+    }
+
     fn grid() -> Vec<f64> {
         (-12..=12).map(|k| 5.0 * f64::from(k)).collect()
     }
@@ -285,15 +298,7 @@ mod tests {
     fn the_kkt_jacobian_is_the_residuals_derivative() {
         let arm = Arm::new(Params::default());
         let rest = arm.start().unwrap().q;
-        let springs = Redundant::<Model, NQ, NPX, NQ>::springs_about(&arm.model, &eight_hinge_stiffness(), rest, PostureLaw::Equilibrium);
-        let r = Redundant {
-            model: &arm.model,
-            springs,
-            free: ALL,
-            hands: [point::HAND_R, point::HAND_L],
-            params: &arm.params,
-            law: PostureLaw::Equilibrium,
-        };
+        let r = free_arm(&arm, rest);
         let theta = 0.6;
         let energy = Energy { model: &arm.model, springs: &r.springs, loads: r.hand_loads(theta) };
         let sys = EquilibriumSystem::<Model, NQ, 1, 6, NPX, 2, NQ> { energy, free: ALL, q: rest, u: [theta] };
@@ -329,15 +334,7 @@ mod tests {
         let arm = Arm::new(Params::default());
         let k = eight_hinge_stiffness();
         let rest = arm.start().unwrap().q;
-        let springs = Redundant::<Model, NQ, NPX, NQ>::springs_about(&arm.model, &k, rest, PostureLaw::Equilibrium);
-        let r = Redundant {
-            model: &arm.model,
-            springs,
-            free: ALL,
-            hands: [point::HAND_R, point::HAND_L],
-            params: &arm.params,
-            law: PostureLaw::Equilibrium,
-        };
+        let r = free_arm(&arm, rest);
         for deg in [-40.0, 25.0, 60.0] {
             let found = free_abduction(&arm, &k, PostureLaw::Equilibrium, &[0.0, deg]).unwrap()[1].unwrap().0;
             let theta: f64 = f64::to_radians(deg);
