@@ -419,6 +419,38 @@ fn sweep_model_free_abduction_moves_the_shoulders_not_the_elbows() {
     }
 }
 
+/// `sweep --model girdle` and `wrist`: every coordinate and its torque; at
+/// SWA 0 the posture and the eight hinges' torques are the eight-hinge
+/// sweep's (the new joints at rest, where the variants are the eight-hinge
+/// model), away from it the new joints move.
+#[test]
+fn sweep_model_variants_write_every_coordinate() {
+    let eight = run(&["sweep", "--from", "0", "--to", "60", "--step", "60"]);
+    let e: Vec<Vec<f64>> = stdout(&eight).lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    for (model, new) in [
+        ("girdle", ["clav_prot_r", "clav_elev_r", "clav_prot_l", "clav_elev_l"]),
+        ("wrist", ["wrist_flex_r", "wrist_dev_r", "wrist_flex_l", "wrist_dev_l"]),
+    ] {
+        let out = run(&["sweep", "--model", model, "--from", "0", "--to", "60", "--step", "60"]);
+        assert_eq!(status(&out), 0, "{}", stderr(&out));
+        let text = stdout(&out);
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        assert_eq!(header.len(), 2 + 2 * 12, "{header:?}");
+        assert_eq!(&header[2..10], &["alpha1", "alpha4", "beta1", "beta2", "beta3", "beta4", "gamma2", "gamma3"]);
+        assert_eq!(&header[10..14], &new);
+        assert_eq!(header[14], "tau_alpha1");
+        let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+        assert_eq!(rows.len(), 2);
+        // The eight-hinge sweep: swa, m_str, q (8), τ (8), reactions.
+        for k in 0..8 {
+            assert!((rows[0][2 + k] - e[0][2 + k]).abs() < 1e-12, "{model}: q[{k}] at 0");
+            assert!((rows[0][14 + k] - e[0][10 + k]).abs() < 1e-9, "{model}: τ[{k}] at 0: {} vs {}", rows[0][14 + k], e[0][10 + k]);
+        }
+        assert!(rows[0][10..14].iter().all(|v| *v == 0.0), "{model}: the new joints rest at 0");
+        assert!(rows[1][10..14].iter().any(|v| v.abs() > 1e-3), "{model}: the new joints move at 60");
+    }
+}
+
 /// `stiffness --model free-abduction`: the same columns, every angle of the
 /// thesis's range reached, the same arm as the eight-hinge one at SWA 0 to
 /// within the abductions' own compliance, softer at the wheel at 90°; the

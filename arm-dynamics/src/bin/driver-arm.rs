@@ -37,11 +37,19 @@ fn run(command: Command) -> Result<(), Error> {
             let value = eval::evaluate(&p, &q, &qd, swa);
             Target::Stdout.text(&(serde_json::to_string_pretty(&value).map_err(|e| Error::Stdout(e.into()))? + "\n"))
         }
-        Command::Sweep { model, .. } if !matches!(model.model, ModelName::EightHinge | ModelName::FreeAbduction) => {
-            Err(Error::Value(format!(
-                "sweep --model {}: the wrist and girdle variants have their stiffness table (driver-arm stiffness --model {0}) but no sweep CSV yet; use eight-hinge or free-abduction",
-                model.model.name()
-            )))
+        Command::Sweep { arm, from, to, step, model, out } if !matches!(model.model, ModelName::EightHinge | ModelName::FreeAbduction) => {
+            let (p, grid, target) = (arm.params()?, args::grid(from, to, step)?, Target::new(out.as_deref()));
+            let variant = model.model.variant().expect("a redundant variant");
+            let joints = model.new_joints()?;
+            let found =
+                variant.sweep(&p, &Rig::default(), &joints, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))?;
+            let (header, lines, missing) = found.expect("a variant with its own sweep")?;
+            target.csv(&header, |w| lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
+            for (swa, e) in &missing {
+                eprintln!("SWA {swa}°: no equilibrium: {e}");
+            }
+            target.note_rows(lines.len());
+            Ok(())
         }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
             let (arm, grid, target) = (Arm::new(arm.params()?), args::grid(from, to, step)?, Target::new(out.as_deref()));
