@@ -446,6 +446,138 @@ impl Variant {
     }
 }
 
+/// A variant's sweep: the CSV header, the lines, and the angles without an equilibrium with the reason.
+pub type VariantSweep = (String, Vec<String>, Vec<(f64, PathError)>);
+
+/// The sweep of a variant at the parameters' shoulder setting (the rest
+/// posture's α): per angle the equilibrium posture and spec §5's static
+/// torques with the profile's hand loads, as CSV lines of
+/// `swa_deg,m_str,<every coordinate>,tau_<every coordinate>` \[deg, N·m, rad, N·m\]
+/// (the joint reactions of the eight-hinge sweep are not computed for the
+/// variants), and the angles without an equilibrium.
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_csv<M, E, const NQ: usize, const NPX: usize, const NK: usize>(
+    make: impl Fn(&Params) -> Result<M, E>,
+    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &[f64],
+    law: PostureLaw,
+) -> Result<Result<VariantSweep, PostureError>, E>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Clone + Sync,
+{
+    let (k, _) = impedance(rig, layout);
+    let model = make(params)?;
+    let rest = match Arm::new(params.clone()).start() {
+        Ok(s) => embed(&s.q),
+        Err(e) => return Ok(Err(e)),
+    };
+    let posture_model = if law == PostureLaw::Rest {
+        let mut weightless = params.clone();
+        weightless.g = 0.0;
+        make(&weightless)?
+    } else {
+        model.clone()
+    };
+    let all: [usize; NQ] = std::array::from_fn(|i| i);
+    let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&posture_model, &k, rest, law);
+    let redundant = Redundant { model: &posture_model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params, law };
+    let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, params.l1, layout, q);
+    let mut header = String::from("swa_deg,m_str");
+    for name in layout.coordinates {
+        header.push_str(&format!(",{name}"));
+    }
+    for name in layout.coordinates {
+        header.push_str(&format!(",tau_{name}"));
+    }
+    let (mut lines, mut missing) = (Vec::new(), Vec::new());
+    for (&swa, f) in grid_deg.iter().zip(redundant.sweep::<NK>(grid_deg, Some(&branch))) {
+        match f {
+            Ok((q, _)) => {
+                let m_str = driver_torque(params, swa);
+                let tau = static_torque::<M, NQ, NPX>(&model, params, &q, swa.to_radians(), m_str);
+                let values: Vec<String> = [swa, m_str].iter().chain(&q).chain(&tau).map(|v| format!("{v}")).collect();
+                lines.push(values.join(","));
+            }
+            Err(e) => missing.push((swa, e)),
+        }
+    }
+    Ok(Ok((header, lines, missing)))
+}
+
+impl Variant {
+    /// The sweep of this variant ([`sweep_csv`]); `None` for
+    /// [`Variant::FreeAbduction`], whose sweep has the eight-hinge sweep's
+    /// columns and reactions ([`crate::experiments::sweep::write_sweep_free_abduction`]).
+    #[allow(clippy::type_complexity)]
+    pub fn sweep(
+        self,
+        params: &Params,
+        rig: &Rig,
+        joints: &NewJoints,
+        grid_deg: &[f64],
+        law: PostureLaw,
+    ) -> Result<Option<Result<VariantSweep, PostureError>>, crate::model::variants::VariantError> {
+        use crate::model::variants::{girdle, wrist, wrist_girdle};
+        Ok(Some(match self {
+            Variant::FreeAbduction => return Ok(None),
+            Variant::Wrist => {
+                let extra = joints.wrists(wrist::EXTRA);
+                let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
+                sweep_csv::<_, _, { wrist::NQ }, { wrist::NPX }, { wrist::NQ + 6 }>(
+                    wrist::model,
+                    wrist::embed,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )?
+            }
+            Variant::Girdle => {
+                let extra = joints.girdles(girdle::EXTRA);
+                let layout = Layout {
+                    coordinates: &girdle::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+                };
+                sweep_csv::<_, _, { girdle::NQ }, { girdle::NPX }, { girdle::NQ + 6 }>(
+                    girdle::model,
+                    girdle::embed,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )?
+            }
+            Variant::WristGirdle => {
+                let (w, g) = (
+                    joints.wrists([0, 1, 2, 3].map(|k| wrist_girdle::EXTRA[k])),
+                    joints.girdles([4, 5, 6, 7].map(|k| wrist_girdle::EXTRA[k])),
+                );
+                let extra = [w, g].concat();
+                let layout = Layout {
+                    coordinates: &wrist_girdle::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([wrist_girdle::point::SHOULDER_R, wrist_girdle::point::SHOULDER_L]),
+                };
+                sweep_csv::<_, _, { wrist_girdle::NQ }, { wrist_girdle::NPX }, { wrist_girdle::NQ + 6 }>(
+                    wrist_girdle::model,
+                    wrist_girdle::embed,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )?
+            }
+        }))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -605,134 +737,5 @@ mod tests {
             let ratio = soft / stiff;
             assert!((60.0..160.0).contains(&ratio), "{which:?}: the gap falls as 1/K: {soft} {stiff} ({ratio})");
         }
-    }
-}
-
-/// The sweep of a variant at the parameters' shoulder setting (the rest
-/// posture's α): per angle the equilibrium posture and spec §5's static
-/// torques with the profile's hand loads, as CSV lines of
-/// `swa_deg,m_str,<every coordinate>,tau_<every coordinate>` \[deg, N·m, rad, N·m\]
-/// (the joint reactions of the eight-hinge sweep are not computed for the
-/// variants), and the angles without an equilibrium.
-#[allow(clippy::too_many_arguments)]
-pub fn sweep_csv<M, E, const NQ: usize, const NPX: usize, const NK: usize>(
-    make: impl Fn(&Params) -> Result<M, E>,
-    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
-    layout: &Layout<'_, NQ>,
-    params: &Params,
-    rig: &Rig,
-    grid_deg: &[f64],
-    law: PostureLaw,
-) -> Result<Result<(String, Vec<String>, Vec<(f64, PathError)>), PostureError>, E>
-where
-    M: EquilibriumModel<NQ, 1, 6, NPX> + Clone + Sync,
-{
-    let (k, _) = impedance(rig, layout);
-    let model = make(params)?;
-    let rest = match Arm::new(params.clone()).start() {
-        Ok(s) => embed(&s.q),
-        Err(e) => return Ok(Err(e)),
-    };
-    let posture_model = if law == PostureLaw::Rest {
-        let mut weightless = params.clone();
-        weightless.g = 0.0;
-        make(&weightless)?
-    } else {
-        model.clone()
-    };
-    let all: [usize; NQ] = std::array::from_fn(|i| i);
-    let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&posture_model, &k, rest, law);
-    let redundant = Redundant { model: &posture_model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params, law };
-    let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, params.l1, layout, q);
-    let mut header = String::from("swa_deg,m_str");
-    for name in layout.coordinates {
-        header.push_str(&format!(",{name}"));
-    }
-    for name in layout.coordinates {
-        header.push_str(&format!(",tau_{name}"));
-    }
-    let (mut lines, mut missing) = (Vec::new(), Vec::new());
-    for (&swa, f) in grid_deg.iter().zip(redundant.sweep::<NK>(grid_deg, Some(&branch))) {
-        match f {
-            Ok((q, _)) => {
-                let m_str = driver_torque(params, swa);
-                let tau = static_torque::<M, NQ, NPX>(&model, params, &q, swa.to_radians(), m_str);
-                let values: Vec<String> = [swa, m_str].iter().chain(&q).chain(&tau).map(|v| format!("{v}")).collect();
-                lines.push(values.join(","));
-            }
-            Err(e) => missing.push((swa, e)),
-        }
-    }
-    Ok(Ok((header, lines, missing)))
-}
-
-impl Variant {
-    /// The sweep of this variant ([`sweep_csv`]); `None` for
-    /// [`Variant::FreeAbduction`], whose sweep has the eight-hinge sweep's
-    /// columns and reactions ([`crate::experiments::sweep::write_sweep_free_abduction`]).
-    #[allow(clippy::type_complexity)]
-    pub fn sweep(
-        self,
-        params: &Params,
-        rig: &Rig,
-        joints: &NewJoints,
-        grid_deg: &[f64],
-        law: PostureLaw,
-    ) -> Result<Option<Result<(String, Vec<String>, Vec<(f64, PathError)>), PostureError>>, crate::model::variants::VariantError> {
-        use crate::model::variants::{girdle, wrist, wrist_girdle};
-        Ok(Some(match self {
-            Variant::FreeAbduction => return Ok(None),
-            Variant::Wrist => {
-                let extra = joints.wrists(wrist::EXTRA);
-                let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
-                sweep_csv::<_, _, { wrist::NQ }, { wrist::NPX }, { wrist::NQ + 6 }>(
-                    wrist::model,
-                    wrist::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-            Variant::Girdle => {
-                let extra = joints.girdles(girdle::EXTRA);
-                let layout = Layout {
-                    coordinates: &girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
-                };
-                sweep_csv::<_, _, { girdle::NQ }, { girdle::NPX }, { girdle::NQ + 6 }>(
-                    girdle::model,
-                    girdle::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-            Variant::WristGirdle => {
-                let (w, g) = (
-                    joints.wrists([0, 1, 2, 3].map(|k| wrist_girdle::EXTRA[k])),
-                    joints.girdles([4, 5, 6, 7].map(|k| wrist_girdle::EXTRA[k])),
-                );
-                let extra = [w, g].concat();
-                let layout = Layout {
-                    coordinates: &wrist_girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([wrist_girdle::point::SHOULDER_R, wrist_girdle::point::SHOULDER_L]),
-                };
-                sweep_csv::<_, _, { wrist_girdle::NQ }, { wrist_girdle::NPX }, { wrist_girdle::NQ + 6 }>(
-                    wrist_girdle::model,
-                    wrist_girdle::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-        }))
     }
 }
