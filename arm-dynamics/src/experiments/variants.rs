@@ -359,6 +359,45 @@ fn lines<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize], rows: Vec<R
     out
 }
 
+/// Runs `$body` for a variant with new joints, with `$m` the variant's module
+/// (`model::variants::…`: its kernels and sizes) and `$layout` its [`Layout`]
+/// with the springs of `$joints`; `None` for [`Variant::FreeAbduction`].
+macro_rules! per_variant {
+    ($variant:expr, $joints:expr, |$m:ident, $layout:ident| $body:expr) => {{
+        let joints: &NewJoints = $joints;
+        match $variant {
+            Variant::FreeAbduction => None,
+            Variant::Wrist => {
+                use crate::model::variants::wrist as $m;
+                let extra = joints.wrists($m::EXTRA);
+                let $layout = Layout { coordinates: &$m::COORDINATES, extra: &extra, shoulders: None };
+                Some($body)
+            }
+            Variant::Girdle => {
+                use crate::model::variants::girdle as $m;
+                let extra = joints.girdles($m::EXTRA);
+                let $layout = Layout {
+                    coordinates: &$m::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([$m::point::SHOULDER_R, $m::point::SHOULDER_L]),
+                };
+                Some($body)
+            }
+            Variant::WristGirdle => {
+                use crate::model::variants::wrist_girdle as $m;
+                let extra =
+                    [joints.wrists([0, 1, 2, 3].map(|k| $m::EXTRA[k])), joints.girdles([4, 5, 6, 7].map(|k| $m::EXTRA[k]))].concat();
+                let $layout = Layout {
+                    coordinates: &$m::COORDINATES,
+                    extra: &extra,
+                    shoulders: Some([$m::point::SHOULDER_R, $m::point::SHOULDER_L]),
+                };
+                Some($body)
+            }
+        }
+    }};
+}
+
 impl Variant {
     /// The table of this variant over `grid_deg` for the three settings, as CSV.
     pub fn csv(
@@ -369,7 +408,7 @@ impl Variant {
         grid_deg: &[f64],
         law: PostureLaw,
     ) -> Result<Csv, crate::model::variants::VariantError> {
-        use crate::model::variants::{self as v, girdle, wrist, wrist_girdle};
+        use crate::model::variants as v;
         Ok(match self {
             Variant::FreeAbduction => {
                 let layout = Layout { coordinates: &arm::COORDINATES, extra: &[], shoulders: None };
@@ -385,63 +424,20 @@ impl Variant {
                 .unwrap_or_else(|e| match e {});
                 lines(&arm::COORDINATES, &[q::ALPHA1, q::ALPHA4], rows)
             }
-            Variant::Wrist => {
-                let extra = joints.wrists(wrist::EXTRA);
-                let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
-                let rows = table::<_, v::VariantError, { wrist::NQ }, { wrist::NX }, { wrist::NPX }, { wrist::NQ + 6 }, { wrist::NQ + 1 }>(
-                    wrist::model,
-                    wrist::embed,
+            other => per_variant!(other, joints, |m, layout| {
+                let rows = table::<_, v::VariantError, { m::NQ }, { m::NX }, { m::NPX }, { m::NQ + 6 }, { m::NQ + 1 }>(
+                    m::model,
+                    m::embed,
                     &layout,
                     params,
                     rig,
                     grid_deg,
                     law,
                 )?;
-                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(wrist::EXTRA).collect();
-                lines(&wrist::COORDINATES, &extra, rows)
-            }
-            Variant::Girdle => {
-                let extra = joints.girdles(girdle::EXTRA);
-                let layout = Layout {
-                    coordinates: &girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
-                };
-                let rows = table::<
-                    _,
-                    v::VariantError,
-                    { girdle::NQ },
-                    { girdle::NX },
-                    { girdle::NPX },
-                    { girdle::NQ + 6 },
-                    { girdle::NQ + 1 },
-                >(girdle::model, girdle::embed, &layout, params, rig, grid_deg, law)?;
-                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(girdle::EXTRA).collect();
-                lines(&girdle::COORDINATES, &extra, rows)
-            }
-            Variant::WristGirdle => {
-                let (w, g) = (
-                    joints.wrists([0, 1, 2, 3].map(|k| wrist_girdle::EXTRA[k])),
-                    joints.girdles([4, 5, 6, 7].map(|k| wrist_girdle::EXTRA[k])),
-                );
-                let extra = [w, g].concat();
-                let layout = Layout {
-                    coordinates: &wrist_girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([wrist_girdle::point::SHOULDER_R, wrist_girdle::point::SHOULDER_L]),
-                };
-                let rows = table::<
-                    _,
-                    v::VariantError,
-                    { wrist_girdle::NQ },
-                    { wrist_girdle::NX },
-                    { wrist_girdle::NPX },
-                    { wrist_girdle::NQ + 6 },
-                    { wrist_girdle::NQ + 1 },
-                >(wrist_girdle::model, wrist_girdle::embed, &layout, params, rig, grid_deg, law)?;
-                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(wrist_girdle::EXTRA).collect();
-                lines(&wrist_girdle::COORDINATES, &extra, rows)
-            }
+                let extra: Vec<usize> = [q::ALPHA1, q::ALPHA4].into_iter().chain(m::EXTRA).collect();
+                lines(&m::COORDINATES, &extra, rows)
+            })
+            .expect("a variant with new joints"),
         })
     }
 }
@@ -520,61 +516,12 @@ impl Variant {
         grid_deg: &[f64],
         law: PostureLaw,
     ) -> Result<Option<Result<VariantSweep, PostureError>>, crate::model::variants::VariantError> {
-        use crate::model::variants::{girdle, wrist, wrist_girdle};
-        Ok(Some(match self {
-            Variant::FreeAbduction => return Ok(None),
-            Variant::Wrist => {
-                let extra = joints.wrists(wrist::EXTRA);
-                let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
-                sweep_csv::<_, _, { wrist::NQ }, { wrist::NPX }, { wrist::NQ + 6 }>(
-                    wrist::model,
-                    wrist::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-            Variant::Girdle => {
-                let extra = joints.girdles(girdle::EXTRA);
-                let layout = Layout {
-                    coordinates: &girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
-                };
-                sweep_csv::<_, _, { girdle::NQ }, { girdle::NPX }, { girdle::NQ + 6 }>(
-                    girdle::model,
-                    girdle::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-            Variant::WristGirdle => {
-                let (w, g) = (
-                    joints.wrists([0, 1, 2, 3].map(|k| wrist_girdle::EXTRA[k])),
-                    joints.girdles([4, 5, 6, 7].map(|k| wrist_girdle::EXTRA[k])),
-                );
-                let extra = [w, g].concat();
-                let layout = Layout {
-                    coordinates: &wrist_girdle::COORDINATES,
-                    extra: &extra,
-                    shoulders: Some([wrist_girdle::point::SHOULDER_R, wrist_girdle::point::SHOULDER_L]),
-                };
-                sweep_csv::<_, _, { wrist_girdle::NQ }, { wrist_girdle::NPX }, { wrist_girdle::NQ + 6 }>(
-                    wrist_girdle::model,
-                    wrist_girdle::embed,
-                    &layout,
-                    params,
-                    rig,
-                    grid_deg,
-                    law,
-                )?
-            }
-        }))
+        Ok(match self {
+            Variant::FreeAbduction => None,
+            other => per_variant!(other, joints, |m, layout| {
+                sweep_csv::<_, _, { m::NQ }, { m::NPX }, { m::NQ + 6 }>(m::model, m::embed, &layout, params, rig, grid_deg, law)?
+            }),
+        })
     }
 }
 
