@@ -628,58 +628,15 @@ mod tests {
     #[test]
     fn stiff_new_joints_give_the_free_abduction_arm() {
         let (p, rig, grid) = (Params::default(), Rig::default(), [45.0]);
-        let base: f64 = Variant::FreeAbduction.csv(&p, &rig, &NewJoints::default(), &grid, PostureLaw::Equilibrium).unwrap().lines[0]
-            .split(',')
-            .nth(5)
-            .unwrap()
-            .parse()
-            .unwrap();
-        use crate::model::variants::{girdle, wrist};
-        let c_of = |stiff: f64, which: Variant| -> f64 {
-            let rows = match which {
-                Variant::Wrist => {
-                    let extra = wrist::EXTRA.map(|i| (i, stiff, 1.0));
-                    let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
-                    table::<_, _, { wrist::NQ }, { wrist::NX }, { wrist::NPX }, { wrist::NQ + 6 }, { wrist::NQ + 1 }>(
-                        wrist::model,
-                        wrist::embed,
-                        &layout,
-                        &p,
-                        &rig,
-                        &grid,
-                        PostureLaw::Equilibrium,
-                    )
-                    .unwrap()
-                    .into_iter()
-                    .map(|r| r.map(|v| v.row.admittance.c_arm))
-                    .collect::<Vec<_>>()
-                }
-                _ => {
-                    let extra = girdle::EXTRA.map(|i| (i, stiff, 1.0));
-                    let layout = Layout {
-                        coordinates: &girdle::COORDINATES,
-                        extra: &extra,
-                        shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
-                    };
-                    table::<_, _, { girdle::NQ }, { girdle::NX }, { girdle::NPX }, { girdle::NQ + 6 }, { girdle::NQ + 1 }>(
-                        girdle::model,
-                        girdle::embed,
-                        &layout,
-                        &p,
-                        &rig,
-                        &grid,
-                        PostureLaw::Equilibrium,
-                    )
-                    .unwrap()
-                    .into_iter()
-                    .map(|r| r.map(|v| v.row.admittance.c_arm))
-                    .collect::<Vec<_>>()
-                }
-            };
-            rows[0].as_ref().map_err(|e| format!("{e:?}")).copied().unwrap()
+        let c_arm = |variant: Variant, joints: &NewJoints| -> f64 {
+            let csv = variant.csv(&p, &rig, joints, &grid, PostureLaw::Equilibrium).unwrap();
+            assert!(csv.failures.is_empty(), "{variant:?}");
+            csv.lines[0].split(',').nth(5).unwrap().parse().unwrap()
         };
+        let base = c_arm(Variant::FreeAbduction, &NewJoints::default());
+        let stiff = |k: f64| NewJoints { wrist: [(k, 1.0); 2], girdle: [(k, 1.0); 2] };
         for which in [Variant::Wrist, Variant::Girdle] {
-            let (soft, stiff) = (c_of(1e4, which) - base, c_of(1e6, which) - base);
+            let (soft, stiff) = (c_arm(which, &stiff(1e4)) - base, c_arm(which, &stiff(1e6)) - base);
             assert!(soft.abs() > 1e-8 && soft.abs() < 1e-2 * base, "{which:?}: {soft}");
             let ratio = soft / stiff;
             assert!((60.0..160.0).contains(&ratio), "{which:?}: the gap falls as 1/K: {soft} {stiff} ({ratio})");
