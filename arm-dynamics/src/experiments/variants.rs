@@ -24,7 +24,7 @@ use crate::model::generated::{self as arm, q};
 use crate::model::impedance::{DEFAULT_DAMPING, DEFAULT_STIFFNESS};
 use crate::model::params::Params;
 use crate::model::posture::{Arm, FREE, PostureError};
-use crate::model::redundant::{PostureLaw, Redundant, with_abduction};
+use crate::model::redundant::{Found, PostureLaw, Redundant, with_abduction};
 use crate::model::statics::driver_torque;
 use crate::model::wheel::{Hand, Wheel};
 
@@ -158,6 +158,44 @@ where
     tau
 }
 
+/// The variant's kernels at `p` and its equilibria along `grid_deg` (degrees)
+/// with the coordinates `free` moving on springs `k` about the rest posture
+/// (the eight-hinge posture at SWA 0, `embed`ded); the rest law's kernels
+/// know no gravity (made with g = 0). An error of `make`, or no eight-hinge
+/// posture at SWA 0 to rest in.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn equilibria<M, E, const NQ: usize, const NPX: usize, const NF: usize, const NK: usize>(
+    make: &impl Fn(&Params) -> Result<M, E>,
+    embed: &impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    k: &[[f64; NQ]; NQ],
+    p: &Params,
+    grid_deg: &[f64],
+    law: PostureLaw,
+    free: [usize; NF],
+) -> Result<Result<(M, Vec<Found<NQ>>), PostureError>, E>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Clone + Sync,
+{
+    let model = make(p)?;
+    let rest = match Arm::new(p.clone()).start() {
+        Ok(s) => embed(&s.q),
+        Err(e) => return Ok(Err(e)),
+    };
+    let posture_model = if law == PostureLaw::Rest {
+        let mut weightless = p.clone();
+        weightless.g = 0.0;
+        make(&weightless)?
+    } else {
+        model.clone()
+    };
+    let springs = Redundant::<M, NQ, NPX, NF>::springs_about(&posture_model, k, rest, law);
+    let redundant = Redundant { model: &posture_model, springs, free, hands: [arm::point::HAND_R, arm::point::HAND_L], params: p, law };
+    let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, p.l1, layout, q);
+    let found = redundant.sweep::<NK>(grid_deg, Some(&branch));
+    Ok(Ok((model, found)))
+}
+
 /// The table of a variant: per setting and angle of `grid_deg`, the
 /// equilibrium with every coordinate free and its condensed admittance, or
 /// why there is none ([`table_with_free`] with all coordinates free). `make`
@@ -202,27 +240,13 @@ where
     let mut rows = Vec::new();
     for setting in SETTINGS {
         let p = params.clone().with_shoulders(setting.0, setting.1);
-        let model = make(&p)?;
-        let rest = match Arm::new(p.clone()).start() {
-            Ok(s) => embed(&s.q),
+        let (model, found) = match equilibria::<M, E, NQ, NPX, NF, NK>(&make, &embed, layout, &k, &p, grid_deg, law, free)? {
+            Ok(f) => f,
             Err(e) => {
                 rows.extend(grid_deg.iter().map(|&swa| Err((setting, swa, RigError::Posture(e)))));
                 continue;
             }
         };
-        // The rest law knows no gravity: its kernels are made with g = 0.
-        let posture_model = if law == PostureLaw::Rest {
-            let mut weightless = p.clone();
-            weightless.g = 0.0;
-            make(&weightless)?
-        } else {
-            model.clone()
-        };
-        let springs = Redundant::<M, NQ, NPX, NF>::springs_about(&posture_model, &k, rest, law);
-        let redundant =
-            Redundant { model: &posture_model, springs, free, hands: [arm::point::HAND_R, arm::point::HAND_L], params: &p, law };
-        let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, p.l1, layout, q);
-        let found = redundant.sweep::<NK>(grid_deg, Some(&branch));
         for (&swa, f) in grid_deg.iter().zip(found) {
             let row = f.map_err(RigError::from).and_then(|(q0, _)| {
                 let m_str = if rig.preload == Preload::Profile { driver_torque(&p, swa) } else { 0.0 };
@@ -465,22 +489,11 @@ where
     M: EquilibriumModel<NQ, 1, 6, NPX> + Clone + Sync,
 {
     let (k, _) = impedance(rig, layout);
-    let model = make(params)?;
-    let rest = match Arm::new(params.clone()).start() {
-        Ok(s) => embed(&s.q),
+    let all: [usize; NQ] = std::array::from_fn(|i| i);
+    let (model, found) = match equilibria::<M, E, NQ, NPX, NQ, NK>(&make, &embed, layout, &k, params, grid_deg, law, all)? {
+        Ok(f) => f,
         Err(e) => return Ok(Err(e)),
     };
-    let posture_model = if law == PostureLaw::Rest {
-        let mut weightless = params.clone();
-        weightless.g = 0.0;
-        make(&weightless)?
-    } else {
-        model.clone()
-    };
-    let all: [usize; NQ] = std::array::from_fn(|i| i);
-    let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&posture_model, &k, rest, law);
-    let redundant = Redundant { model: &posture_model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params, law };
-    let branch = |q: &[f64; NQ]| natural_branch::<M, NQ, NPX>(&model, params.l1, layout, q);
     let mut header = String::from("swa_deg,m_str");
     for name in layout.coordinates {
         header.push_str(&format!(",{name}"));
@@ -489,7 +502,7 @@ where
         header.push_str(&format!(",tau_{name}"));
     }
     let (mut lines, mut missing) = (Vec::new(), Vec::new());
-    for (&swa, f) in grid_deg.iter().zip(redundant.sweep::<NK>(grid_deg, Some(&branch))) {
+    for (&swa, f) in grid_deg.iter().zip(found) {
         match f {
             Ok((q, _)) => {
                 let m_str = driver_torque(params, swa);
