@@ -451,6 +451,66 @@ fn sweep_model_variants_write_every_coordinate() {
     }
 }
 
+/// `study --model girdle`: per setting the CSV of `sweep --model girdle` at
+/// that setting (the same bytes), and a table that names every coordinate
+/// with the range it moves through; `--reach-step` sets the reach's grid.
+#[test]
+fn study_model_girdle_writes_the_variant_sweeps_and_their_table() {
+    let dir = scratch("study-girdle");
+    let out = run(&["study", "--model", "girdle", "--step", "30", "--reach-step", "10", "--out", dir.to_str().unwrap()]);
+    assert_eq!(status(&out), 0, "{}", stderr(&out));
+    let table = std::fs::read_to_string(dir.join("findings.txt")).unwrap();
+    assert_eq!(stdout(&out).lines().next(), table.lines().next(), "the table on the terminal too");
+    for name in ["clav_prot_r", "clav_elev_l", "beta2", "range over the sweep [deg]", "reach over ±180°"] {
+        assert!(table.contains(name), "{name} in\n{table}");
+    }
+    for (a1, a4) in [("0", "0"), ("-10", "10"), ("-20", "20")] {
+        let csv = std::fs::read_to_string(dir.join(format!("alpha_{a1}_{a4}.csv"))).unwrap();
+        let sweep = run(&["sweep", "--model", "girdle", "--alpha1", a1, "--alpha4", a4, "--from", "-60", "--to", "60", "--step", "30"]);
+        assert_eq!(csv, stdout(&sweep), "setting ({a1}, {a4})");
+        assert_eq!(csv.lines().count(), 6);
+    }
+    let bad = run(&["study", "--model", "girdle", "--reach-step", "0", "--out", dir.to_str().unwrap()]);
+    assert_eq!((status(&bad), stderr(&bad).contains("--reach-step must be a positive number")), (1, true), "{}", stderr(&bad));
+}
+
+/// `figures --model wrist`: the model's figures under their own names, the
+/// eight-hinge model's figures refused by name with the list of the model's.
+#[test]
+fn figures_model_wrist_draws_its_own_figures() {
+    let dir = scratch("figures-wrist");
+    let out = run(&[
+        "figures",
+        "--model",
+        "wrist",
+        "--only",
+        "joint_angles",
+        "--from",
+        "-30",
+        "--to",
+        "30",
+        "--step",
+        "30",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(status(&out), 0, "{}", stderr(&out));
+    for ext in ["png", "svg"] {
+        let file = dir.join(format!("joint_angles_wrist.{ext}"));
+        assert!(std::fs::metadata(&file).map(|m| m.len() > 1000).unwrap_or(false), "{}", file.display());
+    }
+    assert!(!dir.join("joint_angles.png").exists(), "the eight-hinge file name is left alone");
+    let svg = std::fs::read_to_string(dir.join("joint_angles_wrist.svg")).unwrap();
+    assert!(svg.contains("wrist_flex_r") && svg.contains("wrist_dev_l"), "every coordinate in the legend");
+    let refused = run(&["figures", "--model", "wrist", "--only", "arm_3d", "--out", dir.to_str().unwrap()]);
+    assert_eq!(status(&refused), 1);
+    assert!(
+        stderr(&refused).contains("no figure `arm_3d` for --model wrist; its figures are: joint_angles, joint_torques"),
+        "{}",
+        stderr(&refused)
+    );
+}
+
 /// `stiffness --model free-abduction`: the same columns, every angle of the
 /// thesis's range reached, the same arm as the eight-hinge one at SWA 0 to
 /// within the abductions' own compliance, softer at the wheel at 90°; the

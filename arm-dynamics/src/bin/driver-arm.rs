@@ -9,7 +9,8 @@ use arm_dynamics::cli::args::{self, Command, Joints, ModelName};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
-use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thesis_stiffness};
+use arm_dynamics::experiments::variants::VariantSweep;
+use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thesis_stiffness, variant_study};
 use arm_dynamics::figures::bode;
 use arm_dynamics::identify::log;
 use arm_dynamics::model::{eval, posture::Arm};
@@ -42,13 +43,14 @@ fn run(command: Command) -> Result<(), Error> {
             let variant = model.model.variant().expect("a redundant variant");
             let joints = model.new_joints()?;
             let found =
-                variant.sweep(&p, &Rig::default(), &joints, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))?;
-            let (header, lines, missing) = found.expect("a variant with its own sweep")?;
-            target.csv(&header, |w| lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
-            for (swa, e) in &missing {
+                variant.sweep(&p, &Rig::default(), &joints, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))??;
+            target.csv(&found.header(), |w| {
+                found.rows.iter().try_for_each(|r| writeln!(w, "{}", VariantSweep::line(r))).map(Ok::<(), Error>)
+            })?;
+            for (swa, e) in &found.missing {
                 eprintln!("SWA {swa}°: no equilibrium: {e}");
             }
-            target.note_rows(lines.len());
+            target.note_rows(found.rows.len());
             Ok(())
         }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
@@ -87,10 +89,16 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(run.steps + 1);
             Ok(())
         }
-        Command::Figures { out, only, from, to, step, arm } => {
+        Command::Figures { out, only, from, to, step, arm, model } => {
             let (p, start) = (arm.params()?, Instant::now());
             let range = arm_dynamics::figures::SweepRange { from, to, step };
-            let drawn = arm_dynamics::figures::run(&p, &range, only.as_deref(), &out)?;
+            let drawn = match model.model.variant() {
+                None => arm_dynamics::figures::run(&p, &range, only.as_deref(), &out)?,
+                Some(variant) => {
+                    let chosen = variant_study::Model { variant, joints: model.new_joints()?, law: model.posture_law.law() };
+                    arm_dynamics::figures::variants::run(&chosen, &p, &range, only.as_deref(), &out)?
+                }
+            };
             Target::Stdout.text(&report::figures(&drawn, start.elapsed()))?;
             eprint!("{}", report::figures_unreachable(&drawn, step));
             Ok(())
@@ -163,10 +171,24 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(rows.len() - failed.len());
             Ok(())
         }
-        Command::Study { out, step, params } => {
+        Command::Study { out, step, reach_step, model, params } if model.model != ModelName::EightHinge => {
             let p = params.load()?;
             args::grid(-60.0, 60.0, step)?;
-            let findings = study::run(&p, &out, -60.0, 60.0, step)?;
+            args::reach_step(reach_step)?;
+            let variant = model.model.variant().expect("a redundant model");
+            let chosen = variant_study::Model { variant, joints: model.new_joints()?, law: model.posture_law.law() };
+            let findings = variant_study::run(&chosen, &p, &out, [-60.0, 60.0, step], reach_step)?;
+            let table = out.join("findings.txt");
+            Target::File(table.clone()).text(&variant_study::VariantTable(&findings).to_string())?;
+            Target::Stdout.text(&report::variant_study(&findings, &table))?;
+            eprint!("{}", report::variant_study_unreachable(&findings, step));
+            Ok(())
+        }
+        Command::Study { out, step, reach_step, model: _, params } => {
+            let p = params.load()?;
+            args::grid(-60.0, 60.0, step)?;
+            args::reach_step(reach_step)?;
+            let findings = study::run(&p, &out, [-60.0, 60.0, step], reach_step)?;
             let table = out.join("findings.txt");
             Target::File(table.clone()).text(&study::Table(&findings).to_string())?;
             Target::Stdout.text(&report::study(&findings, &table))?;

@@ -52,6 +52,12 @@ pub enum Command {
         /// Angle step [deg].
         #[arg(long, default_value_t = 1.0)]
         step: f64,
+        /// The resolution of the reach search over ±180° [deg].
+        #[arg(long, default_value_t = crate::experiments::study::REACH_STEP)]
+        reach_step: f64,
+        /// Which arm model, and how its posture is chosen.
+        #[command(flatten)]
+        model: ModelArgs,
         /// The parameters.
         #[command(flatten)]
         params: ParamsArg,
@@ -194,6 +200,9 @@ pub enum Command {
         /// The parameters and the shoulders.
         #[command(flatten)]
         arm: ArmArgs,
+        /// Which arm model (a redundant one draws joint_angles, joint_torques, stiffness and stiffness_variants, as <name>_<model>.png).
+        #[command(flatten)]
+        model: ModelArgs,
     },
     /// The linearised arm at the wheel, J_arm, b_arm, c_arm and the eigenfrequency against SWA, for the three shoulder settings, as CSV.
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
@@ -298,13 +307,7 @@ impl ModelName {
 
     /// The name on the command line.
     pub fn name(self) -> &'static str {
-        match self {
-            ModelName::EightHinge => "eight-hinge",
-            ModelName::FreeAbduction => "free-abduction",
-            ModelName::Wrist => "wrist",
-            ModelName::Girdle => "girdle",
-            ModelName::WristGirdle => "wrist-girdle",
-        }
+        self.variant().map_or("eight-hinge", Variant::name)
     }
 }
 
@@ -331,7 +334,7 @@ impl LawName {
 /// The model and its posture law.
 #[derive(Debug, PartialEq, clap::Args)]
 pub struct ModelArgs {
-    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints; stiffness only).
+    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints).
     #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
     pub model: ModelName,
     /// How a redundant model (not eight-hinge) chooses its posture on the rim.
@@ -600,6 +603,17 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, Error> {
         return Err(Error::Value(format!("--from {from} --to {to} --step {step} is more than 10⁸ angles; use a larger step")));
     }
     Ok(solver::sweep::grid(from, to, step))
+}
+
+/// `study --reach-step`, checked: a positive number of degrees, at most 10⁶ angles over ±180°.
+pub fn reach_step(step: f64) -> Result<f64, Error> {
+    if step.is_finite() && step >= 360.0 / 1e6 {
+        Ok(step)
+    } else {
+        Err(Error::Value(format!(
+            "--reach-step must be a positive number of degrees of at least 0.00036 (10⁶ angles over ±180°), found {step}"
+        )))
+    }
 }
 
 /// Options of the FRF identification.

@@ -125,9 +125,12 @@ impl Error {
             Error::Study(e) => match e {
                 StudyError::Io { .. } => Kind::Output,
                 StudyError::Posture { .. } => Kind::Computation,
+                StudyError::Model(_) => Kind::Input,
             },
             Error::Figures(e) => match e {
-                FigureError::Unknown(_) | FigureError::Range(_) => Kind::Input,
+                FigureError::Unknown(_) | FigureError::UnknownForModel { .. } | FigureError::Range(_) | FigureError::Model(_) => {
+                    Kind::Input
+                }
                 FigureError::Posture { .. } | FigureError::TooFew { .. } | FigureError::Arm3d(_) => Kind::Computation,
                 FigureError::Plot(e) => plot(e),
                 FigureError::Rig(e) => rig(e),

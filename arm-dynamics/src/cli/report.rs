@@ -5,7 +5,7 @@
 //! `String` a test can read.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use solver::dynamics::RunReport;
@@ -13,6 +13,7 @@ use solver::dynamics::RunReport;
 use crate::experiments::stiffness::Failure;
 use crate::experiments::study::{Findings, Table};
 use crate::experiments::sweep::{SweepReport, angle_ranges};
+use crate::experiments::variant_study::{VariantFindings, VariantTable};
 use crate::figures::Drawn;
 use crate::identify::Identification;
 
@@ -26,11 +27,19 @@ pub fn files(written: &[PathBuf]) -> String {
 }
 
 /// The study's table, then the files it wrote with their rows, the table's own file last.
-pub fn study(findings: &[Findings], table_file: &std::path::Path) -> String {
-    let mut s = Table(findings).to_string();
-    s.push_str("wrote:\n");
-    for f in findings {
-        let _ = writeln!(s, "  {} ({} rows)", f.file.display(), f.rows);
+pub fn study(findings: &[Findings], table_file: &Path) -> String {
+    Table(findings).to_string() + &study_files(findings.iter().map(|f| (&f.file, f.rows)), table_file)
+}
+
+/// A redundant model's study table ([`VariantTable`]), then its files as [`study`].
+pub fn variant_study(findings: &[VariantFindings], table_file: &Path) -> String {
+    VariantTable(findings).to_string() + &study_files(findings.iter().map(|f| (&f.file, f.rows)), table_file)
+}
+
+fn study_files<'a>(files: impl Iterator<Item = (&'a PathBuf, usize)>, table_file: &Path) -> String {
+    let mut s = "wrote:\n".to_owned();
+    for (file, rows) in files {
+        let _ = writeln!(s, "  {} ({rows} rows)", file.display());
     }
     let _ = writeln!(s, "  {}", table_file.display());
     s
@@ -38,17 +47,20 @@ pub fn study(findings: &[Findings], table_file: &std::path::Path) -> String {
 
 /// Per shoulder setting, the angles of the study with no posture and why the first failed.
 pub fn study_unreachable(findings: &[Findings], step: f64) -> String {
+    unreachable_settings(findings.iter().map(|f| (f.setting, &f.unreachable[..])), step)
+}
+
+/// [`study_unreachable`] for a redundant model's study: the angles with no equilibrium.
+pub fn variant_study_unreachable(findings: &[VariantFindings], step: f64) -> String {
+    unreachable_settings(findings.iter().map(|f| (f.setting, &f.unreachable[..])), step)
+}
+
+fn unreachable_settings<'a, E: std::fmt::Display + 'a>(settings: impl Iterator<Item = ((f64, f64), &'a [(f64, E)])>, step: f64) -> String {
     let mut s = String::new();
-    for f in findings.iter().filter(|f| !f.unreachable.is_empty()) {
-        let angles: Vec<f64> = f.unreachable.iter().map(|(a, _)| *a).collect();
-        let _ = writeln!(
-            s,
-            "shoulders ({}°, {}°): unreachable at {}: {}",
-            f.setting.0,
-            f.setting.1,
-            angle_ranges(&angles, step),
-            f.unreachable[0].1
-        );
+    for (setting, unreachable) in settings.filter(|(_, u)| !u.is_empty()) {
+        let angles: Vec<f64> = unreachable.iter().map(|(a, _)| *a).collect();
+        let _ =
+            writeln!(s, "shoulders ({}°, {}°): unreachable at {}: {}", setting.0, setting.1, angle_ranges(&angles, step), unreachable[0].1);
     }
     s
 }

@@ -69,7 +69,7 @@ pub struct Findings {
     pub rows: usize,
     /// The angles of the grid with no posture, and why.
     pub unreachable: Vec<(f64, PostureError)>,
-    /// The natural branch's range over ±180°, at 0.1° resolution (degrees).
+    /// The natural branch's range over ±180° (degrees, at the study's reach step).
     pub reach: Option<(f64, f64)>,
     /// Per coordinate: the largest |τ| over the sweep and the SWA where it occurs.
     pub peak_tau: [(f64, f64); NQ],
@@ -129,6 +129,9 @@ pub enum StudyError {
         /// The cause.
         source: PostureError,
     },
+    /// A redundant model could not be set up (its parameters or springs).
+    #[error("{0}")]
+    Model(String),
 }
 
 /// The file name of a setting's sweep: `alpha_-10_10.csv`.
@@ -136,13 +139,17 @@ pub fn file_name(setting: (f64, f64)) -> String {
     format!("alpha_{}_{}.csv", setting.0, setting.1)
 }
 
+/// The resolution of the reach search over ±180° \[deg\] (`study --reach-step`'s default).
+pub const REACH_STEP: f64 = 0.1;
+
 /// Runs the study for `params` (its shoulder angles replaced by each
 /// setting): one CSV per setting in `dir`, over `from..=to` in `step`
-/// degrees, the settings in parallel.
-pub fn run(params: &Params, dir: &Path, from: f64, to: f64, step: f64) -> Result<Vec<Findings>, StudyError> {
+/// degrees, the reach over ±180° in `reach_step` degrees ([`REACH_STEP`] for
+/// the command's default), the settings in parallel.
+pub fn run(params: &Params, dir: &Path, [from, to, step]: [f64; 3], reach_step: f64) -> Result<Vec<Findings>, StudyError> {
     std::fs::create_dir_all(dir).map_err(|source| StudyError::Io { path: dir.to_owned(), source })?;
     let angles = grid(from, to, step);
-    let wide = grid(-180.0, 180.0, 0.1);
+    let wide = grid(-180.0, 180.0, reach_step);
     let results = sweep_many(&SETTINGS, |&setting| -> Result<Findings, StudyError> {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
         let path = dir.join(file_name(setting));

@@ -53,7 +53,7 @@ pub const GIRDLE_DAMPING: [f64; 2] = [DEFAULT_DAMPING[0], DEFAULT_DAMPING[0]];
 #[derive(Clone, Copy, Debug)]
 pub struct Layout<'a, const NQ: usize> {
     /// The coordinates' names, in order.
-    pub coordinates: &'a [&'a str; NQ],
+    pub coordinates: &'a [&'static str; NQ],
     /// The new coordinates and the (stiffness, damping) of each.
     pub extra: &'a [(usize, f64, f64)],
     /// The shoulder points A, F when they move (the girdle), else `None` (fixed at (0,0,0), (0,l1,0)).
@@ -344,6 +344,8 @@ pub struct Csv {
     pub header: String,
     /// The rows.
     pub lines: Vec<String>,
+    /// The setting and the admittance of each line, as numbers.
+    pub solved: Vec<StiffnessRow>,
     /// The angles without a row.
     pub failures: Vec<Failure>,
 }
@@ -364,7 +366,7 @@ pub fn header<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize]) -> Str
 }
 
 fn lines<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize], rows: Vec<Result<VariantRow<NQ>, Failure>>) -> Csv {
-    let mut out = Csv { header: header(coordinates, extra), lines: Vec::new(), failures: Vec::new() };
+    let mut out = Csv { header: header(coordinates, extra), lines: Vec::new(), solved: Vec::new(), failures: Vec::new() };
     for r in rows {
         match r {
             Ok(v) => {
@@ -376,6 +378,7 @@ fn lines<const NQ: usize>(coordinates: &[&str; NQ], extra: &[usize], rows: Vec<R
                     line.push_str(&format!(",{m}"));
                 }
                 out.lines.push(line);
+                out.solved.push(v.row);
             }
             Err(f) => out.failures.push(f),
         }
@@ -423,6 +426,16 @@ macro_rules! per_variant {
 }
 
 impl Variant {
+    /// The name on the command line (`--model`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::FreeAbduction => "free-abduction",
+            Variant::Wrist => "wrist",
+            Variant::Girdle => "girdle",
+            Variant::WristGirdle => "wrist-girdle",
+        }
+    }
+
     /// The table of this variant over `grid_deg` for the three settings, as CSV.
     pub fn csv(
         self,
@@ -466,17 +479,64 @@ impl Variant {
     }
 }
 
-/// A variant's sweep: the CSV header, the lines, and the angles without an equilibrium with the reason.
-pub type VariantSweep = (String, Vec<String>, Vec<(f64, PathError)>);
+/// One equilibrium of a variant's sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posed {
+    /// The steering wheel angle \[deg\].
+    pub swa_deg: f64,
+    /// The driver torque of the profile, spec §5 [N·m].
+    pub m_str: f64,
+    /// The equilibrium posture, every coordinate in the model's order \[rad\].
+    pub q: Vec<f64>,
+    /// Spec §5's static joint torques at it with the profile's hand loads [N·m].
+    pub tau: Vec<f64>,
+}
+
+/// A variant's sweep at one shoulder setting: its coordinates' names, the
+/// equilibria found, and the angles without one with the reason.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VariantSweep {
+    /// The coordinates, in the model's order.
+    pub coordinates: Vec<&'static str>,
+    /// The angles with an equilibrium, ascending.
+    pub rows: Vec<Posed>,
+    /// The angles without one.
+    pub missing: Vec<(f64, PathError)>,
+}
+
+impl VariantSweep {
+    /// The CSV header: `swa_deg,m_str,<every coordinate>,tau_<every coordinate>` \[deg, N·m, rad, N·m\].
+    pub fn header(&self) -> String {
+        let mut header = String::from("swa_deg,m_str");
+        for name in &self.coordinates {
+            header.push_str(&format!(",{name}"));
+        }
+        for name in &self.coordinates {
+            header.push_str(&format!(",tau_{name}"));
+        }
+        header
+    }
+
+    /// The CSV line of a row, the columns of [`VariantSweep::header`].
+    pub fn line(row: &Posed) -> String {
+        let values: Vec<String> = [row.swa_deg, row.m_str].iter().chain(&row.q).chain(&row.tau).map(|v| format!("{v}")).collect();
+        values.join(",")
+    }
+
+    /// The SWA range of the rows \[deg\]: the equilibria the continuation
+    /// reached, outward from SWA 0 (`None` if there is none).
+    pub fn reached(&self) -> Option<(f64, f64)> {
+        Some((self.rows.first()?.swa_deg, self.rows.last()?.swa_deg))
+    }
+}
 
 /// The sweep of a variant at the parameters' shoulder setting (the rest
 /// posture's α): per angle the equilibrium posture and spec §5's static
-/// torques with the profile's hand loads, as CSV lines of
-/// `swa_deg,m_str,<every coordinate>,tau_<every coordinate>` \[deg, N·m, rad, N·m\]
-/// (the joint reactions of the eight-hinge sweep are not computed for the
-/// variants), and the angles without an equilibrium.
+/// torques with the profile's hand loads (the joint reactions of the
+/// eight-hinge sweep are not computed for the variants), and the angles
+/// without an equilibrium.
 #[allow(clippy::too_many_arguments)]
-pub fn sweep_csv<M, E, const NQ: usize, const NPX: usize, const NK: usize>(
+pub fn sweep<M, E, const NQ: usize, const NPX: usize, const NK: usize>(
     make: impl Fn(&Params) -> Result<M, E>,
     embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
     layout: &Layout<'_, NQ>,
@@ -494,33 +554,25 @@ where
         Ok(f) => f,
         Err(e) => return Ok(Err(e)),
     };
-    let mut header = String::from("swa_deg,m_str");
-    for name in layout.coordinates {
-        header.push_str(&format!(",{name}"));
-    }
-    for name in layout.coordinates {
-        header.push_str(&format!(",tau_{name}"));
-    }
-    let (mut lines, mut missing) = (Vec::new(), Vec::new());
+    let mut out = VariantSweep { coordinates: layout.coordinates.to_vec(), rows: Vec::new(), missing: Vec::new() };
     for (&swa, f) in grid_deg.iter().zip(found) {
         match f {
             Ok((q, _)) => {
                 let m_str = driver_torque(params, swa);
                 let tau = static_torque::<M, NQ, NPX>(&model, params, &q, swa.to_radians(), m_str);
-                let values: Vec<String> = [swa, m_str].iter().chain(&q).chain(&tau).map(|v| format!("{v}")).collect();
-                lines.push(values.join(","));
+                out.rows.push(Posed { swa_deg: swa, m_str, q: q.to_vec(), tau: tau.to_vec() });
             }
-            Err(e) => missing.push((swa, e)),
+            Err(e) => out.missing.push((swa, e)),
         }
     }
-    Ok(Ok((header, lines, missing)))
+    Ok(Ok(out))
 }
 
 impl Variant {
-    /// The sweep of this variant ([`sweep_csv`]); `None` for
-    /// [`Variant::FreeAbduction`], whose sweep has the eight-hinge sweep's
-    /// columns and reactions ([`crate::experiments::sweep::write_sweep_free_abduction`]).
-    #[allow(clippy::type_complexity)]
+    /// The sweep of this variant ([`sweep`]); for [`Variant::FreeAbduction`]
+    /// the eight-hinge kernels with the abductions free (the postures of
+    /// [`crate::experiments::sweep::write_sweep_free_abduction`], which also
+    /// writes the reactions).
     pub fn sweep(
         self,
         params: &Params,
@@ -528,12 +580,25 @@ impl Variant {
         joints: &NewJoints,
         grid_deg: &[f64],
         law: PostureLaw,
-    ) -> Result<Option<Result<VariantSweep, PostureError>>, crate::model::variants::VariantError> {
+    ) -> Result<Result<VariantSweep, PostureError>, crate::model::variants::VariantError> {
         Ok(match self {
-            Variant::FreeAbduction => None,
+            Variant::FreeAbduction => {
+                let layout = Layout { coordinates: &arm::COORDINATES, extra: &[], shoulders: None };
+                sweep::<_, std::convert::Infallible, { arm::NQ }, { arm::NPX }, { arm::NQ + 6 }>(
+                    |p| Ok(p.model()),
+                    |q8| *q8,
+                    &layout,
+                    params,
+                    rig,
+                    grid_deg,
+                    law,
+                )
+                .unwrap_or_else(|e| match e {})
+            }
             other => per_variant!(other, joints, |m, layout| {
-                sweep_csv::<_, _, { m::NQ }, { m::NPX }, { m::NQ + 6 }>(m::model, m::embed, &layout, params, rig, grid_deg, law)?
-            }),
+                sweep::<_, _, { m::NQ }, { m::NPX }, { m::NQ + 6 }>(m::model, m::embed, &layout, params, rig, grid_deg, law)?
+            })
+            .expect("a variant with new joints"),
         })
     }
 }

@@ -7,7 +7,7 @@
 
 use super::FigureData;
 use super::engine::{Figure, LegendPlace, Panel, Series, Style};
-use crate::experiments::rig::{self, Excitation, Rig, RigError};
+use crate::experiments::rig::{self, Admittance, Excitation, Rig, RigError};
 use crate::experiments::stiffness;
 use crate::identify::fit::FitOptions;
 use crate::identify::log::Log;
@@ -101,6 +101,23 @@ pub fn rig_time(run: &RigRun, setting: (f64, f64)) -> Figure {
 pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
     let grid = solver::sweep::grid(from, to, step);
     let rows = stiffness::table(&data.params, &Rig::default(), &grid);
+    let solved = rows.iter().filter_map(|r| r.as_ref().ok()).map(|r| (r.setting, &r.admittance));
+    Figure {
+        name: "stiffness",
+        title: format!(
+            "The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)",
+            crate::model::impedance::DEFAULT_STIFFNESS
+        ),
+        panels: admittance_panels(solved),
+        columns: 2,
+        size: (1400, 1000),
+        legend: LegendPlace::PerPanel,
+    }
+}
+
+/// J_arm, b_arm, c_arm and f_n against SWA, a panel each, a series per shoulder
+/// setting of [`crate::experiments::study::SETTINGS`], from a table's solved rows.
+pub(crate) fn admittance_panels<'a>(solved: impl Iterator<Item = ((f64, f64), &'a Admittance)> + Clone) -> Vec<Panel> {
     let mut panels: Vec<Panel> = [
         ("Effective arm inertia at the wheel", "J_arm [kg·m²]"),
         ("Effective arm damping", "b_arm [N·m·s/rad]"),
@@ -111,30 +128,20 @@ pub fn stiffness(data: &FigureData, from: f64, to: f64, step: f64) -> Figure {
     .map(|(title, y)| Panel::new(*title, "SWA [deg]", *y, Vec::new()))
     .collect();
     for setting in crate::experiments::study::SETTINGS {
-        let ok: Vec<_> = rows.iter().filter_map(|r| r.as_ref().ok()).filter(|r| r.setting == setting).collect();
-        let x: Vec<f64> = ok.iter().map(|r| r.admittance.swa_deg).collect();
+        let ok: Vec<&Admittance> = solved.clone().filter(|(s, _)| *s == setting).map(|(_, a)| a).collect();
+        let x: Vec<f64> = ok.iter().map(|a| a.swa_deg).collect();
         let label = format!("α1 = {}°, α4 = {}°", setting.0, setting.1);
         let values: [Vec<f64>; 4] = [
-            ok.iter().map(|r| r.admittance.j_arm).collect(),
-            ok.iter().map(|r| r.admittance.b_arm).collect(),
-            ok.iter().map(|r| r.admittance.c_arm).collect(),
-            ok.iter().map(|r| r.admittance.f_n).collect(),
+            ok.iter().map(|a| a.j_arm).collect(),
+            ok.iter().map(|a| a.b_arm).collect(),
+            ok.iter().map(|a| a.c_arm).collect(),
+            ok.iter().map(|a| a.f_n).collect(),
         ];
         for (panel, y) in panels.iter_mut().zip(values) {
             panel.series.push(Series::new(label.clone(), x.clone(), y));
         }
     }
-    Figure {
-        name: "stiffness",
-        title: format!(
-            "The linearised arm at the wheel (joint stiffness {:?} N·m/rad, no preload)",
-            crate::model::impedance::DEFAULT_STIFFNESS
-        ),
-        panels,
-        columns: 2,
-        size: (1400, 1000),
-        legend: LegendPlace::PerPanel,
-    }
+    panels
 }
 
 /// The identification of each rig run (the `frf` command's).

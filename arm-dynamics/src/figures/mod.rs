@@ -83,6 +83,17 @@ pub enum FigureError {
     /// `--only` names no figure.
     #[error("there is no figure `{0}`; the figures are: {names}", names = NAMES.join(", "))]
     Unknown(String),
+    /// `--only` names no figure of a redundant model.
+    #[error("there is no figure `{name}` for --model {model}; its figures are: {names}", names = variants::NAMES.join(", "))]
+    UnknownForModel {
+        /// The name given.
+        name: String,
+        /// The model.
+        model: &'static str,
+    },
+    /// A redundant model could not be set up (its parameters or springs).
+    #[error("{0}")]
+    Model(String),
     /// A bad sweep range.
     #[error("{0}")]
     Range(String),
@@ -143,6 +154,17 @@ impl Default for SweepRange {
 }
 
 impl SweepRange {
+    /// A finite range with from ≤ to, a positive step and at most 10⁶ steps, or the error that says so.
+    pub fn check(&self) -> Result<(), FigureError> {
+        let SweepRange { from, to, step } = *self;
+        if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && from <= to && (to - from) / step <= 1e6) {
+            return Err(FigureError::Range(format!(
+                "--from {from} --to {to} --step {step}: a finite range with from ≤ to and a positive step"
+            )));
+        }
+        Ok(())
+    }
+
     /// The sweep of the muscle figures (`muscle_activations`, `joint_stiffness`): this one, but
     /// in [`muscle::DEFAULT_STEP`] steps if it is the default (−60°…60° in 2.5° steps).
     pub fn for_muscles(&self) -> SweepRange {
@@ -153,12 +175,8 @@ impl SweepRange {
 /// The sweeps of the three shoulder settings (and of the parameters' own, if it
 /// is none of them), with their unreachable angles left out.
 pub fn collect(params: &Params, range: &SweepRange) -> Result<FigureData, FigureError> {
+    range.check()?;
     let SweepRange { from, to, step } = *range;
-    if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && from <= to && (to - from) / step <= 1e6) {
-        return Err(FigureError::Range(format!(
-            "--from {from} --to {to} --step {step}: a finite range with from ≤ to and a positive step"
-        )));
-    }
     let grid = solver::sweep::grid(from, to, step);
     let own_deg = (params.alpha1_deg, params.alpha4_deg);
     let mut settings: Vec<(f64, f64)> = SETTINGS.to_vec();
@@ -244,7 +262,7 @@ pub fn run(params: &Params, range: &SweepRange, only: Option<&str>, dir: &Path) 
                 written.extend(engine::draw(dir, &fig)?);
             }
             "stiffness_muscles" => written.extend(engine::draw(dir, &muscle::stiffness_muscles(&data, -90.0, 90.0, 5.0))?),
-            "stiffness_variants" => written.extend(engine::draw(dir, &variants::stiffness_variants(&data, -90.0, 90.0, 5.0))?),
+            "stiffness_variants" => written.extend(engine::draw(dir, &variants::stiffness_variants(&data.params, -90.0, 90.0, 5.0))?),
             _ => {
                 if let Some(fig) = sweep_figures.iter().find(|f| f.name == name) {
                     written.extend(engine::draw(dir, fig)?);

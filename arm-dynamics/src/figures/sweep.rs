@@ -36,7 +36,7 @@ pub(crate) static SYMBOLS: LazyLock<[String; NQ]> =
 /// The right arm's coordinates and their mirror images on the left, in matching order: shoulder
 /// abduction (locked), shoulder flexion, elbow flexion, humeral rotation.
 const RIGHT: [usize; 4] = [q::ALPHA1, q::BETA1, q::BETA2, q::GAMMA2];
-const LEFT: [usize; 4] = [q::ALPHA4, q::BETA4, q::BETA3, q::GAMMA3];
+pub(crate) const LEFT: [usize; 4] = [q::ALPHA4, q::BETA4, q::BETA3, q::GAMMA3];
 
 /// The free joints whose torque is drawn against their angle: the right arm's shoulder β1,
 /// elbow β2, γ2, then the left arm's β4, β3, γ3.
