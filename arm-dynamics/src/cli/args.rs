@@ -200,7 +200,7 @@ pub enum Command {
         /// The parameters and the shoulders.
         #[command(flatten)]
         arm: ArmArgs,
-        /// Which arm model (a redundant one draws joint_angles, joint_torques, stiffness and stiffness_variants, as <name>_<model>.png).
+        /// Which arm model (a redundant one draws joint_angles, joint_torques, stiffness and stiffness_variants, as `<name>_<model>.png`).
         #[command(flatten)]
         model: ModelArgs,
     },

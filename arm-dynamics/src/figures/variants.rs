@@ -8,7 +8,7 @@
 //! | [`stiffness_variants`] | figure 15's f_n | f_n over SWA of the eight-hinge arm, the free abductions, the wrists, the girdle and both |
 //! | [`joint_angles`] | A-10, A-12, A-14 | a redundant model's every joint angle over SWA, a panel per shoulder setting |
 //! | [`joint_torques`] | A-45…A-50 | its joint torques (spec §5) over SWA, a panel per setting |
-//! | [`stiffness`] | figure 15 | its J_arm, b_arm, c_arm and f_n over SWA, the three settings in each panel |
+//! | [`stiffness()`] | figure 15 | its J_arm, b_arm, c_arm and f_n over SWA, the three settings in each panel |
 //!
 //! A model's figures are written as `<name>_<model>.png` and `.svg`
 //! (`joint_angles_girdle.png`), so that they sit beside the eight-hinge
