@@ -720,4 +720,103 @@ mod tests {
             assert!((60.0..160.0).contains(&ratio), "{which:?}: the gap falls as 1/K: {soft} {stiff} ({ratio})");
         }
     }
+
+    /// The equilibrium of a variant at `deg` (its sweep's) against an
+    /// independent minimisation of the potential: with the six eight-hinge
+    /// free coordinates solved square on the rim (`solve_posture`) for given
+    /// values of the others (the abductions and the new joints), Π is a
+    /// function of those NR coordinates alone, and Newton on its central
+    /// differences (values of Π only: no KKT gradient, Hessian or
+    /// multipliers) finds its minimum. The two agree to about 1e-12 rad;
+    /// 1e-10 leaves room for Π's differences, which carry the posture
+    /// solve's rounding.
+    #[allow(clippy::needless_range_loop)]
+    fn minimum_of_the_reduced_potential<M, const NQ: usize, const NPX: usize, const NR: usize>(
+        variant: Variant,
+        model: M,
+        layout: &Layout<'_, NQ>,
+        embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+        deg: f64,
+    ) where
+        M: EquilibriumModel<NQ, 1, 6, NPX> + solver::model::Constraints<NQ, 1, 6>,
+    {
+        use solver::equilibrium::Energy;
+        use solver::newton::NewtonOptions;
+        use solver::posture::solve_posture;
+        let (p, rig, law) = (Params::default(), Rig::default(), PostureLaw::Equilibrium);
+        let found = variant.sweep(&p, &rig, &NewJoints::default(), &[0.0, deg], law).unwrap().unwrap();
+        let found: [f64; NQ] = std::array::from_fn(|i| found.rows[1].q[i]);
+        let (k, _) = impedance(&rig, layout);
+        let rest = embed(&Arm::new(p.clone()).start().unwrap().q);
+        let springs = Redundant::<M, NQ, NPX, NQ>::springs_about(&model, &k, rest, law);
+        let all: [usize; NQ] = std::array::from_fn(|i| i);
+        let redundant = Redundant { model: &model, springs, free: all, hands: [arm::point::HAND_R, arm::point::HAND_L], params: &p, law };
+        let theta = deg.to_radians();
+        let energy = Energy { model: &model, springs: &redundant.springs, loads: redundant.hand_loads(theta) };
+        let others: Vec<usize> = (0..NQ).filter(|i| !FREE.contains(i)).collect();
+        assert_eq!(others.len(), NR);
+        let reduced = |r: &[f64; NR]| -> f64 {
+            let mut q = found;
+            for (&i, v) in others.iter().zip(r) {
+                q[i] = *v;
+            }
+            solve_posture(&model, &FREE, &mut q, &[theta], &NewtonOptions::default()).unwrap();
+            energy.potential(&q)
+        };
+        let shifted = |r: &[f64; NR], i: usize, t: f64| {
+            let mut b = *r;
+            b[i] += t;
+            b
+        };
+        let (h, h2) = (1e-3, 1e-3);
+        let mut r: [f64; NR] = std::array::from_fn(|k| rest[others[k]]);
+        for _ in 0..12 {
+            let grad = nalgebra::SVector::<f64, NR>::from_fn(|i, _| {
+                let f = |t: f64| reduced(&shifted(&r, i, t));
+                (8.0 * (f(h) - f(-h)) - (f(2.0 * h) - f(-2.0 * h))) / (12.0 * h)
+            });
+            let hess = nalgebra::SMatrix::<f64, NR, NR>::from_fn(|i, j| {
+                let f = |a: f64, b: f64| reduced(&shifted(&shifted(&r, i, a), j, b));
+                (f(h2, h2) - f(h2, -h2) - f(-h2, h2) + f(-h2, -h2)) / (4.0 * h2 * h2)
+            });
+            let chol = hess.cholesky().unwrap_or_else(|| panic!("{variant:?} at {deg}°: the reduced Hessian is not positive definite"));
+            let step = chol.solve(&grad);
+            for k in 0..NR {
+                r[k] -= step[k];
+            }
+            if step.amax() < 1e-12 {
+                break;
+            }
+        }
+        for (k, &i) in others.iter().enumerate() {
+            assert!((r[k] - found[i]).abs() < 1e-10, "{variant:?} at {deg}°: {} {} vs {}", layout.coordinates[i], r[k], found[i]);
+        }
+        assert!(others.iter().any(|&i| (found[i] - rest[i]).abs() > 1e-3), "{variant:?} at {deg}°: the redundant joints moved");
+    }
+
+    #[test]
+    fn the_girdle_equilibrium_minimises_the_potential() {
+        use crate::model::variants::girdle;
+        let extra = NewJoints::default().girdles(girdle::EXTRA);
+        let layout = Layout {
+            coordinates: &girdle::COORDINATES,
+            extra: &extra,
+            shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+        };
+        for deg in [-50.0, 70.0] {
+            let model = girdle::model(&Params::default()).unwrap();
+            minimum_of_the_reduced_potential::<_, { girdle::NQ }, { girdle::NPX }, 6>(Variant::Girdle, model, &layout, girdle::embed, deg);
+        }
+    }
+
+    #[test]
+    fn the_wrist_equilibrium_minimises_the_potential() {
+        use crate::model::variants::wrist;
+        let extra = NewJoints::default().wrists(wrist::EXTRA);
+        let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
+        for deg in [-50.0, 70.0] {
+            let model = wrist::model(&Params::default()).unwrap();
+            minimum_of_the_reduced_potential::<_, { wrist::NQ }, { wrist::NPX }, 6>(Variant::Wrist, model, &layout, wrist::embed, deg);
+        }
+    }
 }

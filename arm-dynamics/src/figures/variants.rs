@@ -121,11 +121,7 @@ fn is_left(name: &str) -> bool {
 }
 
 /// A panel per setting with one series per coordinate of `value(row, i)`: the right arm solid, the left dashed.
-fn per_setting(
-    sweeps: &[SettingSweep],
-    y: &str,
-    value: impl Fn(&crate::experiments::variants::Posed, usize) -> f64,
-) -> Vec<Panel> {
+fn per_setting(sweeps: &[SettingSweep], y: &str, value: impl Fn(&crate::experiments::variants::Posed, usize) -> f64) -> Vec<Panel> {
     sweeps
         .iter()
         .map(|(setting, sweep)| {
