@@ -451,6 +451,61 @@ fn sweep_model_variants_write_every_coordinate() {
     }
 }
 
+/// An output path is written through what it points at: a symbolic link
+/// stays a link to the new file, a device stays a device; a path that is one
+/// of the run's inputs (the parameter file, however named) is refused before
+/// it is touched; a closed pipe ends the command quietly with status 141.
+#[cfg(unix)]
+#[test]
+fn outputs_are_written_through_links_and_devices_never_over_an_input() {
+    use std::os::unix::fs::{FileTypeExt, symlink};
+    let dir = scratch("outputs");
+    std::fs::write(dir.join("real.csv"), "old").unwrap();
+    symlink("real.csv", dir.join("link.csv")).unwrap();
+    symlink("/dev/null", dir.join("null")).unwrap();
+    let sweep = |out: &std::path::Path| run(&["sweep", "--from", "0", "--to", "0", "--out", out.to_str().unwrap()]);
+    let via_link = sweep(&dir.join("link.csv"));
+    assert_eq!(status(&via_link), 0, "{}", stderr(&via_link));
+    assert!(std::fs::symlink_metadata(dir.join("link.csv")).unwrap().file_type().is_symlink());
+    assert!(std::fs::read_to_string(dir.join("real.csv")).unwrap().starts_with("swa_deg,"));
+    for device in [dir.join("null"), PathBuf::from("/dev/null")] {
+        let o = sweep(&device);
+        assert_eq!(status(&o), 0, "{}", stderr(&o));
+    }
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    let mut names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names, ["link.csv", "null", "real.csv"], "nothing left beside them");
+
+    let params = dir.join("p.json");
+    std::fs::write(&params, "{\"M_max\": 4.0}").unwrap();
+    let same = run(&[
+        "sweep",
+        "--params",
+        params.to_str().unwrap(),
+        "--from",
+        "0",
+        "--to",
+        "0",
+        "--out",
+        dir.join(".").join("p.json").to_str().unwrap(),
+    ]);
+    assert_eq!(status(&same), 4, "{}", stderr(&same));
+    assert!(stderr(&same).contains("is a file this run reads: write the result to another path"), "{}", stderr(&same));
+    assert_eq!(std::fs::read_to_string(&params).unwrap(), "{\"M_max\": 4.0}", "the input is untouched");
+
+    // A reader that closes at once: the sweep's rows meet a closed pipe.
+    let mut child = Command::new(EXE)
+        .args(["sweep", "--from", "-90", "--to", "90", "--step", "0.01"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let closed = child.wait_with_output().unwrap();
+    assert_eq!((status(&closed), stderr(&closed)), (141, String::new()), "quietly");
+}
+
 /// `study --model girdle`: per setting the CSV of `sweep --model girdle` at
 /// that setting (the same bytes), and a table that names every coordinate
 /// with the range it moves through; `--reach-step` sets the reach's grid.

@@ -77,7 +77,7 @@ impl Config {
         if self.rerun_if_changed {
             println!("cargo:rerun-if-changed={}", path.display());
         }
-        let source = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let source = whole_file::read_input(path, TOPOLOGY_LIMIT).map_err(|source| Error::Io {
             action: "cannot read the topology file",
             path: path.to_owned(),
             source,
@@ -133,20 +133,26 @@ fn claim(target: &Path, model: &str, source: &str) -> Result<(), Error> {
     }
 }
 
+/// The most a topology file may be \[bytes\]: the driver arm's, with its 38
+/// muscles, is 40 kB.
+pub const TOPOLOGY_LIMIT: u64 = 16 << 20;
+
 /// Writes `content` to `path` unless the file already holds exactly that, so
-/// Cargo does not rebuild for nothing. The file is written whole (to a
-/// temporary beside it, then renamed), never left half-written.
+/// Cargo does not rebuild for nothing. The file is written whole or not at
+/// all, through a symbolic link to its target, straight into a device, and
+/// never over the topology file read ([`whole_file::WholeFile`]).
 pub fn write_file_if_changed(path: &Path, content: &[u8]) -> Result<(), Error> {
-    if std::fs::read(path).is_ok_and(|old| old == content) {
+    use std::io::Write;
+    if std::fs::metadata(path).is_ok_and(|m| m.is_file()) && std::fs::read(path).is_ok_and(|old| old == content) {
         return Ok(());
     }
     let io = |source| Error::Io { action: "cannot write", path: path.to_owned(), source };
-    if let Some(dir) = path.parent() {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io)?;
     }
-    let tmp = path.with_extension("rs.tmp");
-    std::fs::write(&tmp, content).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    let mut file = whole_file::WholeFile::create(path).map_err(io)?;
+    file.write_all(content).map_err(io)?;
+    file.commit().map_err(io)
 }
 
 /// The name of the file in messages and headers: relative to the crate when

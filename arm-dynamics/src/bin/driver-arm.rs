@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use arm_dynamics::cli::args::{self, Command, Joints, ModelName};
-use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
+use arm_dynamics::cli::{Cli, Error, Kind, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
 use arm_dynamics::experiments::variants::VariantSweep;
@@ -22,6 +22,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == Kind::ClosedPipe => ExitCode::from(Kind::ClosedPipe.code()),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(e.kind().code())

@@ -38,11 +38,15 @@ pub enum Kind {
     Computation,
     /// A result could not be written (a file or standard output).
     Output,
+    /// Standard output is a pipe its reader closed (`driver-arm sweep | head`):
+    /// the command ends quietly with the status a process killed by SIGPIPE
+    /// has, 128 + 13, as `cat` and `seq` do.
+    ClosedPipe,
 }
 
 impl Kind {
     /// Every kind, in the order of their statuses.
-    pub const ALL: [Kind; 4] = [Kind::Input, Kind::Usage, Kind::Computation, Kind::Output];
+    pub const ALL: [Kind; 5] = [Kind::Input, Kind::Usage, Kind::Computation, Kind::Output, Kind::ClosedPipe];
 
     /// The exit status.
     pub fn code(self) -> u8 {
@@ -52,6 +56,7 @@ impl Kind {
             Kind::Usage => 2,
             Kind::Computation => 3,
             Kind::Output => 4,
+            Kind::ClosedPipe => 141,
         }
     }
 }
@@ -63,7 +68,8 @@ Exit status:
   1  bad input: a parameter file or log that cannot be read or holds a mistake, a parameter the model cannot use, an option value that is refused (--q with 7 numbers, --step 0, --band 5,1)
   2  usage: an unknown command or option, a missing value, a value that is not a number
   3  failed computation: no posture on the wheel at the angle asked, torques the muscles cannot produce, a simulation, linearisation or fit that failed
-  4  output: a file or standard output could not be written";
+  4  output: a file or standard output could not be written (a full disk, a path that is a directory or one of the run's own inputs)
+141  standard output was a pipe its reader closed (nothing is said)";
 
 /// Why a command failed.
 #[derive(Debug, thiserror::Error)]
@@ -138,6 +144,7 @@ impl Error {
                 FigureError::Io { .. } => Kind::Output,
             },
             Error::Identify(e) => identify(e),
+            Error::Stdout(e) if e.kind() == io::ErrorKind::BrokenPipe => Kind::ClosedPipe,
             Error::Write { .. } | Error::Stdout(_) => Kind::Output,
         }
     }
@@ -197,6 +204,9 @@ mod tests {
             (ManoeuvreError::Unreachable { t: 1.0, swa_deg: 150.0, last_deg: 98.0 }.into(), Kind::Computation),
             (FigureError::Unknown("nope".into()).into(), Kind::Input),
             (StudyError::Io { path: "s".into(), source: io() }.into(), Kind::Output),
+            (StudyError::Model("the wrist flexion stiffness is -1".into()).into(), Kind::Input),
+            (Error::Stdout(io()), Kind::Output),
+            (Error::Stdout(io::Error::from(io::ErrorKind::BrokenPipe)), Kind::ClosedPipe),
             (
                 IdentifyError::Fit {
                     source_name: "l.csv".into(),
@@ -227,6 +237,6 @@ mod tests {
         for (e, kind) in cases {
             assert_eq!(e.kind(), kind, "{e}");
         }
-        assert_eq!(Kind::ALL.map(Kind::code), [1, 2, 3, 4]);
+        assert_eq!(Kind::ALL.map(Kind::code), [1, 2, 3, 4, 141]);
     }
 }

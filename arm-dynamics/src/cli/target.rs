@@ -100,7 +100,7 @@ mod tests {
             .csv("a,b", |w| writeln!(w, "1,2").map(|()| Err::<(), _>(Error::Value("--step is 0".into()))))
             .unwrap_err();
         assert!(matches!(&e, Error::Value(m) if m == "--step is 0"), "{e}");
-        assert!(!path.exists() && !dir.join("t.csv.partial").exists());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "neither the file nor a partial one");
     }
 
     #[test]

@@ -183,7 +183,8 @@ pub enum LogError {
 /// Reads a log file.
 pub fn read(path: &Path, columns: &Columns) -> Result<Log, LogError> {
     let source_name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|error| LogError::Io { source_name: source_name.clone(), error })?;
+    let text = crate::output::read_input(path, crate::output::LOG_LIMIT)
+        .map_err(|error| LogError::Io { source_name: source_name.clone(), error })?;
     parse(&source_name, &text, columns)
 }
 

@@ -38,7 +38,7 @@ struct Cli {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let name = cli.name.clone().unwrap_or_else(|| cli.topology.to_string_lossy().replace('\\', "/"));
-    let source = match std::fs::read_to_string(&cli.topology) {
+    let source = match whole_file::read_input(&cli.topology, model_gen::builder::TOPOLOGY_LIMIT) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: cannot read `{}`: {e}", cli.topology.display());
@@ -106,8 +106,17 @@ fn main() -> ExitCode {
             }
         },
         None => {
-            print!("{}", file.content);
-            ExitCode::SUCCESS
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            match out.write_all(file.content.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`model-gen arm.toml | head`): end quietly, as `cat` does.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
+                Err(e) => {
+                    eprintln!("error: cannot write to standard output: {e}");
+                    ExitCode::FAILURE
+                }
+            }
         }
     }
 }

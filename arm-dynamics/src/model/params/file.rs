@@ -305,7 +305,8 @@ impl Params {
     /// Reads and validates a parameter file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<Params, ParamsError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ParamsError::Io { file: name.clone(), message: e.to_string() })?;
+        let text = crate::output::read_input(path, crate::output::PARAMS_LIMIT)
+            .map_err(|e| ParamsError::Io { file: name.clone(), message: e.to_string() })?;
         Params::from_json(&name, &text)
     }
 }
