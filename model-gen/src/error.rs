@@ -17,11 +17,18 @@ pub struct Diagnostic {
     pub message: String,
     /// What to write instead, if the generator knows.
     pub help: Option<String>,
-    /// The source line, for the excerpt.
+    /// The source line, for the excerpt: at most [`EXCERPT`] characters of
+    /// it around the offending text, `…` where it is cut.
     source_line: String,
+    /// Characters of the excerpt before the underline.
+    lead: usize,
     /// Length of the underline, in characters (at least 1).
     width: usize,
 }
+
+/// The most characters of a source line a diagnostic shows: a line of 40 MB
+/// is not echoed whole.
+pub const EXCERPT: usize = 120;
 
 impl Diagnostic {
     /// A diagnostic for the bytes `span` of `source`.
@@ -33,15 +40,8 @@ impl Diagnostic {
         let line = source[..start].matches('\n').count() + 1;
         let column = source[line_start..start].chars().count() + 1;
         let width = source[start..end.min(line_end)].chars().count().max(1);
-        Diagnostic {
-            file: file.to_owned(),
-            line,
-            column,
-            message: message.into(),
-            help: None,
-            source_line: source[line_start..line_end].trim_end_matches('\r').to_owned(),
-            width,
-        }
+        let (source_line, lead, width) = excerpt(source[line_start..line_end].trim_end_matches('\r'), column - 1, width);
+        Diagnostic { file: file.to_owned(), line, column, message: message.into(), help: None, source_line, lead, width }
     }
 
     /// Adds the hint of what to write instead.
@@ -49,6 +49,27 @@ impl Diagnostic {
         self.help = Some(help.into());
         self
     }
+}
+
+/// The line as shown, the characters before the underline in it and the
+/// underline's length: the whole line if it is short, else [`EXCERPT`]
+/// characters from a little before the offending text, cut with `…`.
+fn excerpt(line: &str, lead: usize, width: usize) -> (String, usize, usize) {
+    let chars = line.chars().count();
+    if chars <= EXCERPT {
+        return (line.to_owned(), lead, width);
+    }
+    let from = lead.saturating_sub(EXCERPT / 4);
+    let to = (from + EXCERPT).min(chars);
+    let before = lead - from;
+    let mut shown: String = line.chars().skip(from).take(to - from).collect();
+    if from > 0 {
+        shown.insert(0, '…');
+    }
+    if to < chars {
+        shown.push('…');
+    }
+    (shown, before + usize::from(from > 0), width.min(to - from - before).max(1))
 }
 
 fn floor_char_boundary(s: &str, mut i: usize) -> usize {
@@ -76,7 +97,7 @@ impl fmt::Display for Diagnostic {
         writeln!(f, "{pad}--> {}:{}:{}", self.file, self.line, self.column)?;
         writeln!(f, "{pad} |")?;
         writeln!(f, "{num} | {}", self.source_line)?;
-        let lead: String = self.source_line.chars().take(self.column - 1).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
+        let lead: String = self.source_line.chars().take(self.lead).map(|c| if c == '\t' { '\t' } else { ' ' }).collect();
         write!(f, "{pad} | {lead}{}", "^".repeat(self.width))?;
         if let Some(h) = &self.help {
             write!(f, "\n{pad} = help: {h}")?;
@@ -176,6 +197,24 @@ impl Error {
 #[cfg(test)]
 mod tests {
     use super::Diagnostic;
+
+    /// A long line is shown as an excerpt around the offending text, the
+    /// underline under it; the column stays the file's.
+    #[test]
+    fn a_long_line_is_cut_around_the_mistake() {
+        let src = format!("x = \"{}$ {}\"\n", "l+".repeat(100_000), "l+".repeat(100_000));
+        let at = src.find('$').unwrap();
+        let d = Diagnostic::new("f.toml", &src, at..at + 1, "unexpected character `$`");
+        let text = d.to_string();
+        assert!(text.len() < 600, "{} bytes", text.len());
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[1], format!(" --> f.toml:1:{}", at + 1));
+        let (shown, caret) = (lines[3].split_once(" | ").unwrap().1, lines[4].split_once(" | ").unwrap().1);
+        assert!(shown.starts_with('…') && shown.ends_with('…'), "{shown}");
+        assert_eq!(shown.chars().nth(caret.len() - 1), Some('$'), "the caret under the `$`:\n{shown}\n{caret}");
+        let short = Diagnostic::new("f.toml", "a = $\n", 4..5, "x").to_string();
+        assert!(short.contains("1 | a = $\n  |     ^"), "{short}");
+    }
 
     #[test]
     fn renders_line_column_and_underline() {

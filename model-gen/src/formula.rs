@@ -11,8 +11,19 @@
 //! ```
 //! `pi` is the constant π. Names are resolved later, against the symbols the
 //! field may use (see [`crate::topology`]).
+//!
+//! A formula has at most [`MAX_TOKENS`] tokens and nests at most
+//! [`MAX_DEPTH`] levels (parentheses, calls, unary signs): every pass over a
+//! formula (this parser, the checker, the symbolic engine) recurses over its
+//! tree, and the limits keep that recursion far inside any thread's stack. A
+//! formula beyond them is an error at the token where the limit is passed.
 
 use std::ops::Range;
+
+/// The most tokens a formula may have (the driver arm's longest has 21).
+pub const MAX_TOKENS: usize = 2000;
+/// The deepest a formula may nest parentheses, calls and unary signs.
+pub const MAX_DEPTH: usize = 64;
 
 /// A function a formula may call.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +90,45 @@ impl Ast {
         }
     }
 
+    /// The formula's value if it mentions no name (π counts as a number).
+    pub fn constant(&self) -> Option<f64> {
+        self.eval_with(&|_| None)
+    }
+
+    fn eval_with(&self, env: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
+        Some(match self {
+            Ast::Num(v) => *v,
+            Ast::Name(n, _) => env(n)?,
+            Ast::Neg(a) => -a.eval_with(env)?,
+            Ast::Add(a, b) => a.eval_with(env)? + b.eval_with(env)?,
+            Ast::Sub(a, b) => a.eval_with(env)? - b.eval_with(env)?,
+            Ast::Mul(a, b) => a.eval_with(env)? * b.eval_with(env)?,
+            Ast::Div(a, b) => a.eval_with(env)? / b.eval_with(env)?,
+            Ast::Pow(a, n) => a.eval_with(env)?.powi(*n),
+            Ast::Call(Func::Sin, a) => a.eval_with(env)?.sin(),
+            Ast::Call(Func::Cos, a) => a.eval_with(env)?.cos(),
+            Ast::Call(Func::Sqrt, a) => a.eval_with(env)?.sqrt(),
+        })
+    }
+
+    /// Why the formula is not finite whatever its names' values, if it is
+    /// not: a division by a part that is the constant 0, or a constant part
+    /// that overflows or has no real value (`1e308*10`, `sqrt(-1)`, `0^-1`).
+    pub fn non_finite(&self) -> Option<String> {
+        if let Some(v) = self.constant() {
+            return (!v.is_finite()).then(|| format!("it evaluates to {v}"));
+        }
+        match self {
+            Ast::Num(_) | Ast::Name(..) => None,
+            Ast::Div(a, b) => match b.constant() {
+                Some(z) if z == 0.0 => Some("it divides by zero".into()),
+                _ => a.non_finite().or_else(|| b.non_finite()),
+            },
+            Ast::Neg(a) | Ast::Pow(a, _) | Ast::Call(_, a) => a.non_finite(),
+            Ast::Add(a, b) | Ast::Sub(a, b) | Ast::Mul(a, b) => a.non_finite().or_else(|| b.non_finite()),
+        }
+    }
+
     /// Evaluates the formula directly (no symbolic engine involved), with `env`
     /// giving each name's value. Used by reference implementations in tests.
     pub fn eval(&self, env: &dyn Fn(&str) -> f64) -> f64 {
@@ -102,7 +152,14 @@ impl Ast {
 /// the result and in errors are file positions).
 pub fn parse(text: &str, offset: usize) -> Result<Ast, SyntaxError> {
     let tokens = lex(text, offset)?;
-    let mut p = Parser { tokens: &tokens, pos: 0, end: offset + text.len() };
+    if let Some(t) = tokens.get(MAX_TOKENS) {
+        return Err(SyntaxError {
+            span: t.span.clone(),
+            message: format!("the formula has more than {MAX_TOKENS} tokens"),
+            help: Some("split it into named parts under [definitions]".into()),
+        });
+    }
+    let mut p = Parser { tokens: &tokens, pos: 0, end: offset + text.len(), depth: 0 };
     if tokens.is_empty() {
         return Err(SyntaxError {
             span: offset..offset,
@@ -193,6 +250,8 @@ struct Parser<'a> {
     tokens: &'a [Token],
     pos: usize,
     end: usize,
+    /// The nesting at `pos`: open parentheses, calls and unary signs.
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -207,6 +266,20 @@ impl Parser<'_> {
         } else {
             false
         }
+    }
+
+    /// One level deeper (at the token just eaten), or the error past [`MAX_DEPTH`].
+    fn deeper(&mut self) -> Result<(), SyntaxError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            let span = self.tokens[self.pos - 1].span.clone();
+            return Err(SyntaxError {
+                span,
+                message: format!("the formula nests deeper than {MAX_DEPTH} levels here"),
+                help: Some("split it into named parts under [definitions]".into()),
+            });
+        }
+        Ok(())
     }
 
     fn missing(&self, what: &str) -> SyntaxError {
@@ -240,13 +313,17 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> Result<Ast, SyntaxError> {
-        if self.eat_op('-') {
-            return Ok(Ast::Neg(Box::new(self.unary()?)));
-        }
-        if self.eat_op('+') {
-            return self.unary();
-        }
-        self.power()
+        let negate = if self.eat_op('-') {
+            true
+        } else if self.eat_op('+') {
+            false
+        } else {
+            return self.power();
+        };
+        self.deeper()?;
+        let a = self.unary()?;
+        self.depth -= 1;
+        Ok(if negate { Ast::Neg(Box::new(a)) } else { a })
     }
 
     fn power(&mut self) -> Result<Ast, SyntaxError> {
@@ -285,7 +362,9 @@ impl Parser<'_> {
         match t.kind {
             Tok::Num(v) => Ok(Ast::Num(v)),
             Tok::Op('(') => {
+                self.deeper()?;
                 let inner = self.sum()?;
+                self.depth -= 1;
                 if !self.eat_op(')') {
                     return Err(match self.peek() {
                         Some(u) => SyntaxError { span: u.span.clone(), message: format!("expected `)`, found `{}`", u.text), help: None },
@@ -312,7 +391,9 @@ impl Parser<'_> {
                                 help: Some(format!("write {}(x)", t.text)),
                             });
                         }
+                        self.deeper()?;
                         let arg = self.sum()?;
+                        self.depth -= 1;
                         if !self.eat_op(')') {
                             return Err(self.missing("`)`"));
                         }
@@ -365,5 +446,37 @@ mod tests {
         assert!(parse("(x", 0).unwrap_err().message.contains("`)`"));
         assert!(parse("x y", 0).unwrap_err().message.contains("unexpected `y`"));
         assert_eq!(parse("x $", 5).unwrap_err().span, 7..8);
+    }
+
+    /// Deep nesting and long formulas are errors at the token past the limit,
+    /// not a stack overflow (of this parser, or of the passes after it).
+    #[test]
+    fn limits() {
+        let nested = |n: usize| format!("{}x{}", "(".repeat(n), ")".repeat(n));
+        assert!(parse(&nested(MAX_DEPTH), 0).is_ok());
+        let e = parse(&nested(100), 0).unwrap_err();
+        assert_eq!((e.span, e.message.contains("deeper than 64")), (MAX_DEPTH..MAX_DEPTH + 1, true), "the 65th `(`");
+        assert!(parse(&format!("{}x", "-".repeat(100)), 0).unwrap_err().message.contains("deeper than 64"));
+        for huge in [nested(10_000), format!("{}x", "-".repeat(100_000))] {
+            assert!(parse(&huge, 0).unwrap_err().message.contains("more than 2000 tokens"));
+        }
+        assert!(parse(&format!("{}(x)", "sin(".repeat(70)), 0).unwrap_err().message.contains("deeper than 64"));
+        let terms = |n: usize| vec!["x"; n].join("+");
+        let ok = parse(&terms(MAX_TOKENS / 2), 0).unwrap();
+        assert_eq!(ok.eval(&|_| 1.0), (MAX_TOKENS / 2) as f64);
+        let e = parse(&terms(200_000), 0).unwrap_err();
+        assert_eq!((e.span.start, e.message.contains("more than 2000 tokens")), (MAX_TOKENS, true), "the 2001st token, one byte each");
+    }
+
+    #[test]
+    fn constants_that_are_not_finite() {
+        let why = |s: &str| parse(s, 0).unwrap().non_finite();
+        assert_eq!(why("l/0").as_deref(), Some("it divides by zero"));
+        assert_eq!(why("l/(2 - 2)").as_deref(), Some("it divides by zero"));
+        assert_eq!(why("1e308*10").as_deref(), Some("it evaluates to inf"));
+        assert_eq!(why("sqrt(-1) + l").as_deref(), Some("it evaluates to NaN"));
+        assert_eq!(why("l + 0^-1").as_deref(), Some("it evaluates to inf"));
+        assert_eq!(why("l/(x - x)"), None, "not a constant: the symbolic engine may cancel it, or not");
+        assert_eq!(why("sin(l)/2 + pi"), None);
     }
 }

@@ -209,6 +209,34 @@ fn bad_names() {
     assert!(msg.contains("`ground` is reserved"), "{msg}");
 }
 
+/// A name with nothing ASCII in it gets a suggestion that compiles, not `_`.
+#[test]
+fn a_non_ascii_name_gets_a_name_that_compiles() {
+    let src = with("name = \"arm\"", "name = \"φ\"");
+    let (_, _, msg, help, _) = diagnose(&src);
+    assert_eq!(msg, "the model name `φ` is not a snake_case identifier");
+    assert!(help.ends_with("for example `model_1`"), "{help}");
+    let src = with("name = \"arm\"", "name = \"α_2\"");
+    assert!(diagnose(&src).3.ends_with("for example `model_2`"));
+}
+
+/// Formulas past the parser's limits are diagnostics with their place in the
+/// file, never a stack overflow of the generator: 10 000 nested parentheses,
+/// a 200 000-term sum, 100 000 unary minuses.
+#[test]
+fn huge_formulas_are_refused_where_they_are() {
+    for huge in
+        [format!("{}l{}", "(".repeat(10_000), ")".repeat(10_000)), vec!["l"; 200_000].join("+"), format!("{}l", "-".repeat(100_000))]
+    {
+        let src = with("com = [\"l/2\", 0, 0]", &format!("com = [\"{huge}\", 0, 0]"));
+        let (line, _, msg, help, rendered) = diagnose(&src);
+        assert_eq!((line, msg.as_str()), (25, "the formula has more than 2000 tokens"));
+        assert!(help.contains("[definitions]") && rendered.len() < 1000, "{} bytes", rendered.len());
+    }
+    let deep = with("com = [\"l/2\", 0, 0]", &format!("com = [\"{}l{}\", 0, 0]", "(".repeat(100), ")".repeat(100)));
+    assert_eq!(diagnose(&deep).2, "the formula nests deeper than 64 levels here");
+}
+
 #[test]
 fn constraint_mistakes() {
     let src = with("point = \"tip\"", "point = \"top\"");
@@ -257,8 +285,11 @@ fn several_mistakes_are_all_reported() {
 fn literal_division_by_zero_is_refused() {
     let src = with("com = [\"l/2\", 0, 0]", "com = [\"l/0\", 0, 0]");
     let err = generate("models/arm.toml", &src, &Options::default()).unwrap_err();
-    assert!(matches!(err, Error::NonFinite(_)), "{err}");
-    assert!(err.to_string().contains("inf"), "{err}");
+    let d = &err.diagnostics()[0];
+    assert_eq!((d.message.as_str(), d.line, d.column), ("this formula is not a finite number: it divides by zero", 25, 9), "{err}");
+    let overflow = with("com = [\"l/2\", 0, 0]", "com = [\"l*(1e308*10)\", 0, 0]");
+    let err = generate("models/arm.toml", &overflow, &Options::default()).unwrap_err();
+    assert!(err.to_string().contains("it evaluates to inf"), "{err}");
 }
 
 #[test]

@@ -87,6 +87,13 @@ impl<'a> Checker<'a> {
         } else if !ok {
             let fixed: String = n.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
             let fixed = if fixed.chars().next().is_some_and(|c| c.is_ascii_digit()) { format!("_{fixed}") } else { fixed };
+            // Nothing of the name is left (`φ`, `α_1`'s `_1` only): a name of the kind, which compiles.
+            let fixed = if fixed.chars().all(|c| c == '_' || c.is_ascii_digit()) {
+                let digits: String = fixed.chars().filter(char::is_ascii_digit).collect();
+                format!("{}_{}", what.replace(' ', "_"), if digits.is_empty() { "1" } else { &digits })
+            } else {
+                fixed
+            };
             self.err(
                 name.span(),
                 format!("the {what} name `{n}` is not a snake_case identifier"),
@@ -706,7 +713,17 @@ impl<'a> Checker<'a> {
                 let quoted = self.source.as_bytes().get(span.start).is_some_and(|&c| c == b'"' || c == b'\'');
                 let offset = span.start + usize::from(quoted);
                 match formula::parse(t, offset) {
-                    Ok(a) => Some(a),
+                    Ok(a) => match a.non_finite() {
+                        Some(why) => {
+                            self.err(
+                                offset..offset + t.len(),
+                                format!("this formula is not a finite number: {why}"),
+                                Some("a formula must have a finite value for every value of its names".into()),
+                            );
+                            None
+                        }
+                        None => Some(a),
+                    },
                     Err(e) => {
                         self.err(e.span, e.message, e.help);
                         None
