@@ -121,7 +121,7 @@ impl Ast {
         match self {
             Ast::Num(_) | Ast::Name(..) => None,
             Ast::Div(a, b) => match b.constant() {
-                Some(z) if z == 0.0 => Some("it divides by zero".into()),
+                Some(0.0) => Some("it divides by zero".into()),
                 _ => a.non_finite().or_else(|| b.non_finite()),
             },
             Ast::Neg(a) | Ast::Pow(a, _) | Ast::Call(_, a) => a.non_finite(),
