@@ -8,7 +8,7 @@
 use serde::Deserialize;
 use serde_json::{Map, Value};
 
-use super::{DEFAULT_BODY_MASS, DEFAULT_STATURE, Params, ParamsError};
+use super::{DEFAULT_BODY_MASS, DEFAULT_STATURE, MAX_BODY_MASS, MAX_STATURE, MIN_BODY_MASS, MIN_STATURE, Params, ParamsError};
 
 /// The names of [`Params`] in its JSON form, in order (spec §2).
 pub const NAMES: [&str; 22] = [
@@ -139,9 +139,12 @@ impl ParamsFile {
         } = self;
         let mass = body_mass_kg.unwrap_or(DEFAULT_BODY_MASS);
         let stature = stature_m.unwrap_or(DEFAULT_STATURE);
-        for (name, v) in [("body_mass_kg", mass), ("stature_m", stature)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ParamsError::Invalid { file: None, name: name.into(), value: v, why: "it must be a positive number".into() });
+        for (name, v, (lo, hi), unit) in
+            [("body_mass_kg", mass, (MIN_BODY_MASS, MAX_BODY_MASS), "kg"), ("stature_m", stature, (MIN_STATURE, MAX_STATURE), "m")]
+        {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                let why = format!("a driver's is between {lo} and {hi} {unit} (outside the range Winter's fractions describe)");
+                return Err(ParamsError::Invalid { file: None, name: name.into(), value: v, why });
             }
         }
         let mut p = Params::anthropometric(mass, stature);

@@ -39,6 +39,18 @@ pub use file::{NAMES, ParamsFile, SCALING};
 pub const DEFAULT_BODY_MASS: f64 = 78.0;
 /// Stature of the default driver, m.
 pub const DEFAULT_STATURE: f64 = 1.77;
+/// The least stature a parameter file may give \[m\]: Winter's fractions are
+/// adults', and a driver reaches the pedals (an assumption of this project,
+/// below every adult percentile of the anthropometric surveys).
+pub const MIN_STATURE: f64 = 1.0;
+/// The largest stature \[m\], and the longest any segment may be: above the
+/// tallest person recorded (2.72 m, Robert Wadlow; Guinness World Records).
+pub const MAX_STATURE: f64 = 2.8;
+/// The least body mass \[kg\] a parameter file may give (an assumption, as [`MIN_STATURE`]).
+pub const MIN_BODY_MASS: f64 = 30.0;
+/// The largest body mass \[kg\], and the most any segment may weigh: above
+/// the heaviest person recorded (635 kg, Jon Brower Minnoch; Guinness World Records).
+pub const MAX_BODY_MASS: f64 = 650.0;
 
 /// The parameters, with the names of spec §2 (angles in degrees). Serialised,
 /// the fields keep their names but `m_max`, which is the spec's `M_max`.
@@ -350,6 +362,38 @@ impl Params {
             if v <= 0.0 {
                 return invalid(name, v, "a mass must be positive (in kilograms)");
             }
+            if v > MAX_BODY_MASS {
+                return invalid(
+                    name,
+                    v,
+                    &format!("a segment cannot weigh more than a whole body ({MAX_BODY_MASS} kg at most); is it in kilograms?"),
+                );
+            }
+        }
+        for (name, v) in self.lengths() {
+            if v > MAX_STATURE {
+                return invalid(
+                    name,
+                    v,
+                    &format!("a segment cannot be longer than a whole body ({MAX_STATURE} m at most); is it in metres?"),
+                );
+            }
+        }
+        for (com, v, segment, s) in [
+            ("cg2", self.cg2, "l2", self.l2),
+            ("cg3", self.cg3, "l3", self.l3),
+            ("cg4", self.cg4, "l4", self.l4),
+            ("cg5", self.cg5, "l5", self.l5),
+        ] {
+            if v >= s {
+                return invalid(
+                    com,
+                    v,
+                    &format!(
+                        "the centre of mass lies outside its segment ({segment} = {s} m, from the same joint): give less than {s} (Winter's table 4.1 puts it at 0.436 of the upper arm, 0.682 of the forearm, from the proximal joint)"
+                    ),
+                );
+            }
         }
         if self.r_sw <= 0.0 {
             return invalid("r_sw", self.r_sw, "the wheel radius must be positive (in metres; the spec's wheel is 0.19)");
@@ -571,7 +615,12 @@ mod tests {
             (r#"{"r_sw": 0}"#, "r_sw", "radius"),
             (r#"{"n_sw": [1, 0.5, 0]}"#, "n_sw[1]", "no y part"),
             (r#"{"theta_max_deg": 0}"#, "theta_max_deg", "θ_max"),
-            (r#"{"body_mass_kg": -3}"#, "body_mass_kg", "positive"),
+            (r#"{"body_mass_kg": -3}"#, "body_mass_kg", "between 30 and 650 kg"),
+            (r#"{"stature_m": 100}"#, "stature_m", "between 1 and 2.8 m"),
+            (r#"{"m2": 1e308}"#, "m2", "cannot weigh more than a whole body"),
+            (r#"{"l1": 40}"#, "l1", "cannot be longer than a whole body"),
+            (r#"{"cg3": 0.5}"#, "cg3", "outside its segment (l3 = "),
+            (r#"{"l2": 0.1}"#, "cg2", "outside its segment (l2 = 0.1 m"),
         ];
         for (json, name, why) in cases {
             let e = Params::from_json("p.json", json).unwrap_err();
