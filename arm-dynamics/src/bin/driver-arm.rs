@@ -9,6 +9,7 @@ use arm_dynamics::cli::args::{self, Command, Joints, ModelName};
 use arm_dynamics::cli::{Cli, Error, Progress, Target, report};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
+use arm_dynamics::experiments::variant_rig::RigRun;
 use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thesis_stiffness};
 use arm_dynamics::figures::bode;
 use arm_dynamics::identify::log;
@@ -77,7 +78,20 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(rows);
             Ok(())
         }
-        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, arm, out } => {
+        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, model, arm, out }
+            if model.model.variant().is_some() =>
+        {
+            let (p, rig) = (arm.params()?, rig_args.rig(swa)?);
+            let variant = model.model.variant().expect("a redundant variant");
+            let how = RigRun { excitation: args::chirp(amplitude, f_start, f_end, duration)?, duration, integrator: method.integrator(dt) };
+            let (joints, law) = (model.new_joints()?, model.posture_law.law());
+            let (target, start) = (Target::new(out.as_deref()), Instant::now());
+            let run = target.csv(&variant.rig_header(), |w| variant.rig(&p, &rig, &joints, law, &how, |s| writeln!(w, "{}", s.csv())))?;
+            eprint!("{}", report::rig_run(&run, dt, start.elapsed()));
+            target.note_rows(run.steps + 1);
+            Ok(())
+        }
+        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, model: _, arm, out } => {
             let arm = Arm::new(arm.params()?);
             let rig = rig_args.rig(swa)?;
             let (sys, z0) = rig.system(&arm, args::chirp(amplitude, f_start, f_end, duration)?)?;

@@ -127,6 +127,8 @@ pub enum Command {
         out: Option<PathBuf>,
     },
     /// The rig of the first experiment in time: arm and free wheel under a motor sweep, as the CSV of a rig log.
+    ///
+    /// Columns t,m_dist,m_driver,theta,omega [s, N·m, N·m, rad, rad/s]: the motor's excitation, the torque the hands put on the wheel (−C_θᵀ λ), the wheel angle and rate. With --model other than eight-hinge every coordinate of that model is free about its equilibrium posture at --swa (the posture law and springs of `stiffness --model`), and the angle of each coordinate the eight-hinge log lacks follows (see --model).
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Rig {
         /// The angle the driver holds [deg].
@@ -153,6 +155,9 @@ pub enum Command {
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
+        /// Which arm model, and how its posture is chosen.
+        #[command(flatten)]
+        model: ModelArgs,
         /// The parameters and the shoulders.
         #[command(flatten)]
         arm: ArmArgs,
@@ -276,11 +281,11 @@ pub enum ModelName {
     /// joint spring (`model::redundant`): the posture from the static
     /// equilibrium, the admittance condensed onto the wheel.
     FreeAbduction,
-    /// Free abductions and a 2-DoF wrist per arm (`model::variants::wrist`; `stiffness` only).
+    /// Free abductions and a 2-DoF wrist per arm (`model::variants::wrist`).
     Wrist,
-    /// Free abductions and a moving shoulder girdle, the clavicles' protraction and elevation (`model::variants::girdle`; `stiffness` only).
+    /// Free abductions and a moving shoulder girdle, the clavicles' protraction and elevation (`model::variants::girdle`).
     Girdle,
-    /// Free abductions, wrists and girdle (`model::variants::wrist_girdle`; `stiffness` only).
+    /// Free abductions, wrists and girdle (`model::variants::wrist_girdle`).
     WristGirdle,
 }
 
@@ -331,7 +336,7 @@ impl LawName {
 /// The model and its posture law.
 #[derive(Debug, PartialEq, clap::Args)]
 pub struct ModelArgs {
-    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints; stiffness only).
+    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints). In a rig log a model other than eight-hinge adds, after the eight-hinge columns, the angle of each coordinate the eight-hinge log lacks [rad]: q_alpha1,q_alpha4, then wrist q_wrist_flex_r,q_wrist_dev_r,q_wrist_flex_l,q_wrist_dev_l and girdle q_clav_prot_r,q_clav_elev_r,q_clav_prot_l,q_clav_elev_l (wrist-girdle: the wrist's then the girdle's).
     #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
     pub model: ModelName,
     /// How a redundant model (not eight-hinge) chooses its posture on the rim.

@@ -2,7 +2,8 @@
 //! SWA and the study of the three shoulder settings, the rig (the first
 //! experiment) and the manoeuvre (the second) in time, and the linearised arm
 //! at the wheel against SWA, and the thesis's own stiffness estimate from the
-//! joint torque–angle relation (ch. 4 §4.1).
+//! joint torque–angle relation (ch. 4 §4.1); the redundant arm models' tables
+//! and their rig (issue 14).
 
 pub mod manoeuvre;
 pub mod muscle_table;
@@ -11,4 +12,5 @@ pub mod stiffness;
 pub mod study;
 pub mod sweep;
 pub mod thesis_stiffness;
+pub mod variant_rig;
 pub mod variants;

@@ -267,7 +267,8 @@ pub struct Equilibrium {
 }
 
 impl Rig {
-    fn check(&self) -> Result<(), RigError> {
+    /// The impedance, the wheel and the angle.
+    pub(crate) fn check(&self) -> Result<(), RigError> {
         self.impedance.validate()?;
         self.check_setting()
     }
@@ -421,6 +422,16 @@ impl RigSample {
     }
 }
 
+/// A rig log is sampled uniformly: the adaptive Dopri5 is refused.
+pub(crate) fn fixed_step(integrator: Integrator) -> Result<(), RigError> {
+    match integrator {
+        Integrator::Dopri5 { .. } => {
+            Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4 or midpoint)".into()))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Runs the rig from its equilibrium for `duration` seconds, passing every
 /// sample to `sink`; a sink error stops the run and is returned as `Err(Err(e))`.
 pub fn run<E>(
@@ -430,8 +441,8 @@ pub fn run<E>(
     integrator: Integrator,
     mut sink: impl FnMut(&RigSample) -> Result<(), E>,
 ) -> Result<Result<RunReport, RigError>, E> {
-    if let Integrator::Dopri5 { .. } = integrator {
-        return Ok(Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4 or midpoint)".into())));
+    if let Err(e) = fixed_step(integrator) {
+        return Ok(Err(e));
     }
     let (mut z, mut zd) = (*z0, [0.0; 7]);
     let mut failure = None;

@@ -17,7 +17,7 @@ use solver::linearize::condense;
 use solver::model::Combined;
 use solver::multibody::{Dof, Loads, Multibody};
 
-use crate::experiments::rig::{Preload, Rig, RigError};
+use crate::experiments::rig::{Excitation, Preload, Rig, RigError};
 use crate::experiments::stiffness::{Failure, StiffnessRow};
 use crate::experiments::study::SETTINGS;
 use crate::model::generated::{self as arm, q};
@@ -73,23 +73,26 @@ pub struct VariantRow<const NQ: usize> {
     pub mode: [f64; NQ],
 }
 
-/// The joint springs and dampers about (q₀, τ₀) and the wheel's damping and bias.
+/// The joint springs and dampers about (q₀, τ₀) and the wheel's damping,
+/// bias and excitation (none for the table; the motor's for the rig,
+/// `experiments::variant_rig`).
 #[derive(Clone, Copy, Debug)]
-struct SpringLoads<const NQ: usize> {
-    q0: [f64; NQ],
-    tau0: [f64; NQ],
-    k: [[f64; NQ]; NQ],
-    b: [[f64; NQ]; NQ],
-    wheel_damping: f64,
-    bias: f64,
+pub(crate) struct SpringLoads<const NQ: usize> {
+    pub(crate) q0: [f64; NQ],
+    pub(crate) tau0: [f64; NQ],
+    pub(crate) k: [[f64; NQ]; NQ],
+    pub(crate) b: [[f64; NQ]; NQ],
+    pub(crate) wheel_damping: f64,
+    pub(crate) bias: f64,
+    pub(crate) excitation: Excitation,
 }
 
 impl<const NQ: usize> Loads<NQ, 1> for SpringLoads<NQ> {
-    fn forces(&self, _: f64, q: &[f64; NQ], qd: &[f64; NQ], _: &[f64; 1], ud: &[f64; 1], on_q: &mut [f64; NQ], on_u: &mut [f64; 1]) {
+    fn forces(&self, t: f64, q: &[f64; NQ], qd: &[f64; NQ], _: &[f64; 1], ud: &[f64; 1], on_q: &mut [f64; NQ], on_u: &mut [f64; 1]) {
         for (i, f) in on_q.iter_mut().enumerate() {
             *f = self.tau0[i] - (0..NQ).map(|j| self.k[i][j] * (q[j] - self.q0[j]) + self.b[i][j] * qd[j]).sum::<f64>();
         }
-        on_u[0] = self.bias - self.wheel_damping * ud[0];
+        on_u[0] = self.bias + self.excitation.at(t) - self.wheel_damping * ud[0];
     }
 
     fn potential(&self, q: &[f64; NQ], u: &[f64; 1]) -> f64 {
@@ -99,7 +102,7 @@ impl<const NQ: usize> Loads<NQ, 1> for SpringLoads<NQ> {
 }
 
 /// The variant's springs and dampers: the rig's for the eight hinges (with the abductions'), the layout's for the new joints.
-fn impedance<const NQ: usize>(rig: &Rig, layout: &Layout<'_, NQ>) -> ([[f64; NQ]; NQ], [[f64; NQ]; NQ]) {
+pub(crate) fn impedance<const NQ: usize>(rig: &Rig, layout: &Layout<'_, NQ>) -> ([[f64; NQ]; NQ], [[f64; NQ]; NQ]) {
     let eight = with_abduction(rig.impedance);
     let (mut k, mut b) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
     for i in 0..arm::NQ {
@@ -139,7 +142,13 @@ where
 }
 
 /// τ₀ of spec §5 at q₀ with the driver torque `m_str`: −(Q_g + J_Cᵀ F_rh + J_Dᵀ F_lh).
-fn static_torque<M, const NQ: usize, const NPX: usize>(model: &M, params: &Params, q0: &[f64; NQ], theta: f64, m_str: f64) -> [f64; NQ]
+pub(crate) fn static_torque<M, const NQ: usize, const NPX: usize>(
+    model: &M,
+    params: &Params,
+    q0: &[f64; NQ],
+    theta: f64,
+    m_str: f64,
+) -> [f64; NQ]
 where
     M: EquilibriumModel<NQ, 1, 6, NPX>,
 {
@@ -164,7 +173,7 @@ where
 /// know no gravity (made with g = 0). An error of `make`, or no eight-hinge
 /// posture at SWA 0 to rest in.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-fn equilibria<M, E, const NQ: usize, const NPX: usize, const NF: usize, const NK: usize>(
+pub(crate) fn equilibria<M, E, const NQ: usize, const NPX: usize, const NF: usize, const NK: usize>(
     make: &impl Fn(&Params) -> Result<M, E>,
     embed: &impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
     layout: &Layout<'_, NQ>,
@@ -252,7 +261,7 @@ where
                 let m_str = if rig.preload == Preload::Profile { driver_torque(&p, swa) } else { 0.0 };
                 let theta = swa.to_radians();
                 let tau0 = static_torque::<M, NQ, NPX>(&model, &p, &q0, theta, m_str);
-                let loads = SpringLoads { q0, tau0, k, b, wheel_damping: rig.wheel_damping, bias: -m_str };
+                let loads = SpringLoads { q0, tau0, k, b, wheel_damping: rig.wheel_damping, bias: -m_str, excitation: Excitation::None };
                 let sys = Multibody::new(&model, dofs, q0, [theta], [rig.wheel_inertia], loads)
                     .map_err(|e| RigError::Setting(format!("the variant's state map does not fit the model: {e}")))?;
                 let z0 = sys.state(&q0, &[theta]);
@@ -294,13 +303,13 @@ impl Default for NewJoints {
 
 impl NewJoints {
     /// The layout entries of the wrists at these coordinates (flexion, deviation per arm).
-    fn wrists(&self, [flex_r, dev_r, flex_l, dev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
+    pub(crate) fn wrists(&self, [flex_r, dev_r, flex_l, dev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
         let [(kf, bf), (kd, bd)] = self.wrist;
         [(flex_r, kf, bf), (dev_r, kd, bd), (flex_l, kf, bf), (dev_l, kd, bd)]
     }
 
     /// The layout entries of the clavicles at these coordinates (protraction, elevation per side).
-    fn girdles(&self, [prot_r, elev_r, prot_l, elev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
+    pub(crate) fn girdles(&self, [prot_r, elev_r, prot_l, elev_l]: [usize; 4]) -> [(usize, f64, f64); 4] {
         let [(kp, bp), (ke, be)] = self.girdle;
         [(prot_r, kp, bp), (elev_r, ke, be), (prot_l, kp, bp), (elev_l, ke, be)]
     }
@@ -421,6 +430,7 @@ macro_rules! per_variant {
         }
     }};
 }
+pub(crate) use per_variant;
 
 impl Variant {
     /// The table of this variant over `grid_deg` for the three settings, as CSV.
