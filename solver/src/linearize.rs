@@ -186,6 +186,43 @@ pub fn condense<S: Dae<N, M>, const N: usize, const M: usize>(
     s: usize,
     step: f64,
 ) -> Result<Reduced<N, M>, LinearizeError> {
+    null_space(sys, t, z0, s, step)?.condense()
+}
+
+/// The linear model at (t, z₀, ż = 0) on the null space of Φ_z, d = N − M
+/// degrees of freedom: what [`condense`] reduces to one. With V an
+/// orthonormal basis of the null space, M_r = Vᵀ M V, B_r = −Vᵀ (∂f/∂ż) V,
+/// K_r = −Vᵀ (∂f/∂z) V − λ₀ᵀ Φ_zz(V, V), all d × d and symmetric.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NullSpace<const N: usize, const M: usize> {
+    /// The coordinate s the model is felt at (where [`NullSpace::admittance`] applies its force).
+    pub coordinate: usize,
+    /// V: d orthonormal vectors spanning the null space of Φ_z.
+    pub basis: Vec<[f64; N]>,
+    /// M_r.
+    pub mass: Vec<Vec<f64>>,
+    /// B_r.
+    pub damping: Vec<Vec<f64>>,
+    /// K_r.
+    pub stiffness: Vec<Vec<f64>>,
+    /// The part of K_r from the preload in the constraints, −λ₀ᵀ Φ_zz(V, V).
+    pub preload_stiffness: Vec<Vec<f64>>,
+    /// λ₀.
+    pub lambda: [f64; M],
+    /// ‖z̈‖∞ at (z₀, 0): zero at an equilibrium.
+    pub residual_acceleration: f64,
+}
+
+/// The [`NullSpace`] model of `sys` at (t, z₀, ż = 0), felt at coordinate
+/// `s`; `step` as for [`linearize`]. Errors as [`condense`]'s, but for the
+/// stiffness, which is not factorised here.
+pub fn null_space<S: Dae<N, M>, const N: usize, const M: usize>(
+    sys: &S,
+    t: f64,
+    z0: &[f64; N],
+    s: usize,
+    step: f64,
+) -> Result<NullSpace<N, M>, LinearizeError> {
     if N <= M {
         return Err(LinearizeError::NotOneDof { n: N, m: M, want: N.saturating_sub(1) });
     }
@@ -255,27 +292,70 @@ pub fn condense<S: Dae<N, M>, const N: usize, const M: usize>(
             }
         }
     }
-    // The static mode: η = K_r⁻¹ Vᵀ e_s scaled so that w_s = (V η)_s = 1.
-    let k = nalgebra::DMatrix::from_fn(d, d, |a, b| kr[a][b]);
-    let chol = nalgebra::Cholesky::new(k).ok_or(LinearizeError::NotPositive)?;
-    let rhs = nalgebra::DVector::from_fn(d, |a, _| basis[a][s]);
-    let eta = chol.solve(&rhs);
-    let ws: f64 = (0..d).map(|a| basis[a][s] * eta[a]).sum();
-    if ws.abs() < 1e-13 {
-        return Err(LinearizeError::Singular { coordinate: s, pivot_ratio: ws.abs() });
-    }
-    let eta: Vec<f64> = eta.iter().map(|e| e / ws).collect();
-    let quad = |m: &Vec<Vec<f64>>| -> f64 { (0..d).map(|a| eta[a] * (0..d).map(|b| m[a][b] * eta[b]).sum::<f64>()).sum() };
-    let mode: [f64; N] = std::array::from_fn(|i| (0..d).map(|a| basis[a][i] * eta[a]).sum());
-    Ok(Reduced {
-        mode,
-        inertia: quad(&mr),
-        damping: quad(&br),
-        stiffness: quad(&kr),
-        preload_stiffness: quad(&kpre),
+    Ok(NullSpace {
+        coordinate: s,
+        basis,
+        mass: mr,
+        damping: br,
+        stiffness: kr,
+        preload_stiffness: kpre,
         lambda,
         residual_acceleration: motion.zdd.iter().fold(0.0f64, |a, x| a.max(x.abs())),
     })
+}
+
+impl<const N: usize, const M: usize> NullSpace<N, M> {
+    /// The static (Guyan) condensation onto the coordinate ([`condense`]).
+    pub fn condense(&self) -> Result<Reduced<N, M>, LinearizeError> {
+        let (s, d, basis) = (self.coordinate, self.basis.len(), &self.basis);
+        let (mr, br, kr, kpre) = (&self.mass, &self.damping, &self.stiffness, &self.preload_stiffness);
+        // The static mode: η = K_r⁻¹ Vᵀ e_s scaled so that w_s = (V η)_s = 1.
+        let k = nalgebra::DMatrix::from_fn(d, d, |a, b| kr[a][b]);
+        let chol = nalgebra::Cholesky::new(k).ok_or(LinearizeError::NotPositive)?;
+        let rhs = nalgebra::DVector::from_fn(d, |a, _| basis[a][s]);
+        let eta = chol.solve(&rhs);
+        let ws: f64 = (0..d).map(|a| basis[a][s] * eta[a]).sum();
+        if ws.abs() < 1e-13 {
+            return Err(LinearizeError::Singular { coordinate: s, pivot_ratio: ws.abs() });
+        }
+        let eta: Vec<f64> = eta.iter().map(|e| e / ws).collect();
+        let quad = |m: &Vec<Vec<f64>>| -> f64 { (0..d).map(|a| eta[a] * (0..d).map(|b| m[a][b] * eta[b]).sum::<f64>()).sum() };
+        let mode: [f64; N] = std::array::from_fn(|i| (0..d).map(|a| basis[a][i] * eta[a]).sum());
+        Ok(Reduced {
+            mode,
+            inertia: quad(mr),
+            damping: quad(br),
+            stiffness: quad(kr),
+            preload_stiffness: quad(kpre),
+            lambda: self.lambda,
+            residual_acceleration: self.residual_acceleration,
+        })
+    }
+
+    /// The exact admittance of the linear model at the coordinate, as (re,
+    /// im): the rate ṡ per unit force at s at angular frequency ω \[rad/s\],
+    ///
+    /// ```text
+    /// H(jω) = jω e_sᵀ V (K_r − ω² M_r + jω B_r)⁻¹ Vᵀ e_s,
+    /// ```
+    ///
+    /// every mode included (the condensation keeps the static one); NaN
+    /// where the matrix is singular.
+    pub fn admittance(&self, omega: f64) -> (f64, f64) {
+        use nalgebra::Complex;
+        let d = self.basis.len();
+        let a = nalgebra::DMatrix::from_fn(d, d, |i, j| {
+            Complex::new(self.stiffness[i][j] - omega * omega * self.mass[i][j], omega * self.damping[i][j])
+        });
+        let e = nalgebra::DVector::from_fn(d, |i, _| Complex::new(self.basis[i][self.coordinate], 0.0));
+        match a.lu().solve(&e) {
+            Some(x) => {
+                let h = Complex::new(0.0, omega) * e.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<Complex<f64>>();
+                (h.re, h.im)
+            }
+            None => (f64::NAN, f64::NAN),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -318,6 +398,34 @@ mod tests {
         let r1 = condense(&sys, 0.0, &[0.0; 3], 1, 1e-6).unwrap();
         let series = 1.0 / (1.0 / 300.0 + 1.0 / 50.0);
         assert!((r1.stiffness - series).abs() < 1e-8, "{} vs {series}", r1.stiffness);
+    }
+
+    /// The null-space model's admittance at z₀ is the chain's closed form:
+    /// the two motions z₀ and z₁ = z₂ with Z(jω) = [[k₁ + k₂ − ω² m₀ + jω b₁,
+    /// −k₂], [−k₂, k₂ − ω² (m₁ + m₂)]], H = jω (Z⁻¹)₀₀; at low frequency it
+    /// tends to the condensation's jω/c.
+    #[test]
+    fn the_null_space_admittance_of_a_chain_is_its_closed_form() {
+        let sys = Chain { m: [1.0, 2.0, 0.5], k: [300.0, 50.0], b1: 4.0 };
+        let n = null_space(&sys, 0.0, &[0.0; 3], 0, 1e-6).unwrap();
+        assert_eq!(n.basis.len(), 2);
+        for omega in [0.1, 3.0, 4.47, 12.0, 40.0] {
+            let (z00, z01, z11) = (
+                (sys.k[0] + sys.k[1] - omega * omega * sys.m[0], omega * sys.b1),
+                -sys.k[1],
+                sys.k[1] - omega * omega * (sys.m[1] + sys.m[2]),
+            );
+            // (Z⁻¹)₀₀ = z11 / (z00 z11 − z01²), then times jω.
+            let det = (z00.0 * z11 - z01 * z01, z00.1 * z11);
+            let inv = (z11 * det.0 / (det.0 * det.0 + det.1 * det.1), -z11 * det.1 / (det.0 * det.0 + det.1 * det.1));
+            let want = (-omega * inv.1, omega * inv.0);
+            let got = n.admittance(omega);
+            let size = (want.0 * want.0 + want.1 * want.1).sqrt();
+            assert!((got.0 - want.0).abs() < 1e-8 * size && (got.1 - want.1).abs() < 1e-8 * size, "ω {omega}: {got:?} vs {want:?}");
+        }
+        let c = n.condense().unwrap().stiffness;
+        let (re, im) = n.admittance(1e-3);
+        assert!(re.abs() < 1e-9 && (im / 1e-3 - 1.0 / c).abs() < 1e-6 / c, "the static compliance is the condensation's");
     }
 
     /// With one degree of freedom the condensation is the null-vector linearisation.

@@ -2,12 +2,15 @@
 //! damper, and from the 3-D rig simulation, give their parameters back.
 
 use arm_dynamics::experiments::rig::{self, Excitation, Rig, RigSample};
-use arm_dynamics::identify::fit::FitOptions;
+use arm_dynamics::experiments::variant_rig::{RigRun, VariantSample};
+use arm_dynamics::experiments::variants::{NewJoints, Variant};
+use arm_dynamics::identify::fit::{FitOptions, fit};
 use arm_dynamics::identify::log::{self, Columns, Log};
-use arm_dynamics::identify::welch::WelchOptions;
+use arm_dynamics::identify::welch::{Frf, WelchOptions};
 use arm_dynamics::identify::{self, Identification};
 use arm_dynamics::model::params::Params;
 use arm_dynamics::model::posture::Arm;
+use arm_dynamics::model::redundant::PostureLaw;
 use rand::{Rng, SeedableRng};
 
 /// J_tot θ̈ + b_tot θ̇ + c θ = M(t) under the thesis's sweep, by RK4 at 1 kHz
@@ -124,6 +127,80 @@ fn the_rig_simulation_gives_the_linearised_arm_back() {
             );
             assert!(errors.iter().all(|&e| e < tol), "SWA {swa}°, {amplitude} N·m: fit {f:?} against {lin:?}");
         }
+    }
+}
+
+/// The rig logs of redundant arms (`rig --model`): the free-abduction arm
+/// and the girdle variant at SWA 45°, 0.1 N·m (the linear range), every
+/// coordinate free.
+///
+/// What holds, asserted: the identified J_arm, b_arm, c_arm are, within the
+/// 2 % of `the_rig_simulation_gives_the_linearised_arm_back`, the fit at the
+/// same points of the arm's exact linear response with every mode
+/// ([`Variant::rig_response`]): the log is that linear arm and the
+/// identification is faithful to it (measured: at most 0.35 % for
+/// free-abduction, 1.2 % for the girdle, c_arm). Point by point the measured
+/// H_adm is off the exact response by up to 4.4 % (free-abduction) and 10 %
+/// (girdle), at 0.6–1.3 Hz only, where the sweep crosses the resonance in
+/// less than one Welch segment (coherence down to 0.89): the estimator's
+/// bias, printed, not asserted.
+///
+/// What does not hold: the stiffness table's admittance ([`Variant::csv`],
+/// the static condensation: the abductions and new joints following the
+/// wheel quasi-statically) is not what the rig shows. Its c_arm is the exact
+/// static stiffness (the exact response's low-frequency limit, checked in
+/// `experiments::variant_rig`), but the internal modes lie in the 0.5–20 Hz
+/// band, so the one-degree-of-freedom fit differs from the condensation, the
+/// exact response's fit as much as the log's (measured, identified /
+/// condensed: free-abduction J_arm 0.0675 / 0.0780 −13 %, b_arm 0.578 /
+/// 0.475 +22 %, c_arm 9.49 / 10.84 −12 %; girdle J_arm 0.0748 / 0.0942
+/// −21 %, b_arm 0.370 / 0.215 +72 %, c_arm 3.71 / 4.76 −22 %). The condensed
+/// values are printed beside the fit, not asserted: a rig would measure the
+/// fitted ones.
+#[test]
+fn the_redundant_rigs_give_their_full_linear_arm_back() {
+    let (p, joints, law) = (Params::default(), NewJoints::default(), PostureLaw::Equilibrium);
+    let swa = 45.0;
+    let rig = Rig { swa_deg: swa, ..Rig::default() };
+    let excitation = Excitation::Chirp { amplitude: 0.1, f_start: 0.1, f_end: 20.0, duration: 20.0 };
+    let how = RigRun { excitation, duration: 20.0, integrator: solver::dynamics::Integrator::Rk4 { h: 1e-3 } };
+    let opts = FitOptions::default();
+    for variant in [Variant::FreeAbduction, Variant::Girdle] {
+        let (mut torque, mut angle, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+        variant
+            .rig(&p, &rig, &joints, law, &how, |s: &VariantSample<'_>| {
+                torque.push(s.rig.m_dist);
+                angle.push(s.rig.theta);
+                velocity.push(s.rig.omega);
+                Ok::<(), ()>(())
+            })
+            .unwrap()
+            .unwrap();
+        let log = Log { source: format!("{variant:?}.csv"), t0: 0.0, dt: 1e-3, torque, angle: Some(angle), velocity: Some(velocity) };
+        let id = identify::identify(&log, &WelchOptions::default(), &opts).unwrap();
+        let f = id.fit;
+        let exact = variant.rig_response(&p, &rig, &joints, law, &id.adm.freq).unwrap();
+        let exact: Vec<nalgebra::Complex<f64>> = exact.iter().map(|&(re, im)| nalgebra::Complex::new(re, im)).collect();
+        let used = |i: usize| {
+            let fr = id.adm.freq[i];
+            fr >= f.band_used.0 && fr <= f.band_used.1 && id.adm.coherence[i] >= opts.coherence
+        };
+        let worst = (0..exact.len()).filter(|&i| used(i)).map(|i| (id.adm.h[i] - exact[i]).norm() / exact[i].norm()).fold(0.0, f64::max);
+        let of_exact = fit(&Frf { freq: id.adm.freq.clone(), h: exact.clone(), coherence: id.adm.coherence.clone() }, &opts).unwrap();
+        let csv = variant.csv(&p, &Rig::default(), &joints, &[swa], law).unwrap();
+        let row: Vec<f64> = csv
+            .lines
+            .iter()
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect::<Vec<f64>>())
+            .find(|r| (r[0], r[1]) == (p.alpha1_deg, p.alpha4_deg))
+            .unwrap();
+        let condensed = [row[3], row[4], row[5]];
+        let errors = [rel(f.j_arm, of_exact.j_arm), rel(f.b_arm, of_exact.b_arm), rel(f.c_arm, of_exact.c_arm)];
+        eprintln!(
+            "{variant:?} at {swa}°: identified J {:.4} b {:.4} c {:.3}; fit of the exact response J {:.4} b {:.4} c {:.3} (errors {errors:.4?}); condensed J {:.4} b {:.4} c {:.3}; H_adm against the exact response: worst {worst:.4} over {} points",
+            f.j_arm, f.b_arm, f.c_arm, of_exact.j_arm, of_exact.b_arm, of_exact.c_arm, condensed[0], condensed[1], condensed[2], f.points
+        );
+        assert!(errors.iter().all(|&e| e < 0.02), "{variant:?}: fit {f:?} against the exact response's {of_exact:?}");
     }
 }
 

@@ -31,6 +31,7 @@ use std::ops::ControlFlow;
 
 use solver::dynamics::{Integrator, RunOptions, RunReport, simulate};
 use solver::equilibrium::EquilibriumModel;
+use solver::linearize::null_space;
 use solver::model::Combined;
 use solver::multibody::{Dof, Multibody};
 
@@ -243,6 +244,30 @@ where
     run::<M, X, NQ, NX, NPX, NZ>(&sys, &z0, how.duration, how.integrator, &extra, sink)
 }
 
+/// [`set_up`] with every coordinate free and the exact admittance of its
+/// linear model at the wheel ([`solver::linearize::NullSpace::admittance`])
+/// at each frequency of `freq_hz`.
+#[allow(clippy::too_many_arguments)]
+fn response_free<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NK: usize, const NZ: usize>(
+    make: impl Fn(&Params) -> Result<M, E>,
+    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    params: &Params,
+    rig: &Rig,
+    law: PostureLaw,
+    freq_hz: &[f64],
+) -> Result<Vec<(f64, f64)>, RigError>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
+    E: Display,
+{
+    let all: [usize; NQ] = std::array::from_fn(|i| i);
+    let held = set_up::<M, E, NQ, NPX, NQ, NK, NZ>(make, embed, layout, params, rig, law, all)?;
+    let (sys, z0) = held.system::<NX, NPX>(Excitation::None)?;
+    let model = null_space(&sys, 0.0, &z0, NZ - 1, 1e-6)?;
+    Ok(freq_hz.iter().map(|f| model.admittance(std::f64::consts::TAU * f)).collect())
+}
+
 impl Variant {
     /// The header of this variant's rig log ([`header`]): the eight-hinge
     /// log's columns, then `q_alpha1`, `q_alpha4` and `q_<name>` of each new coordinate \[rad\].
@@ -300,6 +325,49 @@ impl Variant {
             .expect("a variant with new joints"),
         }
     }
+
+    /// The admittance H_adm(j2πf) = θ̇/M (as re, im) of this variant's rig
+    /// linearised at `rig`'s angle with every mode of the arm (the set-up of
+    /// [`Variant::rig`], the wheel's J_str and b_str included as in the
+    /// identified H_adm), at each frequency of `freq_hz` \[Hz\]. The
+    /// stiffness table's admittance ([`Variant::csv`]) is its static
+    /// condensation: the same at low frequency, not near the internal modes.
+    pub fn rig_response(
+        self,
+        params: &Params,
+        rig: &Rig,
+        joints: &NewJoints,
+        law: PostureLaw,
+        freq_hz: &[f64],
+    ) -> Result<Vec<(f64, f64)>, RigError> {
+        joints.validate().map_err(RigError::Setting)?;
+        match self {
+            Variant::FreeAbduction => {
+                let layout = Layout { coordinates: &arm::COORDINATES, extra: &[], shoulders: None };
+                response_free::<_, std::convert::Infallible, { arm::NQ }, { arm::NX }, { arm::NPX }, { arm::NQ + 6 }, { arm::NQ + 1 }>(
+                    |p| Ok(p.model()),
+                    |q8| *q8,
+                    &layout,
+                    params,
+                    rig,
+                    law,
+                    freq_hz,
+                )
+            }
+            other => per_variant!(other, joints, |m, layout| {
+                response_free::<_, _, { m::NQ }, { m::NX }, { m::NPX }, { m::NQ + 6 }, { m::NQ + 1 }>(
+                    m::model,
+                    m::embed,
+                    &layout,
+                    params,
+                    rig,
+                    law,
+                    freq_hz,
+                )
+            })
+            .expect("a variant with new joints"),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -314,8 +382,9 @@ mod tests {
     /// eight-hinge model's at zero girdle angles (`model::variants`), the
     /// posture is the same Newton solution to 1e-11 rad, τ₀ spec §5's through
     /// other code (`static_torque` against `statics_with_torque`). So θ, ω
-    /// and the hands' torque agree to 1e-9 of each signal's excursion over
-    /// 2 s of the thesis's sweep, with and without the preload.
+    /// and the hands' torque agree to 1e-10 of each signal's excursion over
+    /// 2 s of the thesis's sweep, with and without the preload (measured:
+    /// 1e-13 at −30°, 5e-15 at 45°).
     #[test]
     fn the_locked_girdle_rig_is_the_eight_hinge_rig() {
         let p = Params::default();
@@ -359,7 +428,8 @@ mod tests {
                 let excursion = want.iter().map(|s| (f(s) - f(&want[0])).abs()).fold(0.0, f64::max);
                 assert!(excursion > 1e-3, "SWA {swa}: {name} moves ({excursion})");
                 let worst = got.iter().zip(&want).map(|(a, b)| (f(a) - f(b)).abs()).fold(0.0, f64::max);
-                assert!(worst <= 1e-9 * excursion, "SWA {swa}: {name} differs by {worst:e} (excursion {excursion})");
+                eprintln!("SWA {swa}: {name} differs by at most {worst:.1e} over an excursion of {excursion:.3e}");
+                assert!(worst <= 1e-10 * excursion, "SWA {swa}: {name} differs by {worst:e} (excursion {excursion})");
             }
             assert!(got.iter().zip(&want).all(|(a, b)| a.t == b.t && a.m_dist == b.m_dist));
         }
@@ -391,10 +461,42 @@ mod tests {
                 let drift = q.iter().zip(q0).map(|(a, b)| (a - b).abs()).fold((s.theta - first.theta).abs(), f64::max);
                 assert!(drift < 1e-9, "{variant:?} at t = {}: drifts by {drift:e}", s.t);
             }
-            assert!((q0[q::ALPHA4] - rest[q::ALPHA4]).abs() > 1e-3, "{variant:?}: the abductions move off the rest posture");
+            // The rest posture: the eight-hinge one, the new joints at zero.
+            let moved =
+                (0..q0.len()).filter(|&i| !FREE.contains(&i)).map(|i| (q0[i] - rest.get(i).unwrap_or(&0.0)).abs()).fold(0.0, f64::max);
+            assert!(moved > 1e-2, "{variant:?}: the abductions and new joints move off the rest posture ({moved})");
             let header = variant.rig_header();
             assert_eq!(header.split(',').count(), 5 + q0.len() - 6, "{variant:?}: {header}");
             assert!(header.starts_with("t,m_dist,m_driver,theta,omega,q_alpha1,q_alpha4"), "{header}");
+        }
+    }
+
+    /// The exact linear response of each variant's rig tends at low
+    /// frequency to jω/c with c the stiffness table's c_arm (the static
+    /// condensation is exact for the static stiffness, `condense`), with and
+    /// without the preload: the rig and the table hold the same posture,
+    /// springs and τ₀.
+    #[test]
+    fn the_rigs_static_stiffness_is_the_tables() {
+        let p = Params::default();
+        for preload in [Preload::None, Preload::Profile] {
+            let rig = Rig { swa_deg: 60.0, preload, ..Rig::default() };
+            for variant in [Variant::FreeAbduction, Variant::Wrist, Variant::Girdle, Variant::WristGirdle] {
+                let (joints, law) = (NewJoints::default(), PostureLaw::Equilibrium);
+                let csv = variant.csv(&p, &Rig { swa_deg: 0.0, ..rig }, &joints, &[60.0], law).unwrap();
+                let row: Vec<f64> = csv
+                    .lines
+                    .iter()
+                    .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect::<Vec<f64>>())
+                    .find(|r| (r[0], r[1]) == (p.alpha1_deg, p.alpha4_deg))
+                    .unwrap();
+                let f = 1e-4;
+                let (re, im) = variant.rig_response(&p, &rig, &joints, law, &[f]).unwrap()[0];
+                let c = std::f64::consts::TAU * f / im;
+                // re/im ≈ ω b/c, a few 1e-5 here.
+                assert!(re.abs() < 1e-3 * im.abs(), "{variant:?}: H is jω/c at low frequency: {re} {im}");
+                assert!((c - row[5]).abs() < 1e-6 * row[5], "{variant:?} {preload:?}: {c} vs the table's {}", row[5]);
+            }
         }
     }
 
