@@ -336,6 +336,60 @@ fn rig_writes_a_rig_log() {
     }
 }
 
+/// `rig --model`: the eight-hinge log's columns, then the angle of each
+/// coordinate that log lacks; the log starts at the held angle in the
+/// equilibrium posture `sweep --model` gives there (the same law and
+/// springs), and the wheel moves. `--model eight-hinge` is the default's log,
+/// byte for byte. An arm with no equilibrium at the angle (no springs on its
+/// hinges and clavicles) is a failed computation naming the angle.
+#[test]
+fn rig_model_logs_the_extra_coordinates() {
+    let dir = scratch("rig-model");
+    let path = dir.join("girdle.csv");
+    let out = run(&["rig", "--model", "girdle", "--swa", "30", "--duration", "0.05", "--out", path.to_str().unwrap()]);
+    assert_eq!(status(&out), 0, "{}", stderr(&out));
+    assert!(stderr(&out).contains("50 steps of 0.001 s") && stderr(&out).contains("wrote 51 rows"), "{}", stderr(&out));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t,m_dist,m_driver,theta,omega,q_alpha1,q_alpha4,q_clav_prot_r,q_clav_elev_r,q_clav_prot_l,q_clav_elev_l")
+    );
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 51);
+    assert!(rows.iter().all(|r| r.len() == 11));
+    assert!((rows[0][3] - 30f64.to_radians()).abs() < 1e-12, "starts at the held angle");
+    assert!(rows.iter().any(|r| r[3] != rows[0][3]), "the wheel moves");
+    let sweep = run(&["sweep", "--model", "girdle", "--from", "30", "--to", "30"]);
+    let eq: Vec<f64> = stdout(&sweep).lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    // The sweep's columns: swa_deg, m_str, then the twelve coordinates in q order.
+    for (col, k) in [(5, 0), (6, 1), (7, 8), (8, 9), (9, 10), (10, 11)] {
+        assert!((rows[0][col] - eq[2 + k]).abs() < 1e-9, "column {col}: {} vs the sweep's {}", rows[0][col], eq[2 + k]);
+    }
+    assert!(rows[0][7].abs() > 1e-2, "the right clavicle has moved off its rest at 30°");
+
+    let wrist = run(&["rig", "--model", "wrist", "--method", "midpoint", "--duration", "0.02", "--dt", "0.002"]);
+    assert_eq!(status(&wrist), 0, "{}", stderr(&wrist));
+    let text = stdout(&wrist);
+    assert_eq!(
+        text.lines().next(),
+        Some("t,m_dist,m_driver,theta,omega,q_alpha1,q_alpha4,q_wrist_flex_r,q_wrist_dev_r,q_wrist_flex_l,q_wrist_dev_l")
+    );
+    assert_eq!(text.lines().count(), 1 + 11);
+
+    let default = run(&["rig", "--swa", "10", "--duration", "0.05"]);
+    let named = run(&["rig", "--swa", "10", "--duration", "0.05", "--model", "eight-hinge", "--posture-law", "rest"]);
+    assert_eq!(status(&named), 0, "{}", stderr(&named));
+    assert_eq!(default.stdout, named.stdout, "the eight-hinge log does not depend on the redundant models' options");
+
+    let limp = run(&["rig", "--model", "girdle", "--swa", "45", "--stiffness", "0,0,0", "--girdle-stiffness", "0,0", "--duration", "0.01"]);
+    assert_eq!(status(&limp), 3, "{}", stderr(&limp));
+    assert!(stderr(&limp).contains("no equilibrium posture at the rig's angle 45°"), "{}", stderr(&limp));
+    let bad = run(&["rig", "--model", "wrist", "--wrist-stiffness", "5"]);
+    assert_eq!(status(&bad), 1, "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("--wrist-stiffness takes two values"), "{}", stderr(&bad));
+}
+
 #[test]
 fn stiffness_writes_the_admittance_against_swa() {
     let out = run(&["stiffness", "--from", "-90", "--to", "90", "--step", "45"]);

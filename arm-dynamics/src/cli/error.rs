@@ -143,9 +143,12 @@ impl Error {
 fn rig(e: &RigError) -> Kind {
     match e {
         RigError::Impedance(_) | RigError::Setting(_) | RigError::Dynamics(DynamicsError::Options(_)) => Kind::Input,
-        RigError::Posture(_) | RigError::Equilibrium(_) | RigError::Dynamics(_) | RigError::Linearize(_) | RigError::ImpedanceSource(_) => {
-            Kind::Computation
-        }
+        RigError::Posture(_)
+        | RigError::Equilibrium(_)
+        | RigError::NoEquilibrium { .. }
+        | RigError::Dynamics(_)
+        | RigError::Linearize(_)
+        | RigError::ImpedanceSource(_) => Kind::Computation,
     }
 }
 
@@ -191,6 +194,14 @@ mod tests {
             (RigError::Dynamics(DynamicsError::Options("whole number of steps")).into(), Kind::Input),
             (RigError::Dynamics(DynamicsError::NonFinite { t: 1.0 }).into(), Kind::Computation),
             (PostureError::OffBranchAtStart.into(), Kind::Computation),
+            (
+                RigError::NoEquilibrium {
+                    swa_deg: 45.0,
+                    cause: solver::equilibrium::PathError::BranchJump { value: 45.0, last_reached: 30.0 },
+                }
+                .into(),
+                Kind::Computation,
+            ),
             (ManoeuvreError::Unreachable { t: 1.0, swa_deg: 150.0, last_deg: 98.0 }.into(), Kind::Computation),
             (FigureError::Unknown("nope".into()).into(), Kind::Input),
             (StudyError::Io { path: "s".into(), source: io() }.into(), Kind::Output),

@@ -193,6 +193,17 @@ pub enum RigError {
     /// No equilibrium posture of a redundant arm at the rig's angle.
     #[error("no equilibrium posture at the rig's angle: {0}")]
     Equilibrium(#[from] PathError),
+    /// No equilibrium posture of a redundant arm at the angle of a rig run
+    /// (`experiments::variant_rig`), followed from the rest posture at SWA 0.
+    #[error(
+        "no equilibrium posture at the rig's angle {swa_deg}° (followed from the rest posture at 0°): {cause}; stiffer joint springs may hold one"
+    )]
+    NoEquilibrium {
+        /// The rig's angle \[deg\].
+        swa_deg: f64,
+        /// Why the path stopped.
+        cause: PathError,
+    },
     /// A bad impedance.
     #[error(transparent)]
     Impedance(#[from] ImpedanceError),

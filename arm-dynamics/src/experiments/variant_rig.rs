@@ -103,7 +103,7 @@ pub(crate) struct VariantRig<M, const NQ: usize, const NZ: usize> {
 /// The variant of `make` and `embed` on `rig` at its angle, with the
 /// coordinates `free` moving (the others locked at the rest posture): the
 /// equilibrium of `law` (continued from SWA 0), τ₀ with the rig's preload.
-/// No equilibrium at the angle is [`RigError::Equilibrium`] (naming it), no
+/// No equilibrium at the angle is [`RigError::NoEquilibrium`] (naming it), no
 /// rest posture [`RigError::Posture`], parameters `make` refuses
 /// [`RigError::Setting`] with its message.
 #[allow(clippy::too_many_arguments)]
@@ -127,7 +127,7 @@ where
     let found = equilibria::<M, E, NQ, NPX, NF, NK>(&make, &embed, layout, &k, params, &[swa], law, free)
         .map_err(|e| RigError::Setting(e.to_string()))?;
     let (model, mut found) = found?;
-    let (q0, _) = found.pop().expect("one angle asked, one answer")?;
+    let (q0, _) = found.pop().expect("one angle asked, one answer").map_err(|cause| RigError::NoEquilibrium { swa_deg: swa, cause })?;
     let m_str = match rig.preload {
         Preload::None => 0.0,
         Preload::Profile => driver_torque(params, swa),
