@@ -376,6 +376,9 @@ mod tests {
     use crate::model::posture::Arm;
     use crate::model::variants::girdle;
 
+    /// One column of a rig log.
+    type Signal = fn(&RigSample) -> f64;
+
     /// The girdle variant with its clavicles and the abductions locked (only
     /// the eight-hinge rig's six coordinates and the wheel in the state) is
     /// the eight-hinge rig: its mass matrix, constraints and gravity are the
@@ -422,8 +425,7 @@ mod tests {
             .unwrap()
             .unwrap();
             assert_eq!(got.len(), want.len());
-            let signals: [(&str, fn(&RigSample) -> f64); 3] =
-                [("theta", |s| s.theta), ("omega", |s| s.omega), ("m_driver", |s| s.m_driver)];
+            let signals: [(&str, Signal); 3] = [("theta", |s| s.theta), ("omega", |s| s.omega), ("m_driver", |s| s.m_driver)];
             for (name, f) in signals {
                 let excursion = want.iter().map(|s| (f(s) - f(&want[0])).abs()).fold(0.0, f64::max);
                 assert!(excursion > 1e-3, "SWA {swa}: {name} moves ({excursion})");
