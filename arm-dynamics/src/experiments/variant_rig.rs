@@ -120,6 +120,9 @@ where
     M: EquilibriumModel<NQ, 1, 6, NPX> + Clone + Sync,
     E: Display,
 {
+    if NZ != NF + 1 {
+        return Err(RigError::Setting(format!("the state holds the {NF} free coordinates and the wheel: NZ = {}, not {NZ}", NF + 1)));
+    }
     // The impedance and the wheel first: a bad value is reported before any posture is solved.
     rig.check()?;
     let (k, b) = impedance(rig, layout);
