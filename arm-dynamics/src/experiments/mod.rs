@@ -3,7 +3,7 @@
 //! experiment) and the manoeuvre (the second) in time, and the linearised arm
 //! at the wheel against SWA, and the thesis's own stiffness estimate from the
 //! joint torque–angle relation (ch. 4 §4.1); and the redundant arm models'
-//! tables, sweeps and study (issue 14).
+//! tables, sweeps, study and rig (issue 14).
 
 pub mod manoeuvre;
 pub mod muscle_table;
@@ -12,5 +12,6 @@ pub mod stiffness;
 pub mod study;
 pub mod sweep;
 pub mod thesis_stiffness;
+pub mod variant_rig;
 pub mod variant_study;
 pub mod variants;

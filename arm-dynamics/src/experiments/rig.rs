@@ -193,6 +193,17 @@ pub enum RigError {
     /// No equilibrium posture of a redundant arm at the rig's angle.
     #[error("no equilibrium posture at the rig's angle: {0}")]
     Equilibrium(#[from] PathError),
+    /// No equilibrium posture of a redundant arm at the angle of a rig run
+    /// (`experiments::variant_rig`), followed from the rest posture at SWA 0.
+    #[error(
+        "no equilibrium posture at the rig's angle {swa_deg}° (followed from the rest posture at 0°): {cause}; stiffer joint springs may hold one"
+    )]
+    NoEquilibrium {
+        /// The rig's angle \[deg\].
+        swa_deg: f64,
+        /// Why the path stopped.
+        cause: PathError,
+    },
     /// A bad impedance.
     #[error(transparent)]
     Impedance(#[from] ImpedanceError),
@@ -267,7 +278,8 @@ pub struct Equilibrium {
 }
 
 impl Rig {
-    fn check(&self) -> Result<(), RigError> {
+    /// The impedance, the wheel and the angle.
+    pub(crate) fn check(&self) -> Result<(), RigError> {
         self.impedance.validate()?;
         self.check_setting()
     }
@@ -421,6 +433,16 @@ impl RigSample {
     }
 }
 
+/// A rig log is sampled uniformly: the adaptive Dopri5 is refused.
+pub(crate) fn fixed_step(integrator: Integrator) -> Result<(), RigError> {
+    match integrator {
+        Integrator::Dopri5 { .. } => {
+            Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4 or midpoint)".into()))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Runs the rig from its equilibrium for `duration` seconds, passing every
 /// sample to `sink`; a sink error stops the run and is returned as `Err(Err(e))`.
 pub fn run<E>(
@@ -430,8 +452,8 @@ pub fn run<E>(
     integrator: Integrator,
     mut sink: impl FnMut(&RigSample) -> Result<(), E>,
 ) -> Result<Result<RunReport, RigError>, E> {
-    if let Integrator::Dopri5 { .. } = integrator {
-        return Ok(Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4 or midpoint)".into())));
+    if let Err(e) = fixed_step(integrator) {
+        return Ok(Err(e));
     }
     let (mut z, mut zd) = (*z0, [0.0; 7]);
     let mut failure = None;
