@@ -11,10 +11,14 @@ https://github.com/mitkof6/OpenSimDatabase, commit
 upper_limb/complex/Stanford_VA_upper_limb/.
 
     python3 holzbaur_map.py Stanford_VA_Upper_Limb_original.osim > driver_arm_muscles.toml.in
+    python3 holzbaur_map.py Stanford_VA_Upper_Limb_original.osim --variant girdle > girdle_muscles.toml.in
 
 needs `opensim` (pip install opensim==4.6) and writes the `[[muscles]]` tables
 of both arms (the left arm mirrored) and, with --compare FILE, the moment-arm
-comparison of docs/muscles.md. See docs/muscles.md for the mapping.
+comparison of docs/muscles.md. --variant wrist|girdle|wrist_girdle writes
+the tables of that variant of models/variants/ instead: the same muscles on
+the variant's bodies (the wrist variants with four wrist muscles more). See
+docs/muscles.md for the mapping.
 """
 import argparse
 import json
@@ -58,6 +62,37 @@ GIRDLE = {"thorax", "clavicle", "clavphant", "scapula", "scapphant"}
 HUMERUS = {"humphant", "humphant1", "humerus"}
 FOREARM = {"ulna", "radius", "lunate", "scaphoid", "pisiform", "triquetrum", "capitate", "trapezium", "trapezoid", "hamate",
            "secondmc", "thirdmc", "fourthmc", "fifthmc", "3proxph"}
+# The finer split of the variants (models/variants/): the clavicle and
+# scapula move with the girdle variants' clavicle bodies, the thorax stays
+# the fixed girdle; the carpals and metacarpals move with the wrist
+# variants' hand bodies, the radius and ulna stay the forearm.
+SHOULDER = {"clavicle", "clavphant", "scapula", "scapphant"}
+HAND = FOREARM - {"ulna", "radius"}
+
+# The wrist muscles the wrist variants add, per arm: with FCR (a flexor and
+# radial deviator) they hold both wrist coordinates in both directions:
+# flexion FCR, FCU against extension ECRL, ECRB, ECU; radial deviation FCR,
+# ECRL, ECRB against ulnar deviation FCU, ECU.
+WRIST_MUSCLES = [
+    ("ECRL", "extensor carpi radialis longus", "ecr_long"),
+    ("ECRB", "extensor carpi radialis brevis", "ecr_brev"),
+    ("ECU", "extensor carpi ulnaris", "ecu"),
+    ("FCU", "flexor carpi ulnaris", "fcu"),
+]
+
+# Which bodies of its topology file a variant has beyond the eight-hinge
+# model's: the clavicles (girdle), the hands (wrist).
+VARIANTS = {
+    "eight": (False, False),
+    "wrist": (False, True),
+    "girdle": (True, False),
+    "wrist_girdle": (True, True),
+}
+
+# The wrist variants' forearm, elbow to wrist, as a fraction of elbow to grip
+# (arm_dynamics::model::variants::Split: Winter 2009 fig. 4.1, 0.146 H of
+# 0.146 H + 0.5 * 0.108 H), for the moment-arm comparison only.
+WRIST_AT = 0.146 / (0.146 + 0.5 * 0.108)
 
 
 def segment(frame):
@@ -93,7 +128,11 @@ class Holzbaur:
         self.state = self.model.initSystem()
 
     def pose(self, **deg):
-        """Shoulder coordinates 0, elbow 90 deg, forearm neutral (pro_sup 0), unless given."""
+        """Shoulder coordinates 0, elbow 90 deg, forearm neutral (pro_sup 0), unless given.
+
+        The wrist's flexion and deviation (0 in the file, the reference pose)
+        are set only when given.
+        """
         q = {"elv_angle": 0.0, "shoulder_elv": 0.0, "shoulder_rot": 0.0, "elbow_flexion": 90.0, "pro_sup": 0.0}
         q.update(deg)
         cs = self.model.getCoordinateSet()
@@ -107,7 +146,7 @@ class Holzbaur:
         return vec(b.findStationLocationInGround(self.state, osim.Vec3(*p)))
 
     def path(self, name):
-        """The muscle's current path (with its wrap points) in ground, each with its segment."""
+        """The muscle's current path (with its wrap points) in ground, each with its segment, name and base body."""
         mu = self.model.getMuscles().get(name)
         gp = mu.getGeometryPath()
         out = []
@@ -120,7 +159,7 @@ class Holzbaur:
             if seg is None:
                 raise SystemExit(f"{name}: no segment for {base} ({frame.getName()}, point {pt.getName()})")
             loc = vec(pt.getLocation(self.state))
-            out.append((seg, vec(frame.findStationLocationInGround(self.state, osim.Vec3(*loc))), pt.getName()))
+            out.append((seg, vec(frame.findStationLocationInGround(self.state, osim.Vec3(*loc))), pt.getName(), base))
         return out
 
     def moment_arm(self, name, coordinate):
@@ -170,8 +209,8 @@ def fmt(c, scale):
 def normalised(pts, gh, el, upper, fore, l_hum, l_fore):
     """Each point in its driver-arm segment's frame, in units of the segment's length (right arm)."""
     out = []
-    for seg, p, _ in pts:
-        if seg == "forearm":
+    for seg, p, _, _ in pts:
+        if seg in ("forearm", "hand"):
             out.append(fore @ (p - el) / l_fore)
         else:
             c = upper @ (p - gh) / l_hum
@@ -186,8 +225,12 @@ def rot(axis, a):
     return {"y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]), "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
 
 
-def driver_length(points, beta1, gamma, beta2):
-    """The right arm's path length at alpha1 = 0 (the thesis's frames: docs/spec.md section 1)."""
+def driver_length(points, beta1, gamma, beta2, flex=0.0, dev=0.0):
+    """The right arm's path length at alpha1 = 0 (the thesis's frames: docs/spec.md section 1).
+
+    A "hand" point (the wrist variants) turns with the wrist at WRIST_AT of
+    the forearm, R_z(flex) R_y(dev) as in models/variants/driver_arm_wrist.toml.
+    """
     ru = rot("y", beta1)
     b = ru @ np.array([0.0, 0.0, -L2])
     world = []
@@ -196,6 +239,10 @@ def driver_length(points, beta1, gamma, beta2):
             world.append(L2 * c)
         elif seg == "humerus":
             world.append(b + ru @ rot("z", gamma) @ (L2 * c))
+        elif seg == "hand":
+            wrist = np.array([WRIST_AT * L3, 0.0, 0.0])
+            fore = ru @ rot("z", gamma) @ rot("y", beta2)
+            world.append(b + fore @ (wrist + rot("z", flex) @ rot("y", dev) @ (L3 * c - wrist)))
         else:
             world.append(b + ru @ rot("z", gamma) @ rot("y", beta2) @ (L3 * c))
     return sum(np.linalg.norm(y - x) for x, y in zip(world, world[1:]))
@@ -211,8 +258,19 @@ SWEEPS = [
     ("gamma2", "shoulder_rot", range(-40, 21, 10), lambda a: {"shoulder_rot": a}, 1.0),
 ]
 
+# The wrist variants' sweeps of the wrist muscles (and FCR): elbow flexion as
+# above, and the wrist over Holzbaur's ranges (flexion -70..70, deviation
+# -10..25 deg) within +-60 deg, the other wrist angle 0. Holzbaur's flexion > 0
+# is flexion and deviation > 0 ulnar deviation, as wrist_flex_r and
+# wrist_dev_r > 0 of the wrist variants: r_driver = r_holzbaur.
+WRIST_SWEEPS = [
+    ("beta2", "elbow_flexion", range(40, 131, 10), lambda a: {"elbow_flexion": a, "flexion": 0.0, "deviation": 0.0}, -1.0),
+    ("wrist_flex", "flexion", range(-60, 61, 10), lambda a: {"flexion": a, "deviation": 0.0}, 1.0),
+    ("wrist_dev", "deviation", range(-10, 26, 5), lambda a: {"flexion": 0.0, "deviation": a}, 1.0),
+]
 
-def compare(h, local):
+
+def compare(h, local, sweeps=SWEEPS):
     """Moment arms of the driver arm's via-point paths against Holzbaur's wrapped ones.
 
     The driver arm's side is evaluated here with its own kinematics (central
@@ -224,36 +282,49 @@ def compare(h, local):
     out = []
     for key, name, points in local:
         row = {"holzbaur": key, "name": name, "sweeps": []}
-        for ours, theirs, angles, pose, sign in SWEEPS:
+        for ours, theirs, angles, pose, sign in sweeps:
             values = []
             for a in angles:
                 h.pose(**pose(float(a)))
                 r_h = h.moment_arm(key, theirs)
-                q = {"beta1": 0.0, "gamma": 0.0, "beta2": 0.0}
+                q = {"beta1": 0.0, "gamma": 0.0, "beta2": 0.0, "wrist_flex": 0.0, "wrist_dev": 0.0}
                 if ours == "beta1":
                     q["beta1"] = -math.radians(a)
                 elif ours == "beta2":
                     q["beta2"] = math.radians(90.0 - a)
+                elif ours in ("wrist_flex", "wrist_dev"):
+                    q[ours] = math.radians(a)
                 else:
                     q["gamma"] = math.radians(a)
-                k = {"beta1": "beta1", "beta2": "beta2", "gamma2": "gamma"}[ours]
+                k = {"beta1": "beta1", "beta2": "beta2", "gamma2": "gamma"}.get(ours, ours)
                 step = 1e-6
                 up, down = dict(q), dict(q)
                 up[k] += step
                 down[k] -= step
-                r = -(driver_length(points, up["beta1"], up["gamma"], up["beta2"]) - driver_length(points, down["beta1"], down["gamma"], down["beta2"])) / (2 * step)
+
+                def length(v):
+                    return driver_length(points, v["beta1"], v["gamma"], v["beta2"], v["wrist_flex"], v["wrist_dev"])
+
+                r = -(length(up) - length(down)) / (2 * step)
                 values.append({"angle_deg": a, "holzbaur_m": sign * r_h, "driver_m": r / (L2 / h.l_hum)})
             row["sweeps"].append({"driver": ours, "holzbaur": theirs, "values": values})
         out.append(row)
     return out
 
 
+def quoted(at):
+    return ", ".join(f'"{a}"' if a != "0" else "0" for a in at)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("osim")
+    ap.add_argument("--variant", choices=sorted(VARIANTS), default="eight",
+                    help="the topology file: eight (models/driver_arm.toml, the default) or a variant of models/variants/")
     ap.add_argument("--compare", help="write the moment-arm comparison JSON here")
     ap.add_argument("--mapping", help="write the mapped points and parameters as JSON here")
     args = ap.parse_args()
+    clavicles, hands = VARIANTS[args.variant]
     h = Holzbaur(args.osim)
     gh, el, grip, upper, fore = frames(h)
     l_hum = np.linalg.norm(gh - el)
@@ -264,55 +335,91 @@ def main():
     mapping = {"l_humerus": l_hum, "l_forearm": l_fore, "muscles": []}
     local = []
     out = []
-    for arm, side in (("r", +1), ("l", -1)):
-        up, l_up, fo, l_fo, fore_body, shoulder_y = {
-            "r": ("l2", l_hum, "l3", l_fore, "forearm_r", None),
-            "l": ("l4", l_hum, "l5", l_fore, "forearm_l", "l1"),
+    # The eight-hinge file's muscles in its order (right arm, then left), then
+    # the wrist variants' wrist muscles (right, then left), so that the first
+    # 38 keep the indices of the eight-hinge model.
+    rows = [(arm, m) for arm in ("r", "l") for m in MUSCLES]
+    if hands:
+        rows += [(arm, m) for arm in ("r", "l") for m in WRIST_MUSCLES]
+    for arm, (key, what, name) in rows:
+        side = {"r": +1, "l": -1}[arm]
+        # The wrist variants have no l3, l5: the forearm and hand lengths add up to them.
+        up, fo, fore_body, shoulder_y, wrist = {
+            "r": ("l2", "(l3f + lh3)" if hands else "l3", "forearm_r", None, "l3f"),
+            "l": ("l4", "(l5f + lh5)" if hands else "l5", "forearm_l", "l1", "l5f"),
         }[arm]
         gamma = {"r": "gamma2", "l": "gamma3"}[arm]
-        for key, what, name in MUSCLES:
-            pts = h.path(key)
-            mu = h.model.getMuscles().get(key)
-            path = []
-            world = []  # the driver arm's point at q = 0 (default lengths), right arm
-            for seg, p, pname in pts:
-                if seg == "forearm":
-                    c = fore @ (p - el) / l_fore
-                    world.append(np.array([0.0, 0.0, -L2]) + L3 * c)
-                    c[1] *= side
-                    at = [fmt(c[0], fo), fmt(c[1], fo), fmt(c[2], fo)]
-                    path.append(f'{{ body = "{fore_body}", at = [{", ".join(f"{chr(34)}{a}{chr(34)}" if a != "0" else "0" for a in at)}] }}')
-                elif seg == "humerus":
-                    c = upper @ (p - gh) / l_hum
-                    world.append(L2 * c)
-                    c[1] *= side
-                    c[2] += 1.0  # from the elbow B, one upper-arm length below the shoulder
-                    at = [fmt(c[0], up), fmt(c[1], up), fmt(c[2], up)]
-                    path.append(f'{{ body = "{fore_body}", after = "{gamma}", at = [{", ".join(f"{chr(34)}{a}{chr(34)}" if a != "0" else "0" for a in at)}] }}')
-                else:
-                    c = upper @ (p - gh) / l_hum
-                    world.append(L2 * c)
-                    c[1] *= side
-                    ys = fmt(c[1], up)
-                    if shoulder_y:
-                        ys = f"{shoulder_y} + {ys}" if ys != "0" else shoulder_y
-                    at = [fmt(c[0], up), ys, fmt(c[2], up)]
-                    path.append(f'{{ body = "girdle", at = [{", ".join(f"{chr(34)}{a}{chr(34)}" if a != "0" else "0" for a in at)}] }}')
-            mapping["muscles"].append({"holzbaur": key, "name": f"{name}_{arm}", "points": [(s, n) for s, _, n in pts]})
-            if arm == "r":
-                local.append((key, name, [(seg, c) for seg, c in zip([s for s, _, _ in pts], normalised(pts, gh, el, upper, fore, l_hum, l_fore))]))
-            f0 = mu.getMaxIsometricForce()
-            lo = mu.getOptimalFiberLength()
-            ls = mu.getTendonSlackLength()
-            pa = mu.getPennationAngleAtOptimalFiberLength()
-            ours = sum(np.linalg.norm(b - a) for a, b in zip(world, world[1:]))
-            out.append((name, arm, what, key, path, f0, lo, ls, pa, h.length(key), ours))
+        pts = h.path(key)
+        if hands:
+            pts = [("hand" if base in HAND else seg, p, pname, base) for seg, p, pname, base in pts]
+        mu = h.model.getMuscles().get(key)
+        path = []
+        world = []  # the driver arm's point at q = 0 (default lengths), right arm
+        for seg, p, pname, base in pts:
+            if seg in ("forearm", "hand"):
+                c = fore @ (p - el) / l_fore
+                world.append(np.array([0.0, 0.0, -L2]) + L3 * c)
+                c[1] *= side
+                at = [fmt(c[0], fo), fmt(c[1], fo), fmt(c[2], fo)]
+                body = fore_body
+                if seg == "hand":
+                    # In the hand's frame: its origin the wrist, at l3f along the
+                    # forearm's x, its axes the forearm's at zero wrist angles.
+                    body = f"hand_{arm}"
+                    at[0] = f"{at[0]} - {wrist}" if at[0] != "0" else f"-{wrist}"
+                path.append(f'{{ body = "{body}", at = [{quoted(at)}] }}')
+            elif seg == "humerus":
+                c = upper @ (p - gh) / l_hum
+                world.append(L2 * c)
+                c[1] *= side
+                c[2] += 1.0  # from the elbow B, one upper-arm length below the shoulder
+                at = [fmt(c[0], up), fmt(c[1], up), fmt(c[2], up)]
+                path.append(f'{{ body = "{fore_body}", after = "{gamma}", at = [{quoted(at)}] }}')
+            else:
+                c = upper @ (p - gh) / l_hum
+                world.append(L2 * c)
+                c[1] *= side
+                ys = fmt(c[1], up)
+                body = "girdle"
+                if clavicles and base in SHOULDER:
+                    # In the clavicle's frame: its origin the sternoclavicular
+                    # joint (0, l1/2, 0) of the girdle, its axes the girdle's at
+                    # zero girdle angles.
+                    body = f"clavicle_{arm}"
+                    if arm == "r":
+                        ys = f"{ys} - l1/2" if ys != "0" else "-l1/2"
+                    else:
+                        ys = f"l1/2 + {ys}" if ys != "0" else "l1/2"
+                elif shoulder_y:
+                    ys = f"{shoulder_y} + {ys}" if ys != "0" else shoulder_y
+                at = [fmt(c[0], up), ys, fmt(c[2], up)]
+                path.append(f'{{ body = "{body}", at = [{quoted(at)}] }}')
+        mapping["muscles"].append({"holzbaur": key, "name": f"{name}_{arm}", "points": [(s, n) for s, _, n, _ in pts]})
+        if arm == "r":
+            local.append((key, name, [(seg, c) for seg, c in zip([s for s, _, _, _ in pts], normalised(pts, gh, el, upper, fore, l_hum, l_fore))]))
+        f0 = mu.getMaxIsometricForce()
+        lo = mu.getOptimalFiberLength()
+        ls = mu.getTendonSlackLength()
+        pa = mu.getPennationAngleAtOptimalFiberLength()
+        ours = sum(np.linalg.norm(b - a) for a, b in zip(world, world[1:]))
+        out.append((name, arm, what, key, path, f0, lo, ls, pa, h.length(key), ours))
     if args.mapping:
         with open(args.mapping, "w") as f:
             json.dump(mapping, f, indent=1)
+    if hands:
+        # Holzbaur's radiocarpal joint centre (the lunate's origin) against the
+        # wrist variants' wrist, as fractions of elbow to grip (docs/muscles.md).
+        wrist_x = (fore @ (h.ground("lunate") - el) / l_fore)[0]
+        print(f"Holzbaur's radiocarpal centre at {wrist_x:.4f} of elbow to grip; the variant's wrist at {WRIST_AT:.4f}", file=sys.stderr)
     if args.compare:
+        if hands:
+            # The wrist muscles (FCR and the four added) about the elbow and the wrist.
+            wrist_keys = {"FCR"} | {k for k, _, _ in WRIST_MUSCLES}
+            result = compare(h, [m for m in local if m[0] in wrist_keys], WRIST_SWEEPS)
+        else:
+            result = compare(h, local)
         with open(args.compare, "w") as f:
-            json.dump(compare(h, local), f, indent=1)
+            json.dump(result, f, indent=1)
     w = sys.stdout
     for name, arm, what, key, path, f0, lo, ls, pa, lmt, ours in out:
         scale = ours / lmt

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""The moment-arm table of docs/muscles.md from holzbaur_moment_arms.json
-(written by `holzbaur_map.py OSIM --compare holzbaur_moment_arms.json`).
+"""The moment-arm tables of docs/muscles.md from holzbaur_moment_arms.json
+(written by `holzbaur_map.py OSIM --compare holzbaur_moment_arms.json`) and
+holzbaur_wrist_moment_arms.json (`holzbaur_map.py OSIM --variant wrist
+--compare holzbaur_wrist_moment_arms.json`).
 
     python3 moment_arm_table.py holzbaur_moment_arms.json
 """
@@ -9,11 +11,22 @@ import sys
 
 # The driver's range of motion in the thesis sweep (SWA -60..60 deg, the three
 # shoulder settings), for the second figure of each cell.
-RANGES = {"beta1": (20, 60), "beta2": (70, 100), "gamma2": (-10, 20)}
+# The wrist variants' wrists (SWA -90..90 deg, the three shoulder settings, the
+# default springs) stay within a few degrees of 0: the second figure is over
+# -10..10 deg.
+RANGES = {"beta1": (20, 60), "beta2": (70, 100), "gamma2": (-10, 20), "wrist_flex": (-10, 10), "wrist_dev": (-10, 10)}
+TITLES = {
+    "beta1": "shoulder flexion 0–90°",
+    "beta2": "elbow flexion 40–130°",
+    "gamma2": "humeral rotation −40…20°",
+    "wrist_flex": "wrist flexion −60…60°",
+    "wrist_dev": "wrist deviation −10…25°",
+}
 
-print("| muscle (Holzbaur) | shoulder flexion 0–90° | elbow flexion 40–130° | humeral rotation −40…20° |")
-print("|---|---|---|---|")
-for m in json.load(open(sys.argv[1])):
+muscles = json.load(open(sys.argv[1]))
+print("| muscle (Holzbaur) | " + " | ".join(TITLES[s["driver"]] for s in muscles[0]["sweeps"]) + " |")
+print("|---" * (1 + len(muscles[0]["sweeps"])) + "|")
+for m in muscles:
     cells = []
     for s in m["sweeps"]:
         v = s["values"]
