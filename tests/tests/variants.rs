@@ -170,6 +170,15 @@ fn the_wrist_variant_adds_the_dumbbell_inertia() {
 
 #[test]
 fn every_kernel_against_the_reference() {
+    // The muscle kernels are checked too (lengths, moment arms and their
+    // derivatives against finite differences, the parameters against the
+    // file's formulas): every variant has the eight-hinge model's muscles
+    // with their parameters, the wrist variants four wrist muscles per arm more.
+    use solver::model::MusclePaths;
+    assert!(<wrist::Model as MusclePaths<{ wrist::NQ }, { wrist::NM }>>::HAS_MUSCLE_PARAMETERS);
+    assert!(<girdle::Model as MusclePaths<{ girdle::NQ }, { girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
+    assert!(<wrist_girdle::Model as MusclePaths<{ wrist_girdle::NQ }, { wrist_girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
+    assert_eq!((wrist::NM, girdle::NM, wrist_girdle::NM), (arm::NM + 8, arm::NM, arm::NM + 8));
     let p = Params::default();
     let m = wrist::model(&p).unwrap();
     let topo = tests::arm_variant_topology("driver_arm_wrist.toml");
@@ -265,4 +274,72 @@ fn the_wrist_signs() {
     assert!(moved(&mut q, wrist::q::WRIST_FLEX_L).1[1] > d0[1], "left extension: toward the back of the hand, +y");
     assert!(moved(&mut q, wrist::q::WRIST_DEV_R).0[2] < c0[2], "right ulnar deviation: down");
     assert!(moved(&mut q, wrist::q::WRIST_DEV_L).1[2] < d0[2], "left ulnar deviation: down");
+}
+
+/// At zero new angles every muscle of the eight-hinge model is in each
+/// variant, under its name and at its index, with the same length, the same
+/// moment arms about the eight hinges and the same derivatives of them (8×8)
+/// to 1e-12 (m, m/rad) at random configurations; the variants' own muscles
+/// (the wrists') come after the 38. The same Hill parameters, exactly.
+macro_rules! same_muscles_as_eight_hinge {
+    ($variant:ident, $seed:expr) => {{
+        use solver::model::{MuscleData, MusclePaths};
+        let p = Params::default();
+        let (eight, model) = (p.model(), $variant::model(&p).unwrap());
+        assert_eq!(&$variant::MUSCLES[..arm::NM], &arm::MUSCLES[..], "the first 38 in the eight-hinge order");
+        let (mut p8, mut pv) = ([[0.0; 4]; arm::NM], [[0.0; 4]; $variant::NM]);
+        eight.muscle_parameters(&mut p8);
+        model.muscle_parameters(&mut pv);
+        assert_eq!(&pv[..arm::NM], &p8[..]);
+        let mut d8 = MuscleData::<{ arm::NQ }, { arm::NM }>::default();
+        let mut dv = Box::new(MuscleData::<{ $variant::NQ }, { $variant::NM }>::default());
+        for (q8, _) in states($seed, 50) {
+            eight.muscle_paths(&q8, &mut d8);
+            model.muscle_paths(&$variant::embed(&q8), &mut dv);
+            for m in 0..arm::NM {
+                let name = arm::MUSCLES[m];
+                assert!((dv.lengths[m] - d8.lengths[m]).abs() <= 1e-12, "{name}: l {} against {}", dv.lengths[m], d8.lengths[m]);
+                for i in 0..arm::NQ {
+                    let (r, r8) = (dv.moment_arms[m][i], d8.moment_arms[m][i]);
+                    assert!((r - r8).abs() <= 1e-12, "{name}: r about {} {r} against {r8}", arm::COORDINATES[i]);
+                    for j in 0..arm::NQ {
+                        let (d, d8) = (dv.moment_arm_derivatives[m][i][j], d8.moment_arm_derivatives[m][i][j]);
+                        assert!((d - d8).abs() <= 1e-12, "{name}: dr[{i}][{j}] {d} against {d8}");
+                    }
+                }
+            }
+        }
+    }};
+}
+
+#[test]
+fn at_zero_the_variants_muscles_are_the_eight_hinge_muscles() {
+    same_muscles_as_eight_hinge!(wrist, 91);
+    same_muscles_as_eight_hinge!(girdle, 92);
+    same_muscles_as_eight_hinge!(wrist_girdle, 93);
+}
+
+/// The wrist muscles the wrist variants add hold both wrist coordinates in
+/// both directions at the grip posture (SWA 0, wrists at zero): for each of
+/// wrist_flex and wrist_dev of each arm some muscle has a positive and some a
+/// negative moment arm of at least 5 mm; and without them (the eight-hinge
+/// set: FCR alone crosses the wrist) one direction of each is missing.
+#[test]
+fn the_wrist_muscles_hold_the_wrist_both_ways() {
+    use solver::model::{MuscleData, MusclePaths};
+    let p = Params::default();
+    let model = wrist::model(&p).unwrap();
+    let q = wrist::embed(&Arm::new(p.clone()).posture(0.0).unwrap());
+    let mut d = Box::new(MuscleData::<{ wrist::NQ }, { wrist::NM }>::default());
+    model.muscle_paths(&q, &mut d);
+    for &j in &wrist::EXTRA {
+        let arms = |muscles: std::ops::Range<usize>| -> (f64, f64) {
+            let r: Vec<f64> = muscles.map(|m| d.moment_arms[m][j]).collect();
+            (r.iter().copied().fold(f64::NEG_INFINITY, f64::max), r.iter().copied().fold(f64::INFINITY, f64::min))
+        };
+        let (most, least) = arms(0..wrist::NM);
+        assert!(most > 5e-3 && least < -5e-3, "{}: moment arms {least} to {most}", wrist::COORDINATES[j]);
+        let (most, least) = arms(0..arm::NM);
+        assert!(most < 1e-12 || least > -1e-12, "{}: the 38 alone span {least} to {most}", wrist::COORDINATES[j]);
+    }
 }

@@ -11,9 +11,9 @@ import sys
 
 # The driver's range of motion in the thesis sweep (SWA -60..60 deg, the three
 # shoulder settings), for the second figure of each cell.
-# The wrist variants' wrists (SWA -90..90 deg, the three shoulder settings, the
-# default springs) stay within a few degrees of 0: the second figure is over
-# -10..10 deg.
+# The wrist variant's sweep (`driver-arm sweep --model wrist`, SWA -90..90 deg,
+# the default springs) reaches 11 deg of wrist flexion and 6 deg of deviation:
+# the second figure is over -10..10 deg.
 RANGES = {"beta1": (20, 60), "beta2": (70, 100), "gamma2": (-10, 20), "wrist_flex": (-10, 10), "wrist_dev": (-10, 10)}
 TITLES = {
     "beta1": "shoulder flexion 0–90°",

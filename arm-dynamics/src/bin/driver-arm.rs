@@ -115,14 +115,12 @@ fn run(command: Command) -> Result<(), Error> {
                 target.note_rows(rows.len() - failed.len());
                 return Ok(());
             };
-            if joints != Joints::Constant {
-                return Err(Error::Value(format!(
-                    "--model {} takes --joints constant: the muscle model's stiffness is not coupled to a redundant arm's posture law (its springs set the posture), and the variants have no muscles yet; drop --joints muscles or use --model eight-hinge",
-                    model.model.name()
-                )));
+            let (new_joints, law) = (model.new_joints()?, model.posture_law.law());
+            let csv = match joints {
+                Joints::Constant => variant.csv(&p, &rig, &new_joints, &grid, law),
+                Joints::Muscles => variant.csv_with_muscles(&p, &rig, &new_joints, &grid, law, &muscles.options()?),
             }
-            let csv =
-                variant.csv(&p, &rig, &model.new_joints()?, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))?;
+            .map_err(|e| Error::Value(e.to_string()))?;
             target.csv(&csv.header, |w| csv.lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
             eprint!("{}", report::stiffness_failures(&csv.failures.iter().collect::<Vec<_>>()));
             target.note_rows(csv.lines.len());

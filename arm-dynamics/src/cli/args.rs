@@ -207,7 +207,7 @@ pub enum Command {
         /// Which arm model, and how its posture is chosen.
         #[command(flatten)]
         model: ModelArgs,
-        /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's K and B from static optimisation at each posture).
+        /// Where the joint impedance comes from: constant (--stiffness and --damping at every posture) or muscles (the muscle model's K and B from static optimisation at each posture; for a redundant --model the posture still comes from its springs, and the clavicles, which no muscle holds, keep theirs).
         #[arg(long, default_value = "constant")]
         joints: Joints,
         /// How the muscles share the load (with --joints muscles).
@@ -402,7 +402,7 @@ pub struct MuscleArgs {
     /// p of the criterion Σ aᵖ (≥ 2).
     #[arg(long, default_value_t = 2.0)]
     pub exponent: f64,
-    /// The muscles hold the shoulder abductions α1, α4 too (otherwise the lock does).
+    /// The muscles hold the shoulder abductions α1, α4 too (otherwise the lock does; a redundant --model's abductions are free, and its muscles always hold them).
     #[arg(long)]
     pub abduction: bool,
     /// The muscles' short-range stiffness in series with their tendons' (otherwise rigid tendons).

@@ -235,7 +235,34 @@ pub fn table_with_free<M, E, const NQ: usize, const NX: usize, const NPX: usize,
 where
     M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
 {
-    let (k, b) = impedance(rig, layout);
+    let springs = impedance(rig, layout);
+    let constant = |_: &M, _: &Params, _: f64, _: &[f64; NQ], _: &[f64; NQ]| Ok(springs);
+    table_with_impedance::<M, E, NQ, NX, NPX, NF, NK, NZ>(make, embed, layout, params, rig, grid_deg, law, free, constant)
+}
+
+/// [`table_with_free`] with the joint impedance of the linearisation from
+/// `joint_impedance` at each equilibrium (q₀, τ₀) (the muscles' K and B,
+/// [`muscles`]), in place of the layout's springs: called with the variant's
+/// kernels at the setting's parameters, the angle \[deg\], q₀ and τ₀. The
+/// postures are still the springs' (the posture law of the layout's springs
+/// and the rig's, [`equilibria`]); an angle where `joint_impedance` fails is
+/// that row's failure, and the table goes on.
+#[allow(clippy::too_many_arguments)]
+pub fn table_with_impedance<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NF: usize, const NK: usize, const NZ: usize>(
+    make: impl Fn(&Params) -> Result<M, E>,
+    embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ],
+    layout: &Layout<'_, NQ>,
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &[f64],
+    law: PostureLaw,
+    free: [usize; NF],
+    mut joint_impedance: impl FnMut(&M, &Params, f64, &[f64; NQ], &[f64; NQ]) -> Result<([[f64; NQ]; NQ], [[f64; NQ]; NQ]), RigError>,
+) -> Result<Vec<Result<VariantRow<NQ>, Failure>>, E>
+where
+    M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + Clone + Sync,
+{
+    let (k, _) = impedance(rig, layout);
     let dofs: [Dof; NZ] = std::array::from_fn(|i| if i < NF { Dof::Coordinate(free[i]) } else { Dof::Input(0) });
     let mut rows = Vec::new();
     for setting in SETTINGS {
@@ -252,6 +279,7 @@ where
                 let m_str = if rig.preload == Preload::Profile { driver_torque(&p, swa) } else { 0.0 };
                 let theta = swa.to_radians();
                 let tau0 = static_torque::<M, NQ, NPX>(&model, &p, &q0, theta, m_str);
+                let (k, b) = joint_impedance(&model, &p, swa, &q0, &tau0)?;
                 let loads = SpringLoads { q0, tau0, k, b, wheel_damping: rig.wheel_damping, bias: -m_str };
                 let sys = Multibody::new(&model, dofs, q0, [theta], [rig.wheel_inertia], loads)
                     .map_err(|e| RigError::Setting(format!("the variant's state map does not fit the model: {e}")))?;
@@ -421,6 +449,9 @@ macro_rules! per_variant {
         }
     }};
 }
+
+// After the macro, so that it is in scope there.
+pub mod muscles;
 
 impl Variant {
     /// The table of this variant over `grid_deg` for the three settings, as CSV.

@@ -27,13 +27,18 @@
 //! The sign of the geometric term follows from r = −∂l/∂q: ∂Fᵢ/∂q = kᵢ ∂lᵢ/∂q
 //! = −kᵢ rᵢ, so −∂(Σ rᵢ Fᵢ)/∂q = Σ kᵢ rᵢ rᵢᵀ − Σ Fᵢ ∂rᵢ/∂q. (Issue 13 wrote
 //! "+ Σ F ∂r/∂q"; that is the sign for r = +∂l/∂q.)
+//!
+//! The same computations hold for any generated model with muscle kernels
+//! ([`Muscled`]: the redundant variants of `model::variants` with their
+//! muscles): [`Muscled::solve_holding`] holds the coordinates it is given.
+//! [`solve`] is the eight-hinge arm's, about [`FREE_JOINTS`] or [`ALL_JOINTS`].
 
 use muscles::hill::{self, MuscleError, MuscleParameters, MuscleState, SHORT_RANGE_STIFFNESS_GAMMA};
 use muscles::static_opt::{StaticOptError, StaticOptOptions, StaticOptProblem, moment_arm_rows, static_optimization};
 use muscles::stiffness::{joint_damping, joint_stiffness};
 use solver::model::{MuscleData, MusclePaths, StaticsData};
 
-use crate::model::generated::{COORDINATES, MUSCLES, NM, NQ, q};
+use crate::model::generated::{self, COORDINATES, MUSCLES, NQ, q};
 use crate::model::impedance::{Impedance, ImpedanceError};
 use crate::model::posture::{Arm, PostureError};
 use crate::model::statics::statics_with_torque;
@@ -73,9 +78,9 @@ impl Default for MuscleOptions {
     }
 }
 
-/// One muscle at a posture.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MuscleAt {
+/// One muscle at a posture of a model of NQ coordinates (by default the eight-hinge arm's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuscleAt<const NQ: usize = { generated::NQ }> {
     /// l, the path length \[m\].
     pub length: f64,
     /// r = −∂l/∂q, one per coordinate \[m\].
@@ -94,9 +99,24 @@ pub struct MuscleAt {
     pub damping: f64,
 }
 
-/// The muscles at one posture.
+impl<const NQ: usize> Default for MuscleAt<NQ> {
+    fn default() -> Self {
+        MuscleAt {
+            length: 0.0,
+            moment_arms: [0.0; NQ],
+            active_force_at_full_activation: 0.0,
+            passive_force: 0.0,
+            activation: 0.0,
+            force: 0.0,
+            stiffness: 0.0,
+            damping: 0.0,
+        }
+    }
+}
+
+/// The muscles at one posture (by default of the eight-hinge arm: NQ = 8, NM = 38).
 #[derive(Clone, Debug, PartialEq)]
-pub struct MusclesAt {
+pub struct MusclesAt<const NQ: usize = { generated::NQ }, const NM: usize = { generated::NM }> {
     /// The angle \[deg\].
     pub swa_deg: f64,
     /// The posture.
@@ -106,12 +126,12 @@ pub struct MusclesAt {
     /// Σ aᵖ at the optimum.
     pub objective: f64,
     /// Every muscle, in `MUSCLES` order.
-    pub muscles: [MuscleAt; NM],
+    pub muscles: [MuscleAt<NQ>; NM],
     /// K = Σ k r rᵀ − Σ F ∂r/∂q [N·m/rad].
     pub stiffness: [[f64; NQ]; NQ],
     /// B = Σ b r rᵀ [N·m·s/rad].
     pub damping: [[f64; NQ]; NQ],
-    /// The equality's multipliers, for a warm start of the next angle.
+    /// The equality's multipliers, for a warm start of the next angle (0 for a coordinate not held).
     pub multipliers: [f64; NQ],
     /// Newton steps taken.
     pub iterations: usize,
@@ -176,6 +196,8 @@ pub fn arm_of(muscle: usize) -> &'static str {
 /// The muscles at the posture `q` with the static joint torques `tau`:
 /// their states, the static optimisation (warm-started from `warm`, the
 /// multipliers of a nearby angle, in coordinate order), and the impedance.
+/// The muscles hold [`FREE_JOINTS`], and [`ALL_JOINTS`] with
+/// [`MuscleOptions::abduction`].
 pub fn solve(
     arm: &Arm,
     swa_deg: f64,
@@ -184,66 +206,125 @@ pub fn solve(
     options: &MuscleOptions,
     warm: Option<&[f64; NQ]>,
 ) -> Result<MusclesAt, MuscleFailure> {
-    let mut paths = MuscleData::default();
-    arm.model.muscle_paths(q, &mut paths);
-    let mut rows = [[0.0; 4]; NM];
-    arm.model.muscle_parameters(&mut rows);
-    let params = rows.map(|r| MuscleParameters::from_row(&r));
-    let mut states = [MuscleState::default(); NM];
-    for m in 0..NM {
-        states[m] = hill::at_length(m, &params[m], paths.lengths[m]).map_err(|source| MuscleFailure::Muscle {
-            name: MUSCLES[m],
-            swa_deg,
-            source,
-        })?;
-    }
-    let active = states.map(|s| s.active_force_at_full_activation);
-    let passive = states.map(|s| s.passive_force);
-    let so = StaticOptOptions::default().with_exponent(options.exponent).with_min_activation(options.cocontraction);
-    let (activations, forces, objective, multipliers, iterations) = if options.abduction {
-        optimise(&ALL_JOINTS, &paths, &active, &passive, tau, &so, warm, swa_deg)?
+    let on = Muscled { model: &arm.model, muscles: &MUSCLES, coordinates: &COORDINATES };
+    if options.abduction {
+        on.solve_rows(&ALL_JOINTS.map(Some), swa_deg, q, tau, options, warm)
     } else {
-        optimise(&FREE_JOINTS, &paths, &active, &passive, tau, &so, warm, swa_deg)?
-    };
-    let mut muscles = [MuscleAt::default(); NM];
-    let (mut k, mut b) = ([0.0; NM], [0.0; NM]);
-    for m in 0..NM {
-        let s = &states[m];
-        let active_part = activations[m] * s.active_force_at_full_activation;
-        let short_range = if options.tendon {
-            hill::short_range_stiffness_with_tendon(&params[m], active_part, forces[m], options.gamma)
-        } else {
-            hill::short_range_stiffness(active_part, params[m].optimal_fiber_length, options.gamma)
-        };
-        k[m] = short_range + s.passive_force_derivative;
-        b[m] = hill::damping(activations[m], &params[m], s);
-        muscles[m] = MuscleAt {
-            length: paths.lengths[m],
-            moment_arms: paths.moment_arms[m],
-            active_force_at_full_activation: s.active_force_at_full_activation,
-            passive_force: s.passive_force,
-            activation: activations[m],
-            force: forces[m],
-            stiffness: k[m],
-            damping: b[m],
-        };
+        on.solve_rows(&FREE_JOINTS.map(Some), swa_deg, q, tau, options, warm)
     }
-    let (mut stiffness, mut damping) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
-    let non_finite = |e: muscles::stiffness::NonFiniteInput| MuscleFailure::Optimisation {
-        swa_deg,
-        source: StaticOptError::NonFinite { input: e.input, index: e.index, value: e.value },
-    };
-    joint_stiffness(&paths, &forces, &k, &mut stiffness).map_err(non_finite)?;
-    joint_damping(&paths, &b, &mut damping).map_err(non_finite)?;
-    Ok(MusclesAt { swa_deg, q: *q, tau: *tau, objective, muscles, stiffness, damping, multipliers, iterations })
 }
 
-type Optimum = ([f64; NM], [f64; NM], f64, [f64; NQ], usize);
+/// A generated model with muscle kernels and the names its failures give:
+/// the eight-hinge arm (`model::generated`) or a variant (`model::variants`).
+#[derive(Debug)]
+pub struct Muscled<'a, M, const NQ: usize, const NM: usize> {
+    /// The kernels (with the parameters of [`MusclePaths::muscle_parameters`]).
+    pub model: &'a M,
+    /// The muscles' names, in the kernels' order.
+    pub muscles: &'a [&'static str; NM],
+    /// The coordinates' names, in order.
+    pub coordinates: &'a [&'static str; NQ],
+}
 
-/// Static optimisation about the coordinates `joints`; multipliers in and out in coordinate order.
+impl<M: MusclePaths<NQ, NM>, const NQ: usize, const NM: usize> Muscled<'_, M, NQ, NM> {
+    /// [`solve`] on this model, the muscles holding the coordinates `held`
+    /// marks (the others' torques are not asked of them: a lock or a spring
+    /// holds those). [`MuscleOptions::abduction`] is not read: `held` says it
+    /// all.
+    ///
+    /// Static optimisation runs over NQ rows: the held coordinates' moment
+    /// arms in coordinate order, then rows of zeros with zero torque. A zero
+    /// row changes no sum of the optimisation (it adds exact zeros: its
+    /// multiplier stays 0 and the Newton matrix is block diagonal with μ
+    /// alone there), so the result is that over the held rows alone, without
+    /// a const size per set of held joints.
+    pub fn solve_holding(
+        &self,
+        held: &[bool; NQ],
+        swa_deg: f64,
+        q: &[f64; NQ],
+        tau: &[f64; NQ],
+        options: &MuscleOptions,
+        warm: Option<&[f64; NQ]>,
+    ) -> Result<MusclesAt<NQ, NM>, MuscleFailure> {
+        let mut rows = [None; NQ];
+        for (row, j) in rows.iter_mut().zip((0..NQ).filter(|&j| held[j])) {
+            *row = Some(j);
+        }
+        self.solve_rows(&rows, swa_deg, q, tau, options, warm)
+    }
+
+    /// The muscles with static optimisation over NJ rows, each the
+    /// coordinate it holds or `None` (a row of zeros).
+    fn solve_rows<const NJ: usize>(
+        &self,
+        joints: &[Option<usize>; NJ],
+        swa_deg: f64,
+        q: &[f64; NQ],
+        tau: &[f64; NQ],
+        options: &MuscleOptions,
+        warm: Option<&[f64; NQ]>,
+    ) -> Result<MusclesAt<NQ, NM>, MuscleFailure> {
+        let mut paths = MuscleData::default();
+        self.model.muscle_paths(q, &mut paths);
+        let mut rows = [[0.0; 4]; NM];
+        self.model.muscle_parameters(&mut rows);
+        let params = rows.map(|r| MuscleParameters::from_row(&r));
+        let mut states = [MuscleState::default(); NM];
+        for m in 0..NM {
+            states[m] = hill::at_length(m, &params[m], paths.lengths[m]).map_err(|source| MuscleFailure::Muscle {
+                name: self.muscles[m],
+                swa_deg,
+                source,
+            })?;
+        }
+        let active = states.map(|s| s.active_force_at_full_activation);
+        let passive = states.map(|s| s.passive_force);
+        let so = StaticOptOptions::default().with_exponent(options.exponent).with_min_activation(options.cocontraction);
+        let (activations, forces, objective, multipliers, iterations) =
+            optimise(joints, self.coordinates, &paths, &active, &passive, tau, &so, warm, swa_deg)?;
+        let mut muscles = [MuscleAt::default(); NM];
+        let (mut k, mut b) = ([0.0; NM], [0.0; NM]);
+        for m in 0..NM {
+            let s = &states[m];
+            let active_part = activations[m] * s.active_force_at_full_activation;
+            let short_range = if options.tendon {
+                hill::short_range_stiffness_with_tendon(&params[m], active_part, forces[m], options.gamma)
+            } else {
+                hill::short_range_stiffness(active_part, params[m].optimal_fiber_length, options.gamma)
+            };
+            k[m] = short_range + s.passive_force_derivative;
+            b[m] = hill::damping(activations[m], &params[m], s);
+            muscles[m] = MuscleAt {
+                length: paths.lengths[m],
+                moment_arms: paths.moment_arms[m],
+                active_force_at_full_activation: s.active_force_at_full_activation,
+                passive_force: s.passive_force,
+                activation: activations[m],
+                force: forces[m],
+                stiffness: k[m],
+                damping: b[m],
+            };
+        }
+        let (mut stiffness, mut damping) = ([[0.0; NQ]; NQ], [[0.0; NQ]; NQ]);
+        let non_finite = |e: muscles::stiffness::NonFiniteInput| MuscleFailure::Optimisation {
+            swa_deg,
+            source: StaticOptError::NonFinite { input: e.input, index: e.index, value: e.value },
+        };
+        joint_stiffness(&paths, &forces, &k, &mut stiffness).map_err(non_finite)?;
+        joint_damping(&paths, &b, &mut damping).map_err(non_finite)?;
+        Ok(MusclesAt { swa_deg, q: *q, tau: *tau, objective, muscles, stiffness, damping, multipliers, iterations })
+    }
+}
+
+type Optimum<const NQ: usize, const NM: usize> = ([f64; NM], [f64; NM], f64, [f64; NQ], usize);
+
+/// Static optimisation over the rows `joints` (a coordinate, or `None` for a
+/// row of zeros with zero torque); multipliers in and out in coordinate order.
 #[allow(clippy::too_many_arguments)]
-fn optimise<const NJ: usize>(
-    joints: &[usize; NJ],
+fn optimise<const NQ: usize, const NM: usize, const NJ: usize>(
+    joints: &[Option<usize>; NJ],
+    coordinates: &[&'static str; NQ],
     paths: &MuscleData<NQ, NM>,
     active: &[f64; NM],
     passive: &[f64; NM],
@@ -251,21 +332,33 @@ fn optimise<const NJ: usize>(
     options: &StaticOptOptions,
     warm: Option<&[f64; NQ]>,
     swa_deg: f64,
-) -> Result<Optimum, MuscleFailure> {
+) -> Result<Optimum<NQ, NM>, MuscleFailure> {
     let fail = |source| MuscleFailure::Optimisation { swa_deg, source };
-    let moment_arms = moment_arm_rows(&paths.moment_arms, joints).map_err(fail)?;
-    let torques = joints.map(|j| tau[j]);
-    let warm = warm.map(|w| joints.map(|j| w[j]));
+    // R row by row (moment_arm_rows checks the index against NQ); a `None` row stays zero.
+    let mut moment_arms = [[0.0; NM]; NJ];
+    for (row, j) in moment_arms.iter_mut().zip(joints) {
+        if let Some(j) = *j {
+            *row = moment_arm_rows(&paths.moment_arms, &[j]).map_err(fail)?[0];
+        }
+    }
+    let torques = joints.map(|j| j.map_or(0.0, |j| tau[j]));
+    let warm = warm.map(|w| joints.map(|j| j.map_or(0.0, |j| w[j])));
     let problem = StaticOptProblem { moment_arms: &moment_arms, active_forces: active, passive_forces: passive, torques: &torques };
     let s = static_optimization(&problem, options, warm.as_ref()).map_err(|e| match e {
-        StaticOptError::Shortfall { joint, required, best, shortfall } => {
-            MuscleFailure::Shortfall { joint: COORDINATES[joints[joint]], swa_deg, required, best, shortfall }
-        }
+        StaticOptError::Shortfall { joint, required, best, shortfall } => MuscleFailure::Shortfall {
+            joint: joints[joint].map_or("(a row of no coordinate)", |j| coordinates[j]),
+            swa_deg,
+            required,
+            best,
+            shortfall,
+        },
         other => fail(other),
     })?;
     let mut multipliers = [0.0; NQ];
-    for (j, &c) in joints.iter().enumerate() {
-        multipliers[c] = s.multipliers[j];
+    for (j, c) in joints.iter().enumerate() {
+        if let Some(c) = *c {
+            multipliers[c] = s.multipliers[j];
+        }
     }
     Ok((s.activations, s.forces, s.objective, multipliers, s.iterations))
 }
@@ -384,6 +477,30 @@ mod tests {
         }
         assert_eq!(arm_of(muscle::BIC_LONG_R), "r");
         assert_eq!(arm_of(muscle::BIC_LONG_L), "l");
+    }
+
+    /// Holding the free joints through `solve_holding` (eight rows, the two
+    /// of the abductions zero) gives what `solve` gives over the six rows
+    /// alone, bit for bit, cold and warm-started, so the variants' padded
+    /// rows are the eight-hinge arm's optimisation.
+    #[test]
+    fn rows_of_zeros_change_nothing() {
+        let arm = arm();
+        let on = Muscled { model: &arm.model, muscles: &MUSCLES, coordinates: &COORDINATES };
+        let held: [bool; NQ] = std::array::from_fn(|j| FREE_JOINTS.contains(&j));
+        let options = MuscleOptions { cocontraction: 0.02, ..MuscleOptions::default() };
+        let mut warm = None;
+        for swa in [-45.0, 30.0, 35.0] {
+            let want = at_angle(&arm, swa, &options, warm.as_ref()).unwrap();
+            let got = on.solve_holding(&held, swa, &want.q, &want.tau, &options, warm.as_ref()).unwrap();
+            assert_eq!(got, want, "SWA {swa}");
+            assert_eq!((got.multipliers[q::ALPHA1], got.multipliers[q::ALPHA4]), (0.0, 0.0));
+            warm = Some(want.multipliers);
+        }
+        // All eight held is `solve` with the abductions.
+        let with = MuscleOptions { abduction: true, ..options };
+        let want = at_angle(&arm, 10.0, &with, None).unwrap();
+        assert_eq!(on.solve_holding(&[true; NQ], 10.0, &want.q, &want.tau, &options, None).unwrap(), want);
     }
 
     /// K = −∂τ/∂q at fixed activation, against central differences of
