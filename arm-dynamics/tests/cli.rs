@@ -454,7 +454,7 @@ fn sweep_model_variants_write_every_coordinate() {
 /// `stiffness --model free-abduction`: the same columns, every angle of the
 /// thesis's range reached, the same arm as the eight-hinge one at SWA 0 to
 /// within the abductions' own compliance, softer at the wheel at 90°; the
-/// rest law runs too; the muscles are refused with the reason.
+/// rest law runs too, and the muscles (`--joints muscles`) with the same columns.
 #[test]
 fn stiffness_model_free_abduction_condenses_the_free_shoulders() {
     let eight = run(&["stiffness", "--from", "0", "--to", "90", "--step", "45"]);
@@ -479,9 +479,40 @@ fn stiffness_model_free_abduction_condenses_the_free_shoulders() {
     }
     let rest = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45", "--model", "free-abduction", "--posture-law", "rest"]);
     assert_eq!(status(&rest), 0, "{}", stderr(&rest));
-    let muscles = run(&["stiffness", "--model", "free-abduction", "--joints", "muscles"]);
-    assert_eq!(status(&muscles), 1, "{}", stderr(&muscles));
-    assert!(stderr(&muscles).contains("--joints constant"), "{}", stderr(&muscles));
+    let muscles = run(&["stiffness", "--from", "0", "--to", "45", "--step", "45", "--model", "free-abduction", "--joints", "muscles"]);
+    assert_eq!(status(&muscles), 0, "{}", stderr(&muscles));
+    assert_eq!(stdout(&muscles).lines().next(), Some(header));
+}
+
+/// `stiffness --model girdle --joints muscles`: the variant's columns, one row
+/// per setting and angle or a failure on standard error naming it; the
+/// posture is the springs' (the same equilibrium angles as with constant
+/// joints, to the byte), the linearisation the muscles' (another c_joints).
+#[test]
+fn stiffness_model_girdle_with_the_muscles() {
+    let args = ["stiffness", "--model", "girdle", "--from", "0", "--to", "10", "--step", "10"];
+    let constant = run(&args);
+    let muscles = run(&[&args[..], &["--joints", "muscles"]].concat());
+    assert_eq!(status(&constant), 0, "{}", stderr(&constant));
+    assert_eq!(status(&muscles), 0, "{}", stderr(&muscles));
+    let (c, m) = (stdout(&constant), stdout(&muscles));
+    let header: Vec<&str> = m.lines().next().unwrap().split(',').collect();
+    assert_eq!(c.lines().next(), m.lines().next(), "the same columns");
+    let rows = |t: &str| -> Vec<Vec<f64>> { t.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect() };
+    let (c, m) = (rows(&c), rows(&m));
+    assert_eq!(c.len(), 6, "3 settings × 2 angles with constant joints");
+    let failed = stderr(&muscles).lines().filter(|l| l.contains(": no row: ")).count();
+    assert_eq!(m.len() + failed, 6, "a row or a named failure per setting and angle: {}", stderr(&muscles));
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for r in &m {
+        let d = c.iter().find(|d| d[0] == r[0] && d[2] == r[2]).expect("the same setting and angle");
+        for name in ["q_alpha1_deg", "q_clav_prot_r_deg", "q_clav_elev_l_deg"] {
+            assert_eq!(r[col(name)], d[col(name)], "{name}: the posture is the springs'");
+        }
+        assert!((r[col("c_joints")] - d[col("c_joints")]).abs() > 1e-3 * d[col("c_joints")], "the muscles' c_joints {r:?}");
+        let (j, c, f) = (r[3], r[5], r[9]);
+        assert!(c > 0.0 && (f - (c / (j + 0.03)).sqrt() / std::f64::consts::TAU).abs() < 1e-12 * f);
+    }
 }
 
 /// `thesis-stiffness`: the documented columns, one row per setting and angle,
