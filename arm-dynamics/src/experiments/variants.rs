@@ -245,7 +245,7 @@ where
 /// [`muscles`]), in place of the layout's springs: called with the variant's
 /// kernels at the setting's parameters, the angle \[deg\], q₀ and τ₀. The
 /// postures are still the springs' (the posture law of the layout's springs
-/// and the rig's, [`equilibria`]); an angle where `joint_impedance` fails is
+/// and the rig's); an angle where `joint_impedance` fails is
 /// that row's failure, and the table goes on.
 #[allow(clippy::too_many_arguments)]
 pub fn table_with_impedance<M, E, const NQ: usize, const NX: usize, const NPX: usize, const NF: usize, const NK: usize, const NZ: usize>(
