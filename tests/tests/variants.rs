@@ -175,9 +175,11 @@ fn every_kernel_against_the_reference() {
     // file's formulas): every variant has the eight-hinge model's muscles
     // with their parameters, the wrist variants four wrist muscles per arm more.
     use solver::model::MusclePaths;
-    assert!(<wrist::Model as MusclePaths<{ wrist::NQ }, { wrist::NM }>>::HAS_MUSCLE_PARAMETERS);
-    assert!(<girdle::Model as MusclePaths<{ girdle::NQ }, { girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
-    assert!(<wrist_girdle::Model as MusclePaths<{ wrist_girdle::NQ }, { wrist_girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
+    const {
+        assert!(<wrist::Model as MusclePaths<{ wrist::NQ }, { wrist::NM }>>::HAS_MUSCLE_PARAMETERS);
+        assert!(<girdle::Model as MusclePaths<{ girdle::NQ }, { girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
+        assert!(<wrist_girdle::Model as MusclePaths<{ wrist_girdle::NQ }, { wrist_girdle::NM }>>::HAS_MUSCLE_PARAMETERS);
+    }
     assert_eq!((wrist::NM, girdle::NM, wrist_girdle::NM), (arm::NM + 8, arm::NM, arm::NM + 8));
     let p = Params::default();
     let m = wrist::model(&p).unwrap();
