@@ -860,4 +860,104 @@ mod tests {
             minimum_of_the_reduced_potential::<_, { wrist::NQ }, { wrist::NPX }, 6>(Variant::Wrist, model, &layout, wrist::embed, deg);
         }
     }
+
+    /// A variant's condensed c_arm, static mode and J_arm against a second
+    /// formulation (as `tests/tests/redundant.rs` for the free-abduction
+    /// arm): hold the springs K about (q₀, τ₀) of the table's row and solve
+    /// the constrained equilibrium at θ₀ ± h with the KKT solver; the torque
+    /// that holds the wheel there is λᵀ C_θ, so c_arm = d(λᵀ C_θ)/dθ, the mode
+    /// is dq/dθ, and J_arm = vᵀ M̄ v with it.
+    #[allow(clippy::needless_range_loop)]
+    fn condensed_against_the_equilibrium_either_side<
+        M,
+        const NQ: usize,
+        const NX: usize,
+        const NPX: usize,
+        const NK: usize,
+        const NZ: usize,
+    >(
+        make: impl Fn(&Params) -> Result<M, crate::model::variants::VariantError> + Copy,
+        embed: impl Fn(&[f64; arm::NQ]) -> [f64; NQ] + Copy,
+        layout: &Layout<'_, NQ>,
+    ) where
+        M: EquilibriumModel<NQ, 1, 6, NPX> + Combined<NQ, 1, NX, 6> + solver::model::MassProperties<NQ> + Clone + Sync,
+    {
+        use solver::equilibrium::{Energy, Springs, solve_equilibrium};
+        use solver::newton::NewtonOptions;
+        let (p, rig) = (Params::default(), Rig::default());
+        let grid = [-50.0, 70.0];
+        let rows = table::<M, _, NQ, NX, NPX, NK, NZ>(make, embed, layout, &p, &rig, &grid, PostureLaw::Equilibrium).unwrap();
+        let (k, _) = impedance(&rig, layout);
+        for (swa, row) in grid.iter().zip(&rows[2 * grid.len()..]) {
+            let row = row.as_ref().unwrap();
+            let ps = p.clone().with_shoulders(row.row.setting.0, row.row.setting.1);
+            let model = make(&ps).unwrap();
+            let theta0 = swa.to_radians();
+            let tau0 = static_torque::<M, NQ, NPX>(&model, &ps, &row.q, theta0, 0.0);
+            let springs = Springs { stiffness: k, rest: row.q, rest_torque: tau0 };
+            let all: [usize; NQ] = std::array::from_fn(|i| i);
+            let hold = |theta: f64| -> (f64, [f64; NQ]) {
+                let energy = Energy::<M, NQ, NPX, 0> { model: &model, springs: &springs, loads: [] };
+                let (mut q, mut lambda) = (row.q, [0.0; 6]);
+                solve_equilibrium::<M, NQ, 1, 6, NPX, 0, NQ, NK>(energy, &all, &mut q, &mut lambda, &[theta], &NewtonOptions::default())
+                    .unwrap();
+                let mut c_u = [[0.0; 1]; 6];
+                model.constraint_input_jacobian(&q, &[theta], &mut c_u);
+                ((0..6).map(|i| lambda[i] * c_u[i][0]).sum(), q)
+            };
+            let h = 1e-5;
+            let ((mp, qp), (mm, qm)) = (hold(theta0 + h), hold(theta0 - h));
+            let (a, c_fd) = (row.row.admittance, (mp - mm) / (2.0 * h));
+            assert!((a.c_arm - c_fd).abs() <= 1e-6 * c_fd.abs(), "SWA {swa}: c_arm {} vs {c_fd}", a.c_arm);
+            let mode: [f64; NQ] = std::array::from_fn(|i| (qp[i] - qm[i]) / (2.0 * h));
+            for i in 0..NQ {
+                assert!(
+                    (row.mode[i] - mode[i]).abs() <= 1e-6,
+                    "SWA {swa}: mode of {} {} vs {}",
+                    layout.coordinates[i],
+                    row.mode[i],
+                    mode[i]
+                );
+            }
+            let mut m = [[0.0; NQ]; NQ];
+            model.mass_matrix(&row.q, &mut m);
+            let j: f64 = (0..NQ).map(|i| mode[i] * (0..NQ).map(|c| m[i][c] * mode[c]).sum::<f64>()).sum();
+            assert!((a.j_arm - j).abs() <= 1e-6 * j, "SWA {swa}: J_arm {} vs {j}", a.j_arm);
+            assert!(layout.extra.iter().any(|&(i, _, _)| mode[i].abs() > 1e-3), "SWA {swa}: the new joints follow the wheel");
+        }
+    }
+
+    #[test]
+    fn the_girdle_admittance_is_the_derivative_of_its_equilibrium() {
+        use crate::model::variants::girdle;
+        let extra = NewJoints::default().girdles(girdle::EXTRA);
+        let layout = Layout {
+            coordinates: &girdle::COORDINATES,
+            extra: &extra,
+            shoulders: Some([girdle::point::SHOULDER_R, girdle::point::SHOULDER_L]),
+        };
+        condensed_against_the_equilibrium_either_side::<
+            _,
+            { girdle::NQ },
+            { girdle::NX },
+            { girdle::NPX },
+            { girdle::NQ + 6 },
+            { girdle::NQ + 1 },
+        >(girdle::model, girdle::embed, &layout);
+    }
+
+    #[test]
+    fn the_wrist_admittance_is_the_derivative_of_its_equilibrium() {
+        use crate::model::variants::wrist;
+        let extra = NewJoints::default().wrists(wrist::EXTRA);
+        let layout = Layout { coordinates: &wrist::COORDINATES, extra: &extra, shoulders: None };
+        condensed_against_the_equilibrium_either_side::<
+            _,
+            { wrist::NQ },
+            { wrist::NX },
+            { wrist::NPX },
+            { wrist::NQ + 6 },
+            { wrist::NQ + 1 },
+        >(wrist::model, wrist::embed, &layout);
+    }
 }
