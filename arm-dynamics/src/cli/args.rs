@@ -339,7 +339,7 @@ impl LawName {
 /// The model and its posture law.
 #[derive(Debug, PartialEq, clap::Args)]
 pub struct ModelArgs {
-    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints). In a rig log a model other than eight-hinge adds, after the eight-hinge columns, the angle of each coordinate the eight-hinge log lacks [rad]: q_alpha1,q_alpha4, then wrist q_wrist_flex_r,q_wrist_dev_r,q_wrist_flex_l,q_wrist_dev_l and girdle q_clav_prot_r,q_clav_elev_r,q_clav_prot_l,q_clav_elev_l (wrist-girdle: the wrist's then the girdle's).
+    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints). The new coordinates are wrist_flex_r, wrist_dev_r, wrist_flex_l, wrist_dev_l (wrist) and clav_prot_r, clav_elev_r, clav_prot_l, clav_elev_l (girdle), after the eight; the outputs grow columns for them: sweep and study every coordinate and tau_<name>, stiffness q_<name>_deg and v_<name>, rig q_alpha1, q_alpha4 and q_<name> [rad] after the eight-hinge log's columns.
     #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
     pub model: ModelName,
     /// How a redundant model (not eight-hinge) chooses its posture on the rim.
