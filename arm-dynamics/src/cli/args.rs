@@ -339,7 +339,7 @@ impl LawName {
 /// The model and its posture law.
 #[derive(Debug, PartialEq, clap::Args)]
 pub struct ModelArgs {
-    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints). The new coordinates are wrist_flex_r, wrist_dev_r, wrist_flex_l, wrist_dev_l (wrist) and clav_prot_r, clav_elev_r, clav_prot_l, clav_elev_l (girdle), after the eight; the outputs grow columns for them: sweep and study every coordinate and tau_<name>, stiffness q_<name>_deg and v_<name>, rig q_alpha1, q_alpha4 and q_<name> [rad] after the eight-hinge log's columns.
+    /// The arm model: eight-hinge (the thesis's, the default), free-abduction (the shoulder abductions on springs), wrist, girdle or wrist-girdle (free abductions and those joints). The new coordinates are wrist_flex_r, wrist_dev_r, wrist_flex_l, wrist_dev_l (wrist) and clav_prot_r, clav_elev_r, clav_prot_l, clav_elev_l (girdle), after the eight; the outputs grow columns for them: sweep and study every coordinate and tau_NAME, stiffness q_NAME_deg and v_NAME, rig q_alpha1, q_alpha4 and q_NAME [rad] after the eight-hinge log's columns.
     #[arg(long, value_enum, default_value_t = ModelName::EightHinge)]
     pub model: ModelName,
     /// How a redundant model (not eight-hinge) chooses its posture on the rim.
