@@ -560,6 +560,32 @@ fn outputs_are_written_through_links_and_devices_never_over_an_input() {
     assert_eq!((status(&closed), stderr(&closed)), (141, String::new()), "quietly");
 }
 
+/// A bad option is refused once, before any work, and leaves an existing
+/// output alone; a run whose every angle fails is no success: it exits 3,
+/// says why each failed, and writes no file.
+#[test]
+fn a_run_with_no_result_is_an_error_and_writes_nothing() {
+    let dir = scratch("no-result");
+    let s = dir.join("s.csv");
+    std::fs::write(&s, "kept").unwrap();
+    let bad = run(&["stiffness", "--j-str", "0", "--from", "0", "--to", "0", "--out", s.to_str().unwrap()]);
+    assert_eq!(status(&bad), 1, "{}", stderr(&bad));
+    assert_eq!(stderr(&bad).matches("J_str").count(), 1, "said once: {}", stderr(&bad));
+    assert_eq!(std::fs::read_to_string(&s).unwrap(), "kept");
+    for (args, why) in [
+        (&["sweep", "--from", "100", "--to", "110", "--step", "5"][..], "unreachable"),
+        (&["stiffness", "--from", "130", "--to", "140", "--step", "10"][..], "130"),
+        (&["muscles", "--from", "130", "--to", "140", "--step", "10"][..], "130"),
+        (&["thesis-stiffness", "--from", "130", "--to", "140", "--step", "10"][..], "130"),
+    ] {
+        let out = dir.join("f.csv");
+        let o = run(&[args, &["--out", out.to_str().unwrap()]].concat());
+        assert_eq!(status(&o), 3, "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("no result to write") && stderr(&o).contains(why), "{args:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{args:?}: no file");
+    }
+}
+
 /// `study --model girdle`: per setting the CSV of `sweep --model girdle` at
 /// that setting (the same bytes), and a table that names every coordinate
 /// with the range it moves through; `--reach-step` sets the reach's grid.

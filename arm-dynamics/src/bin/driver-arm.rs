@@ -46,18 +46,26 @@ fn run(command: Command) -> Result<(), Error> {
             let joints = model.new_joints()?;
             let found =
                 variant.sweep(&p, &Rig::default(), &joints, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))??;
+            let missing: String = found.missing.iter().map(|(swa, e)| format!("SWA {swa}°: no equilibrium: {e}\n")).collect();
+            require_rows(found.rows.len(), &missing)?;
             target.csv(&found.header(), |w| {
                 found.rows.iter().try_for_each(|r| writeln!(w, "{}", VariantSweep::line(r))).map(Ok::<(), Error>)
             })?;
-            for (swa, e) in &found.missing {
-                eprintln!("SWA {swa}°: no equilibrium: {e}");
-            }
+            eprint!("{missing}");
             target.note_rows(found.rows.len());
             Ok(())
         }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
             let (arm, grid, target) = (Arm::new(arm.params()?), args::grid(from, to, step)?, Target::new(out.as_deref()));
-            let (rows, missing) = target.write(|w| sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w))?;
+            let (rows, missing) = target.write_csv(|w| {
+                let found = sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w)?;
+                Ok(found.map_err(Error::from).and_then(|(rows, missing)| match missing.first() {
+                    Some((swa, e)) if rows == 0 => {
+                        Err(Error::NoResult(format!("no angle of the sweep has an equilibrium (SWA {swa}°: {e})")))
+                    }
+                    _ => Ok((rows, missing)),
+                }))
+            })?;
             for (swa, e) in &missing {
                 eprintln!("SWA {swa}°: no equilibrium: {e}");
             }
@@ -67,7 +75,15 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Sweep { arm, from, to, step, model: _, out } => {
             let (arm, grid) = (Arm::new(arm.params()?), args::grid(from, to, step)?);
             let (target, progress) = (Target::new(out.as_deref()), Progress::new(grid.len(), 20_000));
-            let report = target.write(|w| sweep::write_sweep(&arm, &grid, w, |_| progress.tick()))?;
+            let report = target.write_csv(|w| {
+                let report = sweep::write_sweep(&arm, &grid, w, |_| progress.tick())?;
+                Ok(report.map_err(Error::from).and_then(|r| match r.unreachable.first() {
+                    Some((swa, e)) if r.summary.solved == 0 => {
+                        Err(Error::NoResult(format!("the hands reach no angle of the sweep (SWA {swa}°: {e})")))
+                    }
+                    _ => Ok(r),
+                }))
+            })?;
             drop(progress);
             eprint!("{}", report::sweep_unreachable(&report, grid.len(), step));
             target.note_rows(report.summary.solved);
@@ -130,11 +146,13 @@ fn run(command: Command) -> Result<(), Error> {
             let Some(variant) = model.model.variant() else {
                 let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
                 let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
+                let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+                let said = report::stiffness_failures(&failed);
+                require_rows(rows.len() - failed.len(), &said)?;
                 target.csv(stiffness::HEADER, |w| {
                     rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
                 })?;
-                let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-                eprint!("{}", report::stiffness_failures(&failed));
+                eprint!("{said}");
                 target.note_rows(rows.len() - failed.len());
                 return Ok(());
             };
@@ -144,8 +162,10 @@ fn run(command: Command) -> Result<(), Error> {
                 Joints::Muscles => variant.csv_with_muscles(&p, &rig, &new_joints, &grid, law, &muscles.options()?),
             }
             .map_err(|e| Error::Value(e.to_string()))?;
+            let said = report::stiffness_failures(&csv.failures.iter().collect::<Vec<_>>());
+            require_rows(csv.lines.len(), &said)?;
             target.csv(&csv.header, |w| csv.lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
-            eprint!("{}", report::stiffness_failures(&csv.failures.iter().collect::<Vec<_>>()));
+            eprint!("{said}");
             target.note_rows(csv.lines.len());
             Ok(())
         }
@@ -162,11 +182,13 @@ fn run(command: Command) -> Result<(), Error> {
                 }
                 None => {
                     let rows = muscle_table::sweep(&arm, &range.grid()?, &options);
+                    let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+                    let said = report::muscle_failures(&failed);
+                    require_rows(rows.len() - failed.len(), &said)?;
                     target.csv(&muscle_table::header(), |w| {
                         rows.iter().flatten().try_for_each(|at| writeln!(w, "{}", muscle_table::row(at))).map(Ok::<(), Error>)
                     })?;
-                    let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-                    eprint!("{}", report::muscle_failures(&failed));
+                    eprint!("{said}");
                     target.note_rows(rows.len() - failed.len());
                     Ok(())
                 }
@@ -176,11 +198,13 @@ fn run(command: Command) -> Result<(), Error> {
             let (p, grid) = (params.load()?, range.grid()?);
             let rows = thesis_stiffness::table(&p, &Rig::default(), &grid);
             let target = Target::new(out.as_deref());
+            let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
+            let said = report::thesis_stiffness_failures(&failed);
+            require_rows(rows.len() - failed.len(), &said)?;
             target.csv(&thesis_stiffness::header(), |w| {
                 rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
             })?;
-            let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-            eprint!("{}", report::thesis_stiffness_failures(&failed));
+            eprint!("{said}");
             target.note_rows(rows.len() - failed.len());
             Ok(())
         }
@@ -209,4 +233,15 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// A table with no row is no result: what failed is said (`said`, the
+/// command's report of its failures), and the run ends with
+/// [`Error::NoResult`] before anything is written.
+fn require_rows(rows: usize, said: &str) -> Result<(), Error> {
+    if rows > 0 {
+        return Ok(());
+    }
+    eprint!("{said}");
+    Err(Error::NoResult("no angle of the range has a row (every failure is said above)".into()))
 }

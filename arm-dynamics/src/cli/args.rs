@@ -567,7 +567,9 @@ impl RigArgs {
             PreloadArg::None => Preload::None,
             PreloadArg::Profile => Preload::Profile,
         };
-        Ok(Rig { swa_deg, wheel_inertia: self.j_str, wheel_damping: self.b_str, impedance, preload })
+        let rig = Rig { swa_deg, wheel_inertia: self.j_str, wheel_damping: self.b_str, impedance, preload };
+        rig.validate()?;
+        Ok(rig)
     }
 }
 

@@ -67,7 +67,7 @@ Exit status:
   0  done
   1  bad input: a parameter file or log that cannot be read or holds a mistake, a parameter the model cannot use, an option value that is refused (--q with 7 numbers, --step 0, --band 5,1)
   2  usage: an unknown command or option, a missing value, a value that is not a number
-  3  failed computation: no posture on the wheel at the angle asked, torques the muscles cannot produce, a simulation, linearisation or fit that failed
+  3  failed computation: no posture on the wheel at the angle asked, torques the muscles cannot produce, a simulation, linearisation or fit that failed, a result that is not a finite number, a run with no result at all
   4  output: a file or standard output could not be written (a full disk, a path that is a directory or one of the run's own inputs)
 141  standard output was a pipe its reader closed (nothing is said)";
 
@@ -104,6 +104,14 @@ pub enum Error {
     /// The muscles at one angle.
     #[error(transparent)]
     Muscles(#[from] crate::model::muscles::MuscleFailure),
+    /// A run that computed nothing to write: every angle failed (the
+    /// message says why the first did). Nothing is written.
+    #[error("no result to write: {0}")]
+    NoResult(String),
+    /// A number of the result that is not finite; nothing is written to a
+    /// file (on standard output the rows before it stay).
+    #[error(transparent)]
+    NonFinite(#[from] crate::output::NonFiniteCell),
     /// Writing a file.
     #[error("cannot write `{}`: {source}", path.display())]
     Write {
@@ -122,7 +130,7 @@ impl Error {
     pub fn kind(&self) -> Kind {
         match self {
             Error::Value(_) | Error::Params(_) | Error::Log(_) => Kind::Input,
-            Error::Posture(_) | Error::Muscles(_) => Kind::Computation,
+            Error::Posture(_) | Error::Muscles(_) | Error::NoResult(_) | Error::NonFinite(_) => Kind::Computation,
             Error::Rig(e) => rig(e),
             Error::Manoeuvre(e) => match e {
                 ManoeuvreError::Setting(_) => Kind::Input,
@@ -132,6 +140,7 @@ impl Error {
                 StudyError::Io { .. } => Kind::Output,
                 StudyError::Posture { .. } => Kind::Computation,
                 StudyError::Model(_) => Kind::Input,
+                StudyError::NonFinite { .. } => Kind::Computation,
             },
             Error::Figures(e) => match e {
                 FigureError::Unknown(_) | FigureError::UnknownForModel { .. } | FigureError::Range(_) | FigureError::Model(_) => {
@@ -158,7 +167,8 @@ fn rig(e: &RigError) -> Kind {
         | RigError::NoEquilibrium { .. }
         | RigError::Dynamics(_)
         | RigError::Linearize(_)
-        | RigError::ImpedanceSource(_) => Kind::Computation,
+        | RigError::ImpedanceSource(_)
+        | RigError::Unstable { .. } => Kind::Computation,
     }
 }
 

@@ -9,7 +9,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::Error;
-use crate::output::AtomicFile;
+use crate::output::{AtomicFile, FiniteCsv, non_finite};
 
 /// A file or standard output.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -34,7 +34,10 @@ impl Target {
     {
         match self {
             Target::File(path) => {
-                let io = |source| Error::Write { path: path.clone(), source };
+                let io = |source: io::Error| match non_finite(&source) {
+                    Some(cell) => Error::NonFinite(cell.clone()),
+                    None => Error::Write { path: path.clone(), source },
+                };
                 let mut f = AtomicFile::create(path).map_err(io)?;
                 let r = body(&mut f).map_err(io)??;
                 f.commit().map_err(io)?;
@@ -44,20 +47,39 @@ impl Target {
                 let stdout = io::stdout();
                 let mut lock = BufWriter::new(stdout.lock());
                 let r = body(&mut lock);
-                lock.flush().map_err(Error::Stdout)?;
-                Ok(r.map_err(Error::Stdout)??)
+                let stdout = |source: io::Error| match non_finite(&source) {
+                    Some(cell) => Error::NonFinite(cell.clone()),
+                    None => Error::Stdout(source),
+                };
+                lock.flush().map_err(stdout)?;
+                Ok(r.map_err(stdout)??)
             }
         }
     }
 
-    /// A CSV: `header`, then what `body` writes.
+    /// A CSV: `header`, then what `body` writes, every cell a finite number
+    /// or a name ([`FiniteCsv`]: a `NaN` or `inf` is [`Error::NonFinite`],
+    /// and a file is then not written).
     pub fn csv<T, E>(&self, header: &str, body: impl FnOnce(&mut dyn Write) -> io::Result<Result<T, E>>) -> Result<T, Error>
     where
         Error: From<E>,
     {
-        self.write(|w| {
+        self.write_csv(|w| {
             writeln!(w, "{header}")?;
             body(w)
+        })
+    }
+
+    /// A CSV that `body` writes whole, its header first, checked as [`Target::csv`].
+    pub fn write_csv<T, E>(&self, body: impl FnOnce(&mut dyn Write) -> io::Result<Result<T, E>>) -> Result<T, Error>
+    where
+        Error: From<E>,
+    {
+        self.write(|w| {
+            let mut checked = FiniteCsv::new(w);
+            let r = body(&mut checked)?;
+            checked.flush()?;
+            Ok(r)
         })
     }
 
@@ -101,6 +123,19 @@ mod tests {
             .unwrap_err();
         assert!(matches!(&e, Error::Value(m) if m == "--step is 0"), "{e}");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "neither the file nor a partial one");
+    }
+
+    /// A cell that is not a finite number is an error of the computation
+    /// naming its row and column, and the file is not written.
+    #[test]
+    fn a_non_finite_cell_writes_no_file() {
+        let dir = scratch("nan");
+        let path = dir.join("t.csv");
+        let e = Target::new(Some(&path)).csv("swa_deg,f", |w| writeln!(w, "0,1\n5,NaN").map(Ok::<(), Error>)).unwrap_err();
+        assert!(matches!(&e, Error::NonFinite(c) if c.row == 2 && c.column == "f"), "{e}");
+        assert_eq!(e.kind(), super::super::Kind::Computation);
+        assert!(e.to_string().starts_with("row 2 of the result (swa_deg = 5): `f` is NaN"), "{e}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     }
 
     #[test]

@@ -219,6 +219,14 @@ pub enum RigError {
     /// The linearisation failed.
     #[error("the linearisation failed: {0}")]
     Linearize(#[from] LinearizeError),
+    /// The arm at the wheel has no restoring stiffness: no eigenfrequency.
+    #[error(
+        "the arm is not stable at the wheel: c_arm = {c_arm} N·m/rad is not positive, so there is no eigenfrequency (softer joints than gravity and the preload need?)"
+    )]
+    Unstable {
+        /// c_arm [N·m/rad].
+        c_arm: f64,
+    },
 }
 
 /// The effective one-degree-of-freedom arm felt at the wheel (spec §7):
@@ -256,6 +264,12 @@ pub struct Admittance {
 }
 
 impl Admittance {
+    /// This admittance if c_arm > 0 (f_n and ζ are numbers), else
+    /// [`RigError::Unstable`]: a table row, not a `NaN` in it.
+    pub fn stable(self) -> Result<Self, RigError> {
+        if self.c_arm > 0.0 { Ok(self) } else { Err(RigError::Unstable { c_arm: self.c_arm }) }
+    }
+
     /// H_adm(jω) = jω / (c_arm − J_tot ω² + j b_tot ω), as (re, im) — thesis eq. 40.
     pub fn h_adm(&self, omega: f64) -> (f64, f64) {
         let (re, im) = (self.c_arm - self.j_tot * omega * omega, self.b_tot * omega);
@@ -278,6 +292,12 @@ pub struct Equilibrium {
 }
 
 impl Rig {
+    /// The impedance, the wheel and the angle checked: what every use of the
+    /// rig needs, so that a command refuses a bad option before any work.
+    pub fn validate(&self) -> Result<(), RigError> {
+        self.check()
+    }
+
     /// The impedance, the wheel and the angle.
     pub(crate) fn check(&self) -> Result<(), RigError> {
         self.impedance.validate()?;

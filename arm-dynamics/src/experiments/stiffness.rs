@@ -60,7 +60,7 @@ pub fn table_with(params: &Params, rig: &Rig, grid_deg: &[f64], mut impedance: i
             let r = Rig { swa_deg: swa, ..*rig };
             let admittance = r.equilibrium(&arm).and_then(|eq| {
                 let at = Rig { impedance: impedance.at(&arm, swa, &eq.q0, &eq.tau0)?, ..r };
-                at.admittance_at(&arm, &eq)
+                at.admittance_at(&arm, &eq)?.stable()
             });
             rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
         }
@@ -93,7 +93,7 @@ pub fn table_free_abduction(params: &Params, rig: &Rig, grid_deg: &[f64], law: P
                     Preload::Profile => driver_torque(&arm.params, swa),
                 };
                 let tau0 = statics_with_torque(&arm.params, &arm.model, &q0, swa, m_str, &mut StaticsData::default()).tau;
-                r.admittance_free_abduction(&arm, &Equilibrium { q0, tau0, m_str })
+                r.admittance_free_abduction(&arm, &Equilibrium { q0, tau0, m_str })?.stable()
             });
             rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
         }

@@ -16,7 +16,7 @@ use crate::experiments::sweep::{SweepReport, write_sweep};
 use crate::model::generated::NQ;
 use crate::model::params::Params;
 use crate::model::posture::{Arm, PostureError};
-use crate::output::AtomicFile;
+use crate::output::{AtomicFile, FiniteCsv, NonFiniteCell, non_finite};
 
 /// The shoulder settings of the thesis, degrees.
 pub const SETTINGS: [(f64, f64); 3] = [(0.0, 0.0), (-10.0, 10.0), (-20.0, 20.0)];
@@ -132,6 +132,24 @@ pub enum StudyError {
     /// A redundant model could not be set up (its parameters or springs).
     #[error("{0}")]
     Model(String),
+    /// A number of a setting's sweep is not finite; its file is not written.
+    #[error("`{}`: {cell}", path.display())]
+    NonFinite {
+        /// The file not written.
+        path: PathBuf,
+        /// The cell.
+        cell: NonFiniteCell,
+    },
+}
+
+impl StudyError {
+    /// An error writing `path`: [`StudyError::NonFinite`] if a [`FiniteCsv`] refused a cell, else [`StudyError::Io`].
+    pub(crate) fn of_io(path: &Path, source: std::io::Error) -> Self {
+        match non_finite(&source) {
+            Some(cell) => StudyError::NonFinite { path: path.to_owned(), cell: cell.clone() },
+            None => StudyError::Io { path: path.to_owned(), source },
+        }
+    }
 }
 
 /// The file name of a setting's sweep: `alpha_-10_10.csv`.
@@ -153,10 +171,10 @@ pub fn run(params: &Params, dir: &Path, [from, to, step]: [f64; 3], reach_step: 
     let results = sweep_many(&SETTINGS, |&setting| -> Result<Findings, StudyError> {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
         let path = dir.join(file_name(setting));
-        let io = |source| StudyError::Io { path: path.clone(), source };
+        let io = |source| StudyError::of_io(&path, source);
         let mut findings = Findings::new(setting, path.clone());
         let mut file = AtomicFile::create(&path).map_err(io)?;
-        let report: SweepReport = write_sweep(&arm, &angles, &mut file, |row| findings.add(row))
+        let report: SweepReport = write_sweep(&arm, &angles, &mut FiniteCsv::new(&mut file), |row| findings.add(row))
             .map_err(io)?
             .map_err(|source| StudyError::Posture { setting, source })?;
         file.commit().map_err(io)?;

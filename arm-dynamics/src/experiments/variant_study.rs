@@ -12,6 +12,7 @@
 //! the thesis leaves open (ch. 4 §4): which joints take up the wheel's motion.
 
 use std::fmt;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use solver::equilibrium::PathError;
@@ -25,7 +26,7 @@ use crate::model::generated::NQ;
 use crate::model::params::Params;
 use crate::model::redundant::PostureLaw;
 use crate::model::statics::statics;
-use crate::output::AtomicFile;
+use crate::output::{AtomicFile, FiniteCsv};
 
 /// The variant, its springs and its posture law: what the study is run on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,9 +115,10 @@ pub fn run(
         };
         let sweep = solve(&angles)?;
         let path = dir.join(file_name(setting));
-        let io = |source| StudyError::Io { path: path.clone(), source };
+        let io = |source| StudyError::of_io(&path, source);
         let mut file = AtomicFile::create(&path).map_err(io)?;
-        write_csv(model.variant, &p, &sweep, &mut file).map_err(io)?;
+        let mut csv = FiniteCsv::new(&mut file);
+        write_csv(model.variant, &p, &sweep, &mut csv).and_then(|()| csv.flush()).map_err(io)?;
         file.commit().map_err(io)?;
         let mut findings = VariantFindings::new(setting, path.clone(), &sweep);
         findings.reach = solve(&wide)?.reached();

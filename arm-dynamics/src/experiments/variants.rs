@@ -300,7 +300,8 @@ where
                 }
                 let c_joints: f64 = (0..NQ).map(|i| mode[i] * (0..NQ).map(|j| k[i][j] * mode[j]).sum::<f64>()).sum();
                 let joint_mode: [f64; arm::NQ] = std::array::from_fn(|i| mode[i]);
-                let admittance = Rig { swa_deg: swa, ..*rig }.admittance_from(&r, FREE.map(|i| joint_mode[i]), joint_mode, c_joints);
+                let admittance =
+                    Rig { swa_deg: swa, ..*rig }.admittance_from(&r, FREE.map(|i| joint_mode[i]), joint_mode, c_joints).stable()?;
                 Ok(VariantRow { row: StiffnessRow { setting, admittance }, q: q0, mode })
             });
             rows.push(row.map_err(|e| (setting, swa, e)));
