@@ -86,6 +86,36 @@ fn exit_statuses_follow_the_kind_of_error() {
     }
 }
 
+/// Messages that say what is really wrong: the rule broken, not a neighbour's
+/// (a step cap said as such, a duration not blamed on the step, no "bad run
+/// options"), an empty log and one without excitation said as such, a huge
+/// bad cell cut to its start, a frequency the samples cannot show refused.
+#[test]
+fn messages_name_the_rule_that_is_broken() {
+    let dir = scratch("messages");
+    let (empty, flat, big) = (dir.join("empty.csv"), dir.join("flat.csv"), dir.join("big.csv"));
+    std::fs::write(&empty, "").unwrap();
+    let rows: String = (0..20_000).map(|i| format!("{},0,0,{},0\n", i as f64 * 1e-3, (i as f64 * 0.01).sin())).collect();
+    std::fs::write(&flat, format!("t,m_dist,m_driver,theta,omega\n{rows}")).unwrap();
+    std::fs::write(&big, format!("t,m_dist,m_driver,theta,omega\n0,{},0,0,0\n", "x".repeat(1_000_000))).unwrap();
+    let cases: [(&[&str], &str); 9] = [
+        (&["figures", "--step", "1e-5"], "is 1.200e7 angles; a figure draws at most 10⁶: use a larger --step"),
+        (&["rig", "--duration", "0"], "--duration is 0: give a positive number of seconds"),
+        (&["rig", "--dt", "0"], "--dt is 0: give a positive step in seconds"),
+        (&["rig", "--dt", "1e-9"], "more than 10⁸: use a larger --dt"),
+        (&["rig", "--f-end", "600"], "--f-end 600 Hz is not below the Nyquist frequency 500 Hz"),
+        (&["manoeuvre", "--frequency", "60"], "--frequency 60 Hz is not below the Nyquist frequency 50 Hz"),
+        (&["frf", empty.to_str().unwrap()], "is empty: a log starts with a header line"),
+        (&["frf", flat.to_str().unwrap()], "is 0 N·m at every sample, so there is no excitation"),
+        (&["frf", big.to_str().unwrap()], "`xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx…` is not a number"),
+    ];
+    for (args, says) in cases {
+        let out = run(&[args, &["--out", dir.join("out").to_str().unwrap()]].concat());
+        assert_eq!(status(&out), 1, "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says) && stderr(&out).len() < 400, "{args:?}: {}", stderr(&out));
+    }
+}
+
 /// The defaults `--help` shows are written as the options take them.
 #[test]
 fn the_help_shows_defaults_the_parser_accepts() {
@@ -788,7 +818,7 @@ fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
     let gap = bad.join("gap.csv");
     std::fs::write(&gap, "t,m_dist,theta,omega\n0,0,0,0\n0.001,0,0,0\n0.003,0,0,0\n0.004,0,0,0\n").unwrap();
     let short = bad.join("short.csv");
-    std::fs::write(&short, "t,m_dist,theta,omega\n0,0,0,0\n0.001,0,0,0\n0.002,0,0,0\n").unwrap();
+    std::fs::write(&short, "t,m_dist,theta,omega\n0,0,0,0\n0.001,1,0,0\n0.002,0,0,0\n").unwrap();
     for (args, says) in [
         (vec!["frf", gap.to_str().unwrap()], "line 4"),
         (vec!["frf", short.to_str().unwrap(), "--out", bad.join("o").to_str().unwrap()], "fewer than one segment"),

@@ -90,6 +90,8 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
         Command::Manoeuvre { amplitude, frequency, duration, dt, arm, out } => {
+            args::timing(duration, dt)?;
+            args::resolved("--frequency", frequency, dt)?;
             let arm = Arm::new(arm.params()?);
             let m = Manoeuvre { amplitude_deg: amplitude, frequency_hz: frequency, duration_s: duration, dt };
             let target = Target::new(out.as_deref());
@@ -102,6 +104,8 @@ fn run(command: Command) -> Result<(), Error> {
         {
             let (p, rig) = (arm.params()?, rig_args.rig(swa)?);
             let variant = model.model.variant().expect("a redundant variant");
+            args::timing(duration, dt)?;
+            args::resolved("--f-end", f_end.max(f_start), dt)?;
             let how = RigRun { excitation: args::chirp(amplitude, f_start, f_end, duration)?, duration, integrator: method.integrator(dt) };
             let (joints, law) = (model.new_joints()?, model.posture_law.law());
             let (target, start) = (Target::new(out.as_deref()), Instant::now());
@@ -113,6 +117,8 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, model: _, arm, out } => {
             let arm = Arm::new(arm.params()?);
             let rig = rig_args.rig(swa)?;
+            args::timing(duration, dt)?;
+            args::resolved("--f-end", f_end.max(f_start), dt)?;
             let (sys, z0) = rig.system(&arm, args::chirp(amplitude, f_start, f_end, duration)?)?;
             let (target, start) = (Target::new(out.as_deref()), Instant::now());
             let run = target.csv(rig::HEADER, |w| rig::run(&sys, &z0, duration, method.integrator(dt), |s| writeln!(w, "{}", s.csv())))?;

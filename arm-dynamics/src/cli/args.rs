@@ -583,6 +583,45 @@ pub fn chirp(amplitude: f64, f_start: f64, f_end: f64, duration: f64) -> Result<
     Ok(Excitation::Chirp { amplitude, f_start, f_end, duration })
 }
 
+/// The most samples a time run (`rig`, `manoeuvre`) may have: 10⁸ (at 1 ms,
+/// more than a day of log; some 5 GB of CSV).
+pub const MAX_SAMPLES: f64 = 1e8;
+
+/// `--duration` and `--dt` of a time run, checked before any work: both
+/// positive and finite, the step no longer than the run, at most
+/// [`MAX_SAMPLES`] samples.
+pub fn timing(duration: f64, dt: f64) -> Result<(), Error> {
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(Error::Value(format!("--duration is {duration}: give a positive number of seconds")));
+    }
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::Value(format!("--dt is {dt}: give a positive step in seconds")));
+    }
+    if dt > duration {
+        return Err(Error::Value(format!("--dt {dt} is longer than --duration {duration}: give a step shorter than the run")));
+    }
+    if duration / dt > MAX_SAMPLES {
+        return Err(Error::Value(format!(
+            "--duration {duration} at --dt {dt} is {:.3e} samples, more than 10⁸: use a larger --dt or a shorter run",
+            duration / dt
+        )));
+    }
+    Ok(())
+}
+
+/// A frequency of a time run that its samples resolve: below the Nyquist
+/// frequency 1/(2 dt), or the error naming both.
+pub fn resolved(option: &str, frequency: f64, dt: f64) -> Result<(), Error> {
+    let nyquist = 0.5 / dt;
+    if frequency >= nyquist {
+        return Err(Error::Value(format!(
+            "{option} {frequency} Hz is not below the Nyquist frequency {nyquist} Hz of --dt {dt}: the samples cannot show it; give --dt below {}",
+            0.5 / frequency
+        )));
+    }
+    Ok(())
+}
+
 /// The state of `eval`: q, and q̇ (zero if not given).
 pub fn state(q: &[f64], qdot: &[f64], swa: f64) -> Result<([f64; NQ], [f64; NQ]), Error> {
     let q: [f64; NQ] = q.try_into().map_err(|_| Error::Value(format!("--q needs the {NQ} coordinates, found {}", q.len())))?;

@@ -214,7 +214,7 @@ pub enum RigError {
     #[error("{0}")]
     Setting(String),
     /// The integration failed.
-    #[error("the simulation failed {0}")]
+    #[error("{}", simulation_failed(.0))]
     Dynamics(#[from] DynamicsError),
     /// The linearisation failed.
     #[error("the linearisation failed: {0}")]
@@ -227,6 +227,15 @@ pub enum RigError {
         /// c_arm [N·m/rad].
         c_arm: f64,
     },
+}
+
+/// "the simulation failed at t = …" for a failure in the run, "the simulation
+/// cannot start: …" for options it refuses.
+fn simulation_failed(e: &DynamicsError) -> String {
+    match e {
+        DynamicsError::Options(why) => format!("the simulation cannot start: {why}"),
+        other => format!("the simulation failed {other}"),
+    }
 }
 
 /// The effective one-degree-of-freedom arm felt at the wheel (spec §7):

@@ -157,9 +157,15 @@ impl SweepRange {
     /// A finite range with from ≤ to, a positive step and at most 10⁶ steps, or the error that says so.
     pub fn check(&self) -> Result<(), FigureError> {
         let SweepRange { from, to, step } = *self;
-        if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && from <= to && (to - from) / step <= 1e6) {
+        if !(from.is_finite() && to.is_finite() && step.is_finite() && step > 0.0 && from <= to) {
             return Err(FigureError::Range(format!(
                 "--from {from} --to {to} --step {step}: a finite range with from ≤ to and a positive step"
+            )));
+        }
+        if (to - from) / step > 1e6 {
+            return Err(FigureError::Range(format!(
+                "--from {from} --to {to} --step {step} is {:.3e} angles; a figure draws at most 10⁶: use a larger --step",
+                (to - from) / step + 1.0
             )));
         }
         Ok(())

@@ -104,6 +104,23 @@ pub enum LogError {
         /// The header's names.
         found: String,
     },
+    /// The file has no header line at all.
+    #[error(
+        "`{0}` is empty: a log starts with a header line naming its columns (t,m_dist,m_driver,theta,omega as `driver-arm rig` writes)"
+    )]
+    Empty(String),
+    /// The excitation torque is the same at every sample: nothing to identify from.
+    #[error(
+        "`{source_name}`: the excitation torque (column `{column}`) is {value} N·m at every sample, so there is no excitation to identify the arm from; is --torque the motor's excitation column?"
+    )]
+    NoExcitation {
+        /// The file.
+        source_name: String,
+        /// The torque column.
+        column: String,
+        /// Its one value.
+        value: f64,
+    },
     /// Neither an angle nor a velocity column was asked for.
     #[error("`{0}`: the identification needs the wheel angle or its angular velocity; name at least one column")]
     NoResponse(String),
@@ -188,6 +205,13 @@ pub fn read(path: &Path, columns: &Columns) -> Result<Log, LogError> {
     parse(&source_name, &text, columns)
 }
 
+/// A cell or a name as an error shows it: at most 40 characters, `…` where
+/// it is cut (a 40 MB cell is not echoed whole).
+fn shown(text: &str) -> String {
+    const MOST: usize = 40;
+    if text.chars().count() <= MOST { text.to_owned() } else { text.chars().take(MOST).collect::<String>() + "…" }
+}
+
 /// Parses the text of a log named `source_name`.
 pub fn parse(source_name: &str, text: &str, columns: &Columns) -> Result<Log, LogError> {
     if columns.angle.is_none() && columns.velocity.is_none() {
@@ -195,11 +219,14 @@ pub fn parse(source_name: &str, text: &str, columns: &Columns) -> Result<Log, Lo
     }
     let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
     let header = reader.headers().map_err(|e| csv_error(source_name, &e))?.clone();
-    let found = header.iter().collect::<Vec<_>>().join(", ");
+    if header.iter().all(str::is_empty) {
+        return Err(LogError::Empty(source_name.into()));
+    }
+    let found = header.iter().map(shown).collect::<Vec<_>>().join(", ");
     let index = |name: &str, what: &'static str, option: &'static str| -> Result<usize, LogError> {
         header.iter().position(|h| h == name).ok_or_else(|| LogError::MissingColumn {
             source_name: source_name.into(),
-            column: name.into(),
+            column: shown(name),
             what,
             option,
             found: found.clone(),
@@ -220,8 +247,8 @@ pub fn parse(source_name: &str, text: &str, columns: &Columns) -> Result<Log, Lo
             let v: f64 = text.parse().map_err(|_| LogError::BadNumber {
                 source_name: source_name.into(),
                 line,
-                column: column.clone(),
-                text: text.into(),
+                column: shown(&column),
+                text: shown(text),
             })?;
             if v.is_finite() { Ok(v) } else { Err(LogError::NonFinite { source_name: source_name.into(), line, column, value: v }) }
         };
@@ -254,6 +281,9 @@ pub fn parse(source_name: &str, text: &str, columns: &Columns) -> Result<Log, Lo
     }
     let n = time.len();
     let dt = (time[n - 1].0 - time[0].0) / (n - 1) as f64;
+    if torque.iter().all(|&m| m == torque[0]) {
+        return Err(LogError::NoExcitation { source_name: source_name.into(), column: shown(&columns.torque), value: torque[0] });
+    }
     Ok(Log { source: source_name.into(), t0: time[0].0, dt, torque, angle: a_col.map(|_| angle), velocity: w_col.map(|_| velocity) })
 }
 
@@ -321,6 +351,9 @@ mod tests {
         assert!(matches!(parse("a.csv", &log(&["0,0,0,0,0"]), &cols), Err(LogError::NoResponse(_))));
         // The angle alone is enough.
         let cols = Columns { velocity: None, ..Columns::default() };
-        assert!(parse("a.csv", &log(&["0,0,0,0,0", "0.001,0,0,0,0"]), &cols).unwrap().velocity.is_none());
+        assert!(parse("a.csv", &log(&["0,0,0,0,0", "0.001,1,0,0,0"]), &cols).unwrap().velocity.is_none());
+        // A torque that never changes excites nothing.
+        let e = parse("a.csv", &log(&["0,2,0,0,0", "0.001,2,0,0,0"]), &Columns::default()).unwrap_err();
+        assert!(matches!(&e, LogError::NoExcitation { value, .. } if *value == 2.0), "{e}");
     }
 }
