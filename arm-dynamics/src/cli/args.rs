@@ -365,7 +365,12 @@ impl ModelArgs {
     pub fn new_joints(&self) -> Result<NewJoints, Error> {
         for (option, values) in [("--wrist-stiffness", &self.wrist_stiffness), ("--girdle-stiffness", &self.girdle_stiffness)] {
             if values.len() != 2 {
-                return Err(Error::Value(format!("{option} takes two values separated by a comma, like 5,10; got {}", values.len())));
+                let got: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+                return Err(Error::Value(format!(
+                    "{option} takes two values separated by a comma, like 5,10; got {} (`{}`)",
+                    values.len(),
+                    got.join(",")
+                )));
             }
         }
         // The defaults shown, "5,10" and "20,20", are WRIST_STIFFNESS and GIRDLE_STIFFNESS (a test checks it).

@@ -229,12 +229,12 @@ pub enum RigError {
     },
 }
 
-/// "the simulation failed at t = …" for a failure in the run, "the simulation
+/// "the simulation failed: at t = …" for a failure in the run, "the simulation
 /// cannot start: …" for options it refuses.
 fn simulation_failed(e: &DynamicsError) -> String {
     match e {
         DynamicsError::Options(why) => format!("the simulation cannot start: {why}"),
-        other => format!("the simulation failed {other}"),
+        other => format!("the simulation failed: {other}"),
     }
 }
 
@@ -526,6 +526,17 @@ mod tests {
     /// what the per-joint code printed before the matrices (`driver-arm
     /// stiffness` at 25fadd1, shoulders (−20°, 20°), SWA 45°, both the
     /// default rig and `--preload profile --stiffness 40,5,25 --damping 2,0.1,1`).
+    /// An arm without restoring stiffness at the wheel (c_arm ≤ 0) is a
+    /// named failure, not a table row with a NaN eigenfrequency.
+    #[test]
+    fn an_unstable_arm_has_no_eigenfrequency() {
+        let adm = Rig::default().admittance(&arm()).unwrap();
+        assert!(adm.c_arm > 0.0 && adm.stable().is_ok(), "{adm:?}");
+        let soft = Admittance { c_arm: -0.5, f_n: f64::NAN, ..adm };
+        let e = soft.stable().unwrap_err().to_string();
+        assert!(e.contains("the arm is not stable at the wheel") && e.contains("c_arm = -0.5"), "{e}");
+    }
+
     #[test]
     fn a_diagonal_matrix_gives_the_per_joint_admittance_bit_for_bit() {
         let arm = arm();

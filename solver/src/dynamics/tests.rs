@@ -161,7 +161,9 @@ fn a_dependent_constraint_is_singular() {
     }
     let mut t = Terms::default();
     Twice.terms(0.0, &[0.0, 0.0], &[0.0, 0.0], &mut t);
-    assert!(matches!(accelerations(0.0, &t), Err(DynamicsError::Singular { .. })));
+    let err = accelerations(0.0, &t).unwrap_err();
+    assert!(matches!(err, DynamicsError::Singular { .. }), "{err}");
+    assert!(err.to_string().contains("the constraint Jacobian lost rank") && err.to_string().contains("a singular posture"), "{err}");
 }
 
 #[test]

@@ -264,10 +264,14 @@ impl Params {
     /// the wrong type are errors that name the file, the line and the key.
     /// The result is validated.
     pub fn from_json(file: &str, text: &str) -> Result<Params, ParamsError> {
+        if text.trim().is_empty() {
+            return Err(ParamsError::Empty { file: file.into() });
+        }
         let mut de = serde_json::Deserializer::from_str(text);
         let entries = Entries::deserialize(&mut de).and_then(|e| de.end().map(|()| e)).map_err(|e| match e.classify() {
             serde_json::error::Category::Data => ParamsError::NotAnObject { file: file.into() },
-            _ => ParamsError::Json { file: file.into(), line: e.line(), column: e.column(), message: e.to_string() },
+            // serde_json counts columns from 1 but says 0 at the start of a line (an end of file there).
+            _ => ParamsError::Json { file: file.into(), line: e.line(), column: e.column().max(1), message: e.to_string() },
         })?;
         let known = || NAMES.iter().chain(&SCALING).copied().collect::<Vec<_>>().join(", ");
         let mut map = Map::new();

@@ -125,6 +125,14 @@ pub enum ParamsError {
         /// The parser's message.
         message: String,
     },
+    /// The file holds nothing but white space.
+    #[error(
+        "{file} is empty: a parameter file is a JSON object of names and values, like {{\"l2\": 0.33}} (`driver-arm params` prints all of them in that form)"
+    )]
+    Empty {
+        /// The file.
+        file: String,
+    },
     /// The file is JSON but not an object of names.
     #[error("{file}: the parameters must be a JSON object of names and values, like {{\"l2\": 0.33, \"alpha1_deg\": -10}}")]
     NotAnObject {
@@ -166,7 +174,9 @@ pub enum ParamsError {
         example: String,
     },
     /// A value outside its range.
-    #[error("{}the parameter `{name}` is {value}: {why}", in_file(file))]
+    // `{value:?}`: the shortest form that reads back, with an exponent when it is
+    // large or small (1e308 rather than 309 digits).
+    #[error("{}the parameter `{name}` is {value:?}: {why}", in_file(file))]
     Invalid {
         /// The file the value came from, if any.
         file: Option<String>,
