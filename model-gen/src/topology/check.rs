@@ -765,39 +765,51 @@ impl<'a> Checker<'a> {
         let index: HashMap<&str, usize> = defs.iter().enumerate().map(|(i, d)| (d.0.as_str(), i)).collect();
         let mut state = vec![0u8; defs.len()]; // 0 new, 1 on the stack, 2 done
         let mut out = Vec::new();
-        fn visit(
-            i: usize,
-            defs: &[(String, Ast, Range<usize>)],
-            index: &HashMap<&str, usize>,
-            state: &mut [u8],
-            out: &mut Vec<usize>,
-            stack: &mut Vec<usize>,
-        ) -> Option<Vec<usize>> {
-            if state[i] == 2 {
+        // The definitions each one uses, by index (names that are no definition left out).
+        let deps: Vec<Vec<usize>> = defs.iter().map(|d| d.1.names().iter().filter_map(|(n, _)| index.get(n).copied()).collect()).collect();
+        // A depth-first walk from `start` that appends each definition to `out`
+        // after those it uses, or returns the first cycle met. Iterative, with
+        // `stack` the path from `start` and `next` the dependency of each to
+        // visit next: a file of a million definitions each using the next is a
+        // path that deep, far beyond any thread's stack if walked by recursion.
+        fn visit(start: usize, deps: &[Vec<usize>], state: &mut [u8], out: &mut Vec<usize>, stack: &mut Vec<usize>) -> Option<Vec<usize>> {
+            if state[start] == 2 {
                 return None;
             }
-            if state[i] == 1 {
-                let from = stack.iter().position(|&k| k == i).unwrap_or(0);
-                return Some(stack[from..].to_vec());
-            }
-            state[i] = 1;
-            stack.push(i);
-            for (n, _) in defs[i].1.names() {
-                if let Some(&j) = index.get(n) {
-                    if let Some(cycle) = visit(j, defs, index, state, out, stack) {
-                        return Some(cycle);
+            state[start] = 1;
+            stack.push(start);
+            let mut next = vec![0usize];
+            while let (Some(&i), Some(k)) = (stack.last(), next.last_mut()) {
+                match deps[i].get(*k) {
+                    Some(&j) => {
+                        *k += 1;
+                        match state[j] {
+                            2 => {}
+                            1 => {
+                                let from = stack.iter().position(|&s| s == j).unwrap_or(0);
+                                return Some(stack[from..].to_vec());
+                            }
+                            _ => {
+                                state[j] = 1;
+                                stack.push(j);
+                                next.push(0);
+                            }
+                        }
+                    }
+                    None => {
+                        stack.pop();
+                        next.pop();
+                        state[i] = 2;
+                        out.push(i);
                     }
                 }
             }
-            stack.pop();
-            state[i] = 2;
-            out.push(i);
             None
         }
         let mut order = Vec::new();
         for i in 0..defs.len() {
             let mut stack = Vec::new();
-            if let Some(cycle) = visit(i, defs, &index, &mut state, &mut order, &mut stack) {
+            if let Some(cycle) = visit(i, &deps, &mut state, &mut order, &mut stack) {
                 let names: Vec<&str> = cycle.iter().map(|&k| defs[k].0.as_str()).collect();
                 self.err(
                     defs[cycle[0]].2.clone(),
@@ -986,4 +998,43 @@ pub(crate) fn suggest(name: &str, known: &[&str], otherwise: &str) -> String {
 fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let d = Diagnostic::new("", source, offset..offset, "");
     (d.line, d.column)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Topology;
+
+    /// A one-body model whose mass is the definition `d0`, with `defs` appended under `[definitions]`.
+    fn model(defs: &str) -> String {
+        format!(
+            "name = \"p\"\ncoordinates = [\"phi\"]\n[parameters]\nl = 1.0\n[[bodies]]\nname = \"bob\"\nparent = \"ground\"\n\
+             rotations = [[\"y\", \"phi\"]]\ncom = [0, 0, \"-l\"]\nmass = \"d0\"\n[definitions]\n{defs}"
+        )
+    }
+
+    /// Found by probing beside the fuzzer (the fuzzer's inputs are too short
+    /// to reach it): 100 000 definitions each using the next, a 1.8 MB file,
+    /// overflowed the stack (SIGABRT) in the recursive ordering of the
+    /// definitions. The walk is iterative now; on a test thread's 2 MB stack
+    /// the recursion of a debug build overflowed already at 20 000.
+    #[test]
+    fn a_deep_chain_of_definitions_is_ordered_without_recursion() {
+        let n = 20_000;
+        let mut defs: String = (0..n - 1).map(|k| format!("d{k} = \"d{}\"\n", k + 1)).collect();
+        defs.push_str(&format!("d{} = \"l\"\n", n - 1));
+        let topo = Topology::parse("p.toml", &model(&defs)).expect("a valid model");
+        // Each definition after the one it uses: the last first, d0 last.
+        assert_eq!(topo.definitions.len(), n);
+        assert_eq!(topo.definitions[0].0, format!("d{}", n - 1));
+        assert_eq!(topo.definitions[n - 1].0, "d0");
+    }
+
+    /// The iterative walk reports a cycle as the recursive one did: from the
+    /// first definition met again, in the order of use.
+    #[test]
+    fn a_cycle_of_definitions_is_named_in_order() {
+        let err = Topology::parse("p.toml", &model("d0 = \"d1\"\nd1 = \"2*d2\"\nd2 = \"d0 + l\"\n")).expect_err("a cycle");
+        let text = err.to_string();
+        assert!(text.contains("the definitions d0 → d1 → d2 refer to each other in a cycle"), "{text}");
+    }
 }
