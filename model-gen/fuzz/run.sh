@@ -9,8 +9,9 @@
 # artifacts/<target>/ (crash-*, timeout-*, oom-*) and counted here. The
 # corpus grows in scratch/<target>/, copied afresh from the checked-in seeds
 # in corpus/<target>/ at each run (scratch/ and artifacts/ are ignored by
-# git). Stable Rust with `-s none` (no sanitizer); the exit status is 1 when
-# any target has a finding.
+# git), with the dictionary <target>.dict of the format's words. Stable
+# Rust with `-s none` (no sanitizer); the exit status is 1 when any target
+# has a finding.
 set -euo pipefail
 cd "$(dirname "$0")"
 seconds="${1:-60}"
@@ -27,7 +28,7 @@ for t in "${targets[@]}"; do
     cargo fuzz run -s none "$t" "scratch/$t" -- \
         -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
         -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-        -artifact_prefix="artifacts/$t/" >"$log" 2>&1 || true
+        -artifact_prefix="artifacts/$t/" -dict="$t.dict" >"$log" 2>&1 || true
     execs=$(grep -oE '^#[0-9]+:' "$log" | tail -1 | tr -d '#:' || true)
     findings=$(find "artifacts/$t" -type f \( -name 'crash-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'leak-*' \) | wc -l)
     printf '%-10s %12s executions in %ss, %d findings\n' "$t" "${execs:-0}" "$seconds" "$findings"
