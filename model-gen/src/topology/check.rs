@@ -207,7 +207,7 @@ impl<'a> Checker<'a> {
         // Definitions: parse, then order by dependency and reject cycles.
         let mut parsed: Vec<(String, Ast, Range<usize>)> = Vec::new();
         for (k, v) in &defs {
-            if let Some(a) = self.formula(v) {
+            if let Some(a) = self.finite_formula(v) {
                 parsed.push((k.get_ref().clone(), a, k.span()));
             }
         }
@@ -300,7 +300,7 @@ impl<'a> Checker<'a> {
                 let mut entries = Vec::with_capacity(6);
                 for p in parts {
                     entries.push(match p {
-                        Some(p) => self.scalar(p, Scope::Constant, ctx, "an inertia")?,
+                        Some(p) => self.finite_scalar(p, Scope::Constant, ctx, "an inertia")?,
                         None => Ast::Num(0.0),
                     });
                 }
@@ -704,6 +704,26 @@ impl<'a> Checker<'a> {
         d
     }
 
+    /// TOML has `nan` and `inf` literals: a vector's, an inertia's or a
+    /// definition's is refused here, where its span is known, rather than by
+    /// the generator's last check of the folded constants, which can name no
+    /// line (and sees `inf · 0` as NaN). A mass and a muscle parameter have
+    /// messages of their own for a number out of range.
+    fn finite_formula(&mut self, f: &Spanned<RawFormula>) -> Option<Ast> {
+        if self.finite_literal(f) { self.formula(f) } else { None }
+    }
+
+    /// False, with the error, for a `nan` or `inf` literal.
+    fn finite_literal(&mut self, f: &Spanned<RawFormula>) -> bool {
+        match f.get_ref() {
+            RawFormula::Float(v) if !v.is_finite() => {
+                self.err(f.span(), format!("this number is not finite: {v}"), Some("write a finite number".into()));
+                false
+            }
+            _ => true,
+        }
+    }
+
     fn formula(&mut self, f: &Spanned<RawFormula>) -> Option<Ast> {
         match f.get_ref() {
             RawFormula::Int(i) => Some(Ast::Num(*i as f64)),
@@ -734,6 +754,11 @@ impl<'a> Checker<'a> {
     }
 
     /// Parses a formula and checks that every name is one `scope` may use.
+    /// [`Checker::scalar`] that refuses a `nan` or `inf` literal (see [`Checker::finite_formula`]).
+    fn finite_scalar(&mut self, f: &Spanned<RawFormula>, scope: Scope, ctx: &Resolve<'_>, what: &str) -> Option<Ast> {
+        if self.finite_literal(f) { self.scalar(f, scope, ctx, what) } else { None }
+    }
+
     fn scalar(&mut self, f: &Spanned<RawFormula>, scope: Scope, ctx: &Resolve<'_>, what: &str) -> Option<Ast> {
         let ast = self.formula(f)?;
         let mut ok = true;
@@ -756,7 +781,7 @@ impl<'a> Checker<'a> {
             );
             return None;
         }
-        let parts: Vec<Option<Ast>> = items.iter().map(|f| self.scalar(f, scope, ctx, what)).collect();
+        let parts: Vec<Option<Ast>> = items.iter().map(|f| self.finite_scalar(f, scope, ctx, what)).collect();
         let parts: Option<Vec<Ast>> = parts.into_iter().collect();
         parts.map(|p| p.try_into().unwrap_or_else(|_| unreachable!("three components")))
     }
@@ -1036,5 +1061,29 @@ mod tests {
         let err = Topology::parse("p.toml", &model("d0 = \"d1\"\nd1 = \"2*d2\"\nd2 = \"d0 + l\"\n")).expect_err("a cycle");
         let text = err.to_string();
         assert!(text.contains("the definitions d0 → d1 → d2 refer to each other in a cycle"), "{text}");
+    }
+
+    /// Found by probing beside the fuzzer: a TOML `nan` or `inf` as a number of
+    /// the file was refused only by the generator's final check, with no line
+    /// or column, and `joint = [inf, 0, 0]` was said to evaluate to NaN.
+    #[test]
+    fn a_literal_nan_or_infinity_is_refused_at_its_place() {
+        for (bad, shown) in [("nan", "NaN"), ("inf", "inf"), ("-inf", "-inf")] {
+            let src = model("d0 = 1.0\n").replace("com = [0, 0, \"-l\"]", &format!("com = [{bad}, 0, \"-l\"]"));
+            let err = Topology::parse("p.toml", &src).expect_err("a non-finite number");
+            let text = err.to_string();
+            assert!(text.contains(&format!("error: this number is not finite: {shown}")), "{text}");
+            assert!(text.contains("p.toml:9:8"), "{text}");
+        }
+        // A joint at infinity is infinite, not NaN; a definition and an inertia the same.
+        for (from, to) in [
+            ("com = [0", "joint = [inf, 0, 0]\ncom = [0"),
+            ("d0 = 1.0", "d0 = inf"),
+            ("mass = \"d0\"", "mass = \"d0\"\ninertia = { xx = 1, yy = inf, zz = 1 }"),
+        ] {
+            let err = Topology::parse("p.toml", &model("d0 = 1.0\n").replace(from, to)).expect_err("a non-finite number");
+            let text = err.to_string();
+            assert!(text.contains("error: this number is not finite: inf\n") && text.contains("--> p.toml:"), "{text}");
+        }
     }
 }
