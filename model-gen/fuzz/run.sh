@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the fuzz targets and runs each for a bounded time (default 60 s),
-# then prints its executions and findings.
+# then prints its executions and findings (exit 2 if one cannot run).
 #
 #   model-gen/fuzz/run.sh [seconds-per-target]
 #
@@ -16,7 +16,6 @@ set -euo pipefail
 cd "$(dirname "$0")"
 seconds="${1:-60}"
 targets=(topology formula)
-cargo fuzz build -s none  >/dev/null 2>build.log || { cat build.log; exit 2; }
 status=0
 for t in "${targets[@]}"; do
     rm -rf "scratch/$t" "artifacts/$t"
@@ -30,6 +29,10 @@ for t in "${targets[@]}"; do
         -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -artifact_prefix="artifacts/$t/" -dict="$t.dict" >"$log" 2>&1 || true
     execs=$(grep -oE '^#[0-9]+:' "$log" | tail -1 | tr -d '#:' || true)
+    # No execution at all: the build (which `cargo fuzz run` does itself, with
+    # the options of a run; a separate `cargo fuzz build` would build twice)
+    # or libFuzzer failed.
+    [ -n "$execs" ] || { tail -n 30 "$log"; exit 2; }
     findings=$(find "artifacts/$t" -type f \( -name 'crash-*' -o -name 'timeout-*' -o -name 'oom-*' -o -name 'leak-*' \) | wc -l)
     printf '%-10s %12s executions in %ss, %d findings\n' "$t" "${execs:-0}" "$seconds" "$findings"
     find "artifacts/$t" -type f | sort | sed 's/^/    /'
