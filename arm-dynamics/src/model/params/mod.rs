@@ -52,6 +52,28 @@ pub const MIN_BODY_MASS: f64 = 30.0;
 /// the heaviest person recorded (635 kg, Jon Brower Minnoch; Guinness World Records).
 pub const MAX_BODY_MASS: f64 = 650.0;
 
+/// The shortest length \[m\] a segment, a centre-of-mass distance or the
+/// shoulder width may have: 1 cm. Every length of the model is tens of
+/// centimetres for any adult (Winter's fractions at the least stature,
+/// [`MIN_STATURE`], give an upper arm of 0.186 m and its centre of mass
+/// 0.081 m from the shoulder), so a value below it is a mistake of units.
+pub const MIN_LENGTH: f64 = 0.01;
+/// The wheel radii \[m\] a parameter file may give: the hands at quarter to
+/// three are 2 r_sw apart, and below 5 cm they would overlap (a hand is about
+/// 0.08 m wide, a project assumption); above 1 m no driver reaches the rim
+/// (the spec's wheel is 0.19 m).
+pub const WHEEL_RADII: (f64, f64) = (0.05, 1.0);
+/// The largest |angle| \[deg\] of the locked shoulders and of θ_max: past a half
+/// turn an angle repeats, and a larger value is a mistake of units.
+pub const MAX_ANGLE_DEG: f64 = 180.0;
+/// The largest g \[m/s²\]: ten times the Earth's 9.81 (a rig in a vehicle
+/// sees far less); above it a mistake of units (cm/s²?) is likelier.
+pub const MAX_GRAVITY: f64 = 98.1;
+/// The largest |M_max| \[N·m\]: the spec's profile is 3 N·m at 60°, and
+/// 1000 N·m is far past what any hands apply to a rim of 0.19 m (5 kN at
+/// each grip); above it a mistake of units is likelier.
+pub const MAX_DRIVER_TORQUE: f64 = 1000.0;
+
 /// The parameters, with the names of spec §2 (angles in degrees). Serialised,
 /// the fields keep their names but `m_max`, which is the spec's `M_max`.
 /// Deserialised, they are read as a [`ParamsFile`] (any subset, the rest
@@ -381,6 +403,9 @@ impl Params {
             }
         }
         for (name, v) in self.lengths() {
+            if v < MIN_LENGTH {
+                return invalid(name, v, &format!("no part of an arm is shorter than {MIN_LENGTH} m (1 cm); is it in metres?"));
+            }
             if v > MAX_STATURE {
                 return invalid(
                     name,
@@ -405,8 +430,30 @@ impl Params {
                 );
             }
         }
-        if self.r_sw <= 0.0 {
-            return invalid("r_sw", self.r_sw, "the wheel radius must be positive (in metres; the spec's wheel is 0.19)");
+        if !(WHEEL_RADII.0..=WHEEL_RADII.1).contains(&self.r_sw) {
+            return invalid(
+                "r_sw",
+                self.r_sw,
+                &format!(
+                    "the wheel radius must be between {} and {} m (the hands are 2 r_sw apart; the spec's wheel is 0.19)",
+                    WHEEL_RADII.0, WHEEL_RADII.1
+                ),
+            );
+        }
+        for (name, v) in [("alpha1_deg", self.alpha1_deg), ("alpha4_deg", self.alpha4_deg), ("theta_max_deg", self.theta_max_deg)] {
+            if v.abs() > MAX_ANGLE_DEG {
+                return invalid(name, v, &format!("an angle in degrees of at most ±{MAX_ANGLE_DEG}: is it in degrees?"));
+            }
+        }
+        if self.g > MAX_GRAVITY {
+            return invalid("g", self.g, &format!("g is in m/s² (9.81 on Earth), at most {MAX_GRAVITY}"));
+        }
+        if self.m_max.abs() > MAX_DRIVER_TORQUE {
+            return invalid(
+                "M_max",
+                self.m_max,
+                &format!("no driver applies more than {MAX_DRIVER_TORQUE} N·m to a wheel (the spec's profile is 3 at 60°): is it in N·m?"),
+            );
         }
         if self.n_sw[1] != 0.0 {
             return invalid(
