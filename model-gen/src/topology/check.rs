@@ -753,12 +753,12 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Parses a formula and checks that every name is one `scope` may use.
     /// [`Checker::scalar`] that refuses a `nan` or `inf` literal (see [`Checker::finite_formula`]).
     fn finite_scalar(&mut self, f: &Spanned<RawFormula>, scope: Scope, ctx: &Resolve<'_>, what: &str) -> Option<Ast> {
         if self.finite_literal(f) { self.scalar(f, scope, ctx, what) } else { None }
     }
 
+    /// Parses a formula and checks that every name is one `scope` may use.
     fn scalar(&mut self, f: &Spanned<RawFormula>, scope: Scope, ctx: &Resolve<'_>, what: &str) -> Option<Ast> {
         let ast = self.formula(f)?;
         let mut ok = true;
