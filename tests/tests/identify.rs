@@ -4,7 +4,7 @@
 use arm_dynamics::experiments::rig::{self, Excitation, Rig, RigSample};
 use arm_dynamics::experiments::variant_rig::{RigRun, VariantSample};
 use arm_dynamics::experiments::variants::{NewJoints, Variant};
-use arm_dynamics::identify::fit::{FitOptions, fit};
+use arm_dynamics::identify::fit::{self, FitOptions, fit};
 use arm_dynamics::identify::log::{self, Columns, Log};
 use arm_dynamics::identify::welch::{Frf, WelchOptions};
 use arm_dynamics::identify::{self, Identification};
@@ -252,4 +252,127 @@ fn the_angle_response_is_h_adm_over_j_omega() {
     // (measured: 0.74 % worst over 1–15 Hz).
     assert!(worst < 0.02, "H_θ jω against H_adm: worst relative gain or phase (rad) error {worst}");
     assert!(id.frf_csv().lines().next().unwrap().ends_with(",used,angle_gain_db,angle_phase_deg,angle_coherence"));
+}
+
+/// A standard normal number (Box–Muller; `rand` 0.9 without `rand_distr`).
+fn normal(rng: &mut rand::rngs::SmallRng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The excitation of a simulated log: the rig's sweep or white noise of the same RMS.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Drive {
+    Sweep,
+    Noise,
+}
+
+/// The noise of a simulated log: white Gaussian measurement noise on θ and ω of `measurement` times
+/// each signal's noise-free RMS, and an unlogged white torque on the wheel of `process` times
+/// the logged torque's RMS.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Noise {
+    measurement: f64,
+    process: f64,
+}
+
+/// A 20 s, 1 kHz log of J_tot θ̈ + b_tot θ̇ + c θ = M(t) + w(t), simulated exactly: the torque
+/// (logged M and unlogged w) is the straight line between its samples (first-order hold), and
+/// over a step the state moves by the exact exponential of the augmented system
+/// d/dt (θ, ω, u, u̇) = (ω, (u − b ω − c θ)/J, u̇, 0), so the samples are those of the continuous
+/// arm to rounding. The truth the fit should find is then exact up to the hold's effect on the
+/// sampled transfer function, a gain of sinc²(ω h/2) (1 − 1.3·10⁻³ at 20 Hz).
+fn exact_log(p: [f64; 3], drive: Drive, noise: Noise, seed: u64) -> Log {
+    use nalgebra::{Matrix4, Vector2, Vector4};
+    let opts = FitOptions::default();
+    let (j, b, c) = (p[0] + opts.j_str, p[1] + opts.b_str, p[2]);
+    let h = 1e-3;
+    let n = 20_001;
+    let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
+    let torque: Vec<f64> = match drive {
+        Drive::Sweep => (0..n).map(|k| Excitation::THESIS.at(k as f64 * h)).collect(),
+        // The sweep's RMS is 1/√2 N·m.
+        Drive::Noise => (0..n).map(|_| normal(&mut rng) / 2f64.sqrt()).collect(),
+    };
+    let w: Vec<f64> = (0..n).map(|_| noise.process * normal(&mut rng) / 2f64.sqrt()).collect();
+    #[rustfmt::skip]
+    let m = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -c / j, -b / j, 1.0 / j, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        0.0, 0.0, 0.0, 0.0,
+    );
+    let e = (m * h).exp();
+    let mut z = Vector2::new(0.0, 0.0);
+    let (mut angle, mut velocity) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for k in 0..n {
+        angle.push(z[0]);
+        velocity.push(z[1]);
+        if k + 1 < n {
+            let (u0, u1) = (torque[k] + w[k], torque[k + 1] + w[k + 1]);
+            let next = e * Vector4::new(z[0], z[1], u0, (u1 - u0) / h);
+            z = Vector2::new(next[0], next[1]);
+        }
+    }
+    let rms = |s: &[f64]| (s.iter().map(|v| v * v).sum::<f64>() / s.len() as f64).sqrt();
+    let (ra, rv) = (rms(&angle), rms(&velocity));
+    for a in &mut angle {
+        *a += noise.measurement * ra * normal(&mut rng);
+    }
+    for v in &mut velocity {
+        *v += noise.measurement * rv * normal(&mut rng);
+    }
+    Log { source: format!("exact_{seed}.csv"), t0: 0.0, dt: h, torque, angle: Some(angle), velocity: Some(velocity) }
+}
+
+/// The truth (J_arm, b_arm, c_arm, f_n) of `p`.
+fn truth(p: [f64; 3]) -> [f64; 4] {
+    let j_str = FitOptions::default().j_str;
+    [p[0], p[1], p[2], (p[2] / (p[0] + j_str)).sqrt() / std::f64::consts::TAU]
+}
+
+/// How often, over `seeds`, each 95 % interval held the truth: (the reported intervals, the old
+/// ±1.96 σ of independent residuals), per J_arm, b_arm, c_arm, f_n; and the median of
+/// |error|/σ for both.
+fn coverage(p: [f64; 3], drive: Drive, noise: Noise, seeds: std::ops::Range<u64>) -> ([usize; 4], [usize; 4], [f64; 4], [f64; 4]) {
+    let want = truth(p);
+    let (mut new, mut old) = ([0; 4], [0; 4]);
+    let (mut z_new, mut z_old): (Vec<[f64; 4]>, Vec<[f64; 4]>) = (Vec::new(), Vec::new());
+    for seed in seeds {
+        let f = identify::identify(&exact_log(p, drive, noise, seed), &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
+        let got = [f.j_arm, f.b_arm, f.c_arm, f.f_n];
+        let ci = f.ci95();
+        let sig_old = [f.sigma_iid[0], f.sigma_iid[1], f.sigma_iid[2], f.sigma_f_n_iid];
+        let sig_new = [f.sigma[0], f.sigma[1], f.sigma[2], f.sigma_f_n];
+        let mut zn = [0.0; 4];
+        let mut zo = [0.0; 4];
+        for k in 0..4 {
+            new[k] += usize::from(ci[k].0 <= want[k] && want[k] <= ci[k].1);
+            old[k] += usize::from((got[k] - want[k]).abs() <= fit::Z95 * sig_old[k]);
+            zn[k] = (got[k] - want[k]).abs() / sig_new[k];
+            zo[k] = (got[k] - want[k]).abs() / sig_old[k];
+        }
+        z_new.push(zn);
+        z_old.push(zo);
+    }
+    let median = |z: &mut Vec<[f64; 4]>| -> [f64; 4] {
+        std::array::from_fn(|k| {
+            let mut v: Vec<f64> = z.iter().map(|r| r[k]).collect();
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        })
+    };
+    (new, old, median(&mut z_new), median(&mut z_old))
+}
+
+#[test]
+fn coverage_experiment() {
+    for drive in [Drive::Sweep, Drive::Noise] {
+        for noise in [Noise { measurement: 0.02, process: 0.0 }, Noise { measurement: 0.02, process: 0.05 }] {
+            let t = std::time::Instant::now();
+            let r = coverage([0.076, 0.285, 7.26], drive, noise, 0..40);
+            eprintln!("{drive:?} {noise:?}: new {:?} old {:?} median z new {:.2?} old {:.2?} in {:.1?}", r.0, r.1, r.2, r.3, t.elapsed());
+        }
+    }
 }

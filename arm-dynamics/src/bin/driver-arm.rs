@@ -143,7 +143,8 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Frf { logs, frf, out } => {
             let (columns, welch, fit) = (frf.columns(), frf.welch(), frf.fit()?);
             let logs = logs.iter().map(|p| log::read(p, &columns)).collect::<Result<Vec<_>, _>>()?;
-            let (results, written) = bode::write_identification(&logs, &welch, &fit, &out)?;
+            let (results, written) = bode::write_identification(&logs, &welch, &fit, frf.pooled, &out)?;
+            eprint!("{}", report::frf_warnings(&results));
             Target::Stdout.text(&report::fits(&results, &written))
         }
         Command::Stiffness { range, rig: rig_args, model, joints, muscles, params, out } => {

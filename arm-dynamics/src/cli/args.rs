@@ -692,6 +692,9 @@ pub struct FrfArgs {
     /// The band the fit may use [Hz], LO,HI.
     #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true, default_value = "0.5,20")]
     pub band: Vec<f64>,
+    /// Also fit all the logs together (they must be of one setting): their spectra averaged, written as `pooled_*` and the row `pooled` of fits.csv.
+    #[arg(long)]
+    pub pooled: bool,
     /// The rig's wheel inertia J_str [kg·m²] (default: the simulated rig's, the thesis's).
     #[arg(long, default_value_t = J_STR)]
     pub j_str: f64,

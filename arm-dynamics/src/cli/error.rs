@@ -177,7 +177,7 @@ fn identify(e: &IdentifyError) -> Kind {
         IdentifyError::Log(_) => Kind::Input,
         // A log shorter than a segment: the file or --segment is wrong.
         IdentifyError::Welch { error: WelchError::TooShort { .. } | WelchError::Options(_), .. } => Kind::Input,
-        IdentifyError::Fit { error: FitError::Options(_), .. } => Kind::Input,
+        IdentifyError::Fit { error: FitError::Options(_), .. } | IdentifyError::Band { .. } | IdentifyError::Pool { .. } => Kind::Input,
         IdentifyError::Fit { error: FitError::TooFewPoints { .. } | FitError::NotConverged(_), .. } => Kind::Computation,
         IdentifyError::Write { .. } => Kind::Output,
     }

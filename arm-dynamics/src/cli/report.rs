@@ -160,7 +160,20 @@ pub fn fits(results: &[Identification], written: &[PathBuf]) -> String {
             f.rms_phase_deg
         );
     }
+    if let Some(f) = results.first().map(|id| &id.fit) {
+        let _ = writeln!(
+            s,
+            "± one standard uncertainty ({}); the 95 % intervals (± {:.2} σ) are in each _fit.json and in fits.csv",
+            f.method.name(),
+            crate::identify::fit::Z95
+        );
+    }
     s + &files(written)
+}
+
+/// What the identification warns of, one a line, for standard error.
+pub fn frf_warnings(results: &[Identification]) -> String {
+    results.iter().flat_map(|id| &id.warnings).map(|w| format!("{w}\n")).collect()
 }
 
 #[cfg(test)]

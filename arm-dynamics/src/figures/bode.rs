@@ -104,21 +104,25 @@ pub fn f_max(options: &FitOptions) -> f64 {
 }
 
 /// What the `frf` command writes: [`identify::write_tables`] (per log `<stem>_frf.csv` and
-/// `<stem>_fit.json`, with several logs `fits.csv`), and the Bode plots of what it identified:
-/// per log `<stem>_bode.png`/`.svg`, with several logs `bode_all.png`/`.svg` (the logs in order
-/// of SWA). Returns the identifications and the files, each log's tables followed by its plot.
+/// `<stem>_fit.json`, with `pooled` those of the pooled fit, with several logs `fits.csv`), and
+/// the Bode plots of what it identified: per log `<stem>_bode.png`/`.svg`, for the pooled fit
+/// `pooled_bode.png`/`.svg`, with several logs `bode_all.png`/`.svg` (the logs in order of SWA).
+/// Returns the identifications (the pooled fit last) and the files, each log's tables followed
+/// by its plot.
 pub fn write_identification(
     logs: &[Log],
     welch: &WelchOptions,
     options: &FitOptions,
+    pooled: bool,
     dir: &Path,
 ) -> Result<(Vec<Identification>, Vec<PathBuf>), IdentifyError> {
-    let tables = identify::write_tables(logs, welch, options, dir)?;
+    let tables = identify::write_tables(logs, welch, options, pooled, dir)?;
     let write_err = |path: &Path, e: &PlotError| IdentifyError::Write { path: path.display().to_string(), error: e.to_string() };
     let f_max = f_max(options);
-    let mut files = Vec::with_capacity(tables.files.len() + 2 * logs.len() + 2);
+    let mut files = Vec::with_capacity(tables.files.len() + 2 * logs.len() + 4);
     let mut tables_files = tables.files.into_iter();
-    for (id, stem) in tables.results.iter().zip(&tables.stems) {
+    let each = tables.results.iter().zip(tables.stems.iter().cloned()).chain(tables.pooled.iter().map(|p| (p, identify::POOLED.to_owned())));
+    for (id, stem) in each {
         files.extend(tables_files.by_ref().take(2));
         let label = id.swa_deg.map_or_else(|| stem.clone(), |a| format!("SWA {a:.0}°"));
         let plot_stem = dir.join(format!("{stem}_bode"));
@@ -140,7 +144,9 @@ pub fn write_identification(
         let stem = dir.join("bode_all");
         files.extend(draw(&stem, "Arm admittance H_adm against SWA", &series).map_err(|e| write_err(&stem, &e))?);
     }
-    Ok((tables.results, files))
+    let mut results = tables.results;
+    results.extend(tables.pooled);
+    Ok((results, files))
 }
 
 /// `v` to two significant digits, for the band in the legend ("0.49", "7.8", "12").

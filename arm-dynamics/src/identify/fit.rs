@@ -17,11 +17,19 @@
 //! crate, MINPACK's algorithm) from a start read off the data: c from the
 //! lowest band frequency's angle gain, J_tot from the gain's peak frequency,
 //! b_tot from the peak. The Jacobian is analytic, ∂r/∂p = −(∂D/∂p)/D with
-//! D = c − J_tot ω² + j b_tot ω. The uncertainty of each parameter is the
-//! square root of the diagonal of s² (JᵀJ)⁻¹ at the optimum, s² the residual
-//! variance: a local, first-order figure that assumes independent residuals
-//! (neighbouring Welch bins are correlated through the window, so read it as
-//! the scale of the uncertainty, not a confidence interval).
+//! D = c − J_tot ω² + j b_tot ω.
+//!
+//! The uncertainty [`fit`] itself can give, from the residuals alone, is the
+//! textbook s² (JᵀJ)⁻¹ at the optimum (s² the residual variance): it assumes
+//! independent residuals, which neighbouring Welch bins of overlapping
+//! Hann-windowed segments are not (adjacent bins of one Hann-windowed segment
+//! correlate by 2/3, and a chirp excites each bin in only one or two of the
+//! overlapping segments). On simulated logs of known truth its 95 % interval
+//! covered the truth far less often than 95 % (`tests/tests/identify.rs`,
+//! the README's identification section), so it is kept as [`Fit::sigma_iid`]
+//! only. The uncertainty a log reports is the one [`super::uncertainty`]
+//! propagates from the log's noise through the Welch estimator and this fit
+//! ([`Fit::with_covariance`]); [`Fit::sensitivity`] is the fit's part of it.
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{Dyn, OMatrix, OVector, Owned, U3, Vector3};
@@ -64,15 +72,25 @@ pub struct Fit {
     pub b_arm: f64,
     /// c_arm [N·m/rad].
     pub c_arm: f64,
-    /// One standard uncertainty of (J_arm, b_arm, c_arm), from the Jacobian at the optimum.
+    /// One standard uncertainty of (J_arm, b_arm, c_arm): the square roots of the diagonal of
+    /// [`Fit::cov`], by [`Fit::method`].
     pub sigma: [f64; 3],
+    /// The covariance of (J_arm, b_arm, c_arm) that `sigma` and the 95 % intervals are read from.
+    pub cov: [[f64; 3]; 3],
+    /// How `cov` was obtained.
+    pub method: SigmaMethod,
+    /// s² (JᵀJ)⁻¹ at the optimum, s² the residual variance: the uncertainty if the residuals
+    /// were independent (they are not; kept for comparison, see the module's documentation).
+    pub sigma_iid: [f64; 3],
+    /// The uncertainty of f_n from the same independent-residual covariance.
+    pub sigma_f_n_iid: f64,
     /// The rig's J_str and b_str used.
     pub j_str: f64,
     /// b_str.
     pub b_str: f64,
     /// The undamped eigenfrequency √(c_arm / J_tot) / 2π \[Hz\].
     pub f_n: f64,
-    /// Its uncertainty (first order, from the covariance of c_arm and J_arm).
+    /// Its uncertainty (first order, from [`Fit::cov`] of c_arm and J_arm).
     pub sigma_f_n: f64,
     /// The damping ratio b_tot / (2 √(c_arm J_tot)).
     pub zeta: f64,
@@ -86,6 +104,94 @@ pub struct Fit {
     pub band_used: (f64, f64),
     /// Evaluations of the residuals by the minimiser.
     pub evaluations: usize,
+}
+
+/// Where a fit's covariance came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SigmaMethod {
+    /// s² (JᵀJ)⁻¹, independent residuals assumed (all [`fit`] alone can give).
+    IndependentResiduals,
+    /// The log's noise propagated through the Welch estimator and the fit ([`super::uncertainty`]).
+    WelchPropagated,
+}
+
+impl SigmaMethod {
+    /// The name written into the tables (`sigma_method`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SigmaMethod::IndependentResiduals => "independent-residuals",
+            SigmaMethod::WelchPropagated => "welch-propagated",
+        }
+    }
+}
+
+/// The two-sided 95 % quantile of the standard normal distribution.
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+impl Fit {
+    /// The variance of f_n = √(c_arm/J_tot)/2π from a covariance of (J_arm, b_arm, c_arm), to
+    /// first order: ∂f/∂J = −f/(2 J_tot), ∂f/∂c = f/(2 c_arm).
+    fn f_n_variance(&self, cov: &[[f64; 3]; 3]) -> f64 {
+        let g = [-self.f_n / (2.0 * (self.j_arm + self.j_str)), 0.0, self.f_n / (2.0 * self.c_arm)];
+        let mut v = 0.0;
+        for (ga, row) in g.iter().zip(cov) {
+            for (gb, c) in g.iter().zip(row) {
+                v += ga * c * gb;
+            }
+        }
+        v
+    }
+
+    /// The fit with `cov` as its covariance: `sigma`, `sigma_f_n` and the intervals follow it.
+    pub fn with_covariance(mut self, cov: [[f64; 3]; 3], method: SigmaMethod) -> Fit {
+        self.sigma = [cov[0][0].sqrt(), cov[1][1].sqrt(), cov[2][2].sqrt()];
+        self.sigma_f_n = self.f_n_variance(&cov).sqrt();
+        self.cov = cov;
+        self.method = method;
+        self
+    }
+
+    /// The 95 % intervals (lo, hi) of J_arm, b_arm, c_arm and f_n: the estimate ± [`Z95`] σ.
+    /// The estimator is, to first order in the noise, a linear function of Gaussian-distributed
+    /// segment spectra (a sum over many segments and samples: the central limit theorem), so the
+    /// normal quantile is the one that applies; the coverage is checked, not assumed
+    /// (`tests/tests/identify.rs`).
+    pub fn ci95(&self) -> [(f64, f64); 4] {
+        let at = |v: f64, s: f64| (v - Z95 * s, v + Z95 * s);
+        [
+            at(self.j_arm, self.sigma[0]),
+            at(self.b_arm, self.sigma[1]),
+            at(self.c_arm, self.sigma[2]),
+            at(self.f_n, self.sigma_f_n),
+        ]
+    }
+
+    /// The first-order sensitivity of (J_arm, b_arm, c_arm) to the complex log residuals at
+    /// `freq` \[Hz\] (the frequencies the fit used, in its order): with r the residuals as
+    /// (Re r₀, Im r₀, Re r₁, …) and 𝐉 = ∂r/∂p at the optimum, a change δr of the data moves the
+    /// optimum by δp = −(𝐉ᵀ𝐉)⁻¹𝐉ᵀ δr (Gauss–Newton linearisation at the minimum; Seber & Wild,
+    /// *Nonlinear Regression*, 1989, §2.1). Returned per frequency i as three complex numbers
+    /// a_qi = A_q,2i + j A_q,2i+1 with A = (𝐉ᵀ𝐉)⁻¹𝐉ᵀ, so that δp_q = −Re Σ_i conj(a_qi) δr_i.
+    /// `None` if 𝐉ᵀ𝐉 is singular.
+    pub fn sensitivity(&self, freq: &[f64]) -> Option<Vec<[Complex64; 3]>> {
+        let p = Vector3::new(self.j_arm, self.b_arm, self.c_arm);
+        let problem = Problem { freq, h: &[], j_str: self.j_str, b_str: self.b_str, p };
+        let jac = problem.jacobian()?;
+        let a = (jac.transpose() * &jac).try_inverse()? * jac.transpose();
+        Some((0..freq.len()).map(|i| std::array::from_fn(|q| Complex64::new(a[(q, 2 * i)], a[(q, 2 * i + 1)]))).collect())
+    }
+}
+
+/// The indices of the frequencies of `frf` the fit uses: in the band, with at least the
+/// coherence threshold, and a finite, non-zero response.
+pub fn used(frf: &Frf, opts: &FitOptions) -> Vec<usize> {
+    let (lo, hi) = opts.band;
+    (0..frf.freq.len())
+        .filter(|&i| {
+            let f = frf.freq[i];
+            f >= lo && f <= hi && frf.coherence[i] >= opts.coherence && frf.h[i].norm() > 0.0 && frf.h[i].is_finite()
+        })
+        .collect()
 }
 
 /// Why no fit could be made.
@@ -194,14 +300,9 @@ pub fn fit(frf: &Frf, opts: &FitOptions) -> Result<Fit, FitError> {
     if !(opts.j_str.is_finite() && opts.j_str >= 0.0 && opts.b_str.is_finite() && opts.b_str >= 0.0) {
         return Err(FitError::Options(format!("J_str = {} and b_str = {} must be finite and ≥ 0", opts.j_str, opts.b_str)));
     }
-    let (mut freq, mut h) = (Vec::new(), Vec::new());
-    for i in 0..frf.freq.len() {
-        let f = frf.freq[i];
-        if f >= lo && f <= hi && frf.coherence[i] >= opts.coherence && frf.h[i].norm() > 0.0 && frf.h[i].is_finite() {
-            freq.push(f);
-            h.push(frf.h[i]);
-        }
-    }
+    let keep = used(frf, opts);
+    let freq: Vec<f64> = keep.iter().map(|&i| frf.freq[i]).collect();
+    let h: Vec<Complex64> = keep.iter().map(|&i| frf.h[i]).collect();
     if freq.len() < 6 {
         return Err(FitError::TooFewPoints { points: freq.len(), lo, hi, threshold: opts.coherence });
     }
@@ -221,38 +322,33 @@ pub fn fit(frf: &Frf, opts: &FitOptions) -> Result<Fit, FitError> {
     let s2 = (sum_gain + sum_phase) / (m - 3) as f64;
     let jac = problem.jacobian().unwrap_or_else(|| unreachable!("the Jacobian is always computed"));
     let cov = (jac.transpose() * &jac).try_inverse().map(|c| c * s2);
-    let sigma = cov.map_or([f64::NAN; 3], |c| [c[(0, 0)].sqrt(), c[(1, 1)].sqrt(), c[(2, 2)].sqrt()]);
+    let cov: [[f64; 3]; 3] = cov.map_or([[f64::NAN; 3]; 3], |c| std::array::from_fn(|a| std::array::from_fn(|b| c[(a, b)])));
     let (j_arm, b_arm, c_arm) = (p[0], p[1], p[2]);
     let j_tot = j_arm + opts.j_str;
     let f_n = (c_arm / j_tot).sqrt() / std::f64::consts::TAU;
-    // f_n = √(c/J)/2π: ∂f/∂c = f/(2c), ∂f/∂J = −f/(2J).
-    let sigma_f_n = cov.map_or(f64::NAN, |c| {
-        let g = [-f_n / (2.0 * j_tot), 0.0, f_n / (2.0 * c_arm)];
-        let mut v = 0.0;
-        for a in 0..3 {
-            for b in 0..3 {
-                v += g[a] * c[(a, b)] * g[b];
-            }
-        }
-        v.sqrt()
-    });
     let n = freq.len() as f64;
-    Ok(Fit {
+    let fit = Fit {
         j_arm,
         b_arm,
         c_arm,
-        sigma,
+        sigma: [f64::NAN; 3],
+        cov,
+        method: SigmaMethod::IndependentResiduals,
+        sigma_iid: [f64::NAN; 3],
+        sigma_f_n_iid: f64::NAN,
         j_str: opts.j_str,
         b_str: opts.b_str,
         f_n,
-        sigma_f_n,
+        sigma_f_n: f64::NAN,
         zeta: (b_arm + opts.b_str) / (2.0 * (c_arm * j_tot).sqrt()),
         rms_gain_db: (sum_gain / n).sqrt() * 20.0 / std::f64::consts::LN_10,
         rms_phase_deg: (sum_phase / n).sqrt().to_degrees(),
         points: freq.len(),
         band_used: (freq[0], freq[freq.len() - 1]),
         evaluations: report.number_of_evaluations,
-    })
+    }
+    .with_covariance(cov, SigmaMethod::IndependentResiduals);
+    Ok(Fit { sigma_iid: fit.sigma, sigma_f_n_iid: fit.sigma_f_n, ..fit })
 }
 
 /// A start read off the data: |H_adm| = ω/|D| peaks at ω_n = √(c/J_tot) with

@@ -103,6 +103,48 @@ impl Spectra {
     }
 }
 
+/// How [`spectra`] cuts a signal: the segments' length, the padding at each end, the step
+/// between segment starts and the number of segments, for `len` samples and `opts`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// Samples per segment, N.
+    pub n: usize,
+    /// Samples added at each end (N/2 with padding, else 0).
+    pub pad: usize,
+    /// The signal's own samples.
+    pub len: usize,
+    /// Samples from one segment's start to the next.
+    pub step: usize,
+    /// Segments.
+    pub segments: usize,
+}
+
+impl Layout {
+    /// The layout of `len` ≥ `opts.segment` samples.
+    pub fn new(len: usize, opts: &WelchOptions) -> Layout {
+        let n = opts.segment;
+        let pad = if opts.pad { n / 2 } else { 0 };
+        let step = ((n as f64 * (1.0 - opts.overlap)).round() as usize).max(1);
+        Layout { n, pad, len, step, segments: (len + 2 * pad - n) / step + 1 }
+    }
+
+    /// `s` extended by [`Layout::pad`] samples of its edge values at both ends.
+    pub fn padded(&self, s: &[f64]) -> Vec<f64> {
+        let (first, last) = (s[0], s[s.len() - 1]);
+        std::iter::repeat_n(first, self.pad).chain(s.iter().copied()).chain(std::iter::repeat_n(last, self.pad)).collect()
+    }
+
+    /// The first sample (in the padded signal) of segment k.
+    pub fn start(&self, k: usize) -> usize {
+        k * self.step
+    }
+}
+
+/// The periodic Hann window of `n` samples, w_i = sin²(π i / n).
+pub fn hann(n: usize) -> Vec<f64> {
+    (0..n).map(|i| (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2)).collect()
+}
+
 /// The averaged spectra of input `x` and `outputs`, all sampled at `fs` \[Hz\].
 pub fn spectra(x: &[f64], outputs: &[&[f64]], fs: f64, opts: &WelchOptions) -> Result<Spectra, WelchError> {
     let n = opts.segment;
@@ -121,23 +163,17 @@ pub fn spectra(x: &[f64], outputs: &[&[f64]], fs: f64, opts: &WelchOptions) -> R
     if x.len() < n {
         return Err(WelchError::TooShort { samples: x.len(), segment: n });
     }
-    let padded = |s: &[f64]| -> Vec<f64> {
-        let half = n / 2;
-        let (first, last) = (s[0], s[s.len() - 1]);
-        std::iter::repeat_n(first, half).chain(s.iter().copied()).chain(std::iter::repeat_n(last, half)).collect()
-    };
+    let layout = Layout::new(x.len(), opts);
     let (x_owned, outputs_owned): (Vec<f64>, Vec<Vec<f64>>);
     let (x, outputs): (&[f64], Vec<&[f64]>) = if opts.pad {
-        x_owned = padded(x);
-        outputs_owned = outputs.iter().map(|y| padded(y)).collect();
+        x_owned = layout.padded(x);
+        outputs_owned = outputs.iter().map(|y| layout.padded(y)).collect();
         (&x_owned, outputs_owned.iter().map(|v| v.as_slice()).collect())
     } else {
         (x, outputs.to_vec())
     };
-    let step = ((n as f64 * (1.0 - opts.overlap)).round() as usize).max(1);
-    let segments = (x.len() - n) / step + 1;
-    // The periodic Hann window, w_i = sin²(π i / n).
-    let window: Vec<f64> = (0..n).map(|i| (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2)).collect();
+    let (step, segments) = (layout.step, layout.segments);
+    let window = hann(n);
     let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
     let mut buffer = fft.make_input_vec();
     let mut xs = fft.make_output_vec();
