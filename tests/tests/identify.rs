@@ -261,13 +261,6 @@ fn normal(rng: &mut rand::rngs::SmallRng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// The excitation of a simulated log: the rig's sweep or white noise of the same RMS.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Drive {
-    Sweep,
-    Noise,
-}
-
 /// The noise of a simulated log: white Gaussian measurement noise on θ and ω of `measurement` times
 /// each signal's noise-free RMS, and an unlogged white torque on the wheel of `process` times
 /// the logged torque's RMS.
@@ -277,24 +270,22 @@ struct Noise {
     process: f64,
 }
 
-/// A 20 s, 1 kHz log of J_tot θ̈ + b_tot θ̇ + c θ = M(t) + w(t), simulated exactly: the torque
+/// A 20 s, 1 kHz log of J_tot θ̈ + b_tot θ̇ + c θ = M(t) + w(t) under the thesis's sweep M,
+/// simulated exactly: the torque
 /// (logged M and unlogged w) is the straight line between its samples (first-order hold), and
 /// over a step the state moves by the exact exponential of the augmented system
 /// d/dt (θ, ω, u, u̇) = (ω, (u − b ω − c θ)/J, u̇, 0), so the samples are those of the continuous
 /// arm to rounding. The truth the fit should find is then exact up to the hold's effect on the
 /// sampled transfer function, a gain of sinc²(ω h/2) (1 − 1.3·10⁻³ at 20 Hz).
-fn exact_log(p: [f64; 3], drive: Drive, noise: Noise, seed: u64) -> Log {
+fn exact_log(p: [f64; 3], noise: Noise, seed: u64) -> Log {
     use nalgebra::{Matrix4, Vector2, Vector4};
     let opts = FitOptions::default();
     let (j, b, c) = (p[0] + opts.j_str, p[1] + opts.b_str, p[2]);
     let h = 1e-3;
     let n = 20_001;
     let mut rng = rand::rngs::SmallRng::seed_from_u64(seed);
-    let torque: Vec<f64> = match drive {
-        Drive::Sweep => (0..n).map(|k| Excitation::THESIS.at(k as f64 * h)).collect(),
-        // The sweep's RMS is 1/√2 N·m.
-        Drive::Noise => (0..n).map(|_| normal(&mut rng) / 2f64.sqrt()).collect(),
-    };
+    let torque: Vec<f64> = (0..n).map(|k| Excitation::THESIS.at(k as f64 * h)).collect();
+    // The sweep's RMS is 1/√2 N·m.
     let w: Vec<f64> = (0..n).map(|_| noise.process * normal(&mut rng) / 2f64.sqrt()).collect();
     #[rustfmt::skip]
     let m = Matrix4::new(
@@ -332,47 +323,147 @@ fn truth(p: [f64; 3]) -> [f64; 4] {
     [p[0], p[1], p[2], (p[2] / (p[0] + j_str)).sqrt() / std::f64::consts::TAU]
 }
 
-/// How often, over `seeds`, each 95 % interval held the truth: (the reported intervals, the old
-/// ±1.96 σ of independent residuals), per J_arm, b_arm, c_arm, f_n; and the median of
-/// |error|/σ for both.
-fn coverage(p: [f64; 3], drive: Drive, noise: Noise, seeds: std::ops::Range<u64>) -> ([usize; 4], [usize; 4], [f64; 4], [f64; 4]) {
+/// How often, over `seeds`, each 95 % interval held the truth, per J_arm, b_arm, c_arm, f_n:
+/// the reported interval (debiased estimate ± 1.96 σ propagated) and the old one (fitted value ±
+/// 1.96 σ of independent residuals); and the median |error|/σ of both (0.674 for a correct σ).
+fn coverage(p: [f64; 3], noise: Noise, seeds: std::ops::Range<u64>) -> ([usize; 4], [usize; 4], [f64; 4], [f64; 4]) {
     let want = truth(p);
     let (mut new, mut old) = ([0; 4], [0; 4]);
     let (mut z_new, mut z_old): (Vec<[f64; 4]>, Vec<[f64; 4]>) = (Vec::new(), Vec::new());
     for seed in seeds {
-        let f = identify::identify(&exact_log(p, drive, noise, seed), &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
-        let got = [f.j_arm, f.b_arm, f.c_arm, f.f_n];
-        let ci = f.ci95();
+        let f = identify::identify(&exact_log(p, noise, seed), &WelchOptions::default(), &FitOptions::default()).unwrap().fit;
+        let (got, deb, ci) = ([f.j_arm, f.b_arm, f.c_arm, f.f_n], f.debiased(), f.ci95());
         let sig_old = [f.sigma_iid[0], f.sigma_iid[1], f.sigma_iid[2], f.sigma_f_n_iid];
         let sig_new = [f.sigma[0], f.sigma[1], f.sigma[2], f.sigma_f_n];
-        let mut zn = [0.0; 4];
-        let mut zo = [0.0; 4];
         for k in 0..4 {
             new[k] += usize::from(ci[k].0 <= want[k] && want[k] <= ci[k].1);
             old[k] += usize::from((got[k] - want[k]).abs() <= fit::Z95 * sig_old[k]);
-            zn[k] = (got[k] - want[k]).abs() / sig_new[k];
-            zo[k] = (got[k] - want[k]).abs() / sig_old[k];
         }
-        z_new.push(zn);
-        z_old.push(zo);
+        z_new.push(std::array::from_fn(|k| (deb[k] - want[k]).abs() / sig_new[k]));
+        z_old.push(std::array::from_fn(|k| (got[k] - want[k]).abs() / sig_old[k]));
     }
-    let median = |z: &mut Vec<[f64; 4]>| -> [f64; 4] {
+    let median = |z: &[[f64; 4]]| -> [f64; 4] {
         std::array::from_fn(|k| {
             let mut v: Vec<f64> = z.iter().map(|r| r[k]).collect();
             v.sort_by(f64::total_cmp);
             v[v.len() / 2]
         })
     };
-    (new, old, median(&mut z_new), median(&mut z_old))
+    (new, old, median(&z_new), median(&z_old))
 }
 
+/// The noise of the coverage runs: 2 % white measurement noise on θ and ω and an unlogged white
+/// torque of 5 % of the sweep's RMS.
+const COVERAGE_NOISE: Noise = Noise { measurement: 0.02, process: 0.05 };
+
+/// The check: on 200 simulated logs of known truth (the model's own arm at 0°, the rig's
+/// sweep, [`COVERAGE_NOISE`], seeds 0–199) the reported 95 % intervals of J_arm, b_arm, c_arm and
+/// f_n hold the truth in about 95 % of them. Accepted: 181–198 of 200 (90.5–99 %), the band
+/// outside which a true 95 % interval falls with probability 0.3 % (binomial: P(X ≤ 180) = 0.27 %,
+/// P(X ≥ 199) = 0.04 % for X ~ B(200, 0.95)), so too wide an interval fails as well as too
+/// narrow a one. The old intervals (fitted value ± 1.96 σ of independent residuals) must fail it.
+/// Measured (README, identification): see the numbers printed.
 #[test]
-fn coverage_experiment() {
-    for drive in [Drive::Sweep, Drive::Noise] {
-        for noise in [Noise { measurement: 0.02, process: 0.0 }, Noise { measurement: 0.02, process: 0.05 }] {
-            let t = std::time::Instant::now();
-            let r = coverage([0.076, 0.285, 7.26], drive, noise, 0..40);
-            eprintln!("{drive:?} {noise:?}: new {:?} old {:?} median z new {:.2?} old {:.2?} in {:.1?}", r.0, r.1, r.2, r.3, t.elapsed());
+#[ignore = "heavy: 200 simulated 20 s logs, each identified with its bias and uncertainty (about 5–9 min in a debug build on 2 shared cores); run with `cargo test -p tests --test identify -- --ignored coverage`"]
+fn coverage_of_the_95_percent_intervals_on_200_seeds() {
+    let start = std::time::Instant::now();
+    let (new, old, z_new, z_old) = coverage([0.076, 0.285, 7.26], COVERAGE_NOISE, 0..200);
+    eprintln!(
+        "200 seeds, J_arm b_arm c_arm f_n: new {new:?} old {old:?}; median |error|/σ new {z_new:.2?} old {z_old:.2?}; {:.0?}",
+        start.elapsed()
+    );
+    for k in 0..4 {
+        assert!((181..=198).contains(&new[k]), "parameter {k}: the 95 % interval held the truth in {} of 200", new[k]);
+        assert!(old[k] < 181, "parameter {k}: the old interval held the truth in {} of 200", old[k]);
+    }
+}
+
+/// A light version of the coverage check that runs with the suite: 12 seeds (200–211). Over 12
+/// seeds a true 95 % interval misses at most twice per parameter with probability 98 %
+/// (binomial), and the median |error|/σ of a right σ is 0.674 (accepted 0.3–1.3 over 12 seeds:
+/// a σ too large or too small by a factor 2 fails); the old σ's median is far outside that.
+#[test]
+fn the_intervals_cover_the_truth_on_a_few_seeds() {
+    let (new, old, z_new, z_old) = coverage([0.076, 0.285, 7.26], COVERAGE_NOISE, 200..212);
+    eprintln!("12 seeds, J_arm b_arm c_arm f_n: new {new:?} old {old:?}; median |error|/σ new {z_new:.2?} old {z_old:.2?}");
+    for k in 0..4 {
+        assert!(new[k] >= 10, "parameter {k}: {} of 12", new[k]);
+        assert!((0.3..1.3).contains(&z_new[k]), "parameter {k}: median |error|/σ {}", z_new[k]);
+    }
+    assert!(z_old[1..].iter().all(|&z| z > 1.5), "the old σ of b, c, f_n: median |error|/σ {z_old:?}");
+}
+
+/// Three logs of one truth (seeds 300…), pooled: the pooled σ is about 1/√3 of the single logs'
+/// (accepted 0.75–1.33 times σ_single/√3 on average) and the pooled intervals still hold the truth
+/// (at least 7 of the 8 parameter-seed cases over two seeds: a true 95 % interval misses more
+/// than once with probability 6 %... 5.7 %; the seeds are fixed, so the test is repeatable).
+#[test]
+fn a_pooled_fit_is_narrower_and_still_covers() {
+    let p = [0.076, 0.285, 7.26];
+    let want = truth(p);
+    let (welch, opts) = (WelchOptions::default(), FitOptions::default());
+    let mut held = 0;
+    for seed in [300, 303] {
+        let logs: Vec<Log> = (0..3).map(|k| exact_log(p, COVERAGE_NOISE, seed + k)).collect();
+        let single: Vec<_> = logs.iter().map(|l| identify::identify(l, &welch, &opts).unwrap().fit).collect();
+        let pooled = identify::identify_pooled(&logs, &welch, &opts).unwrap();
+        assert_eq!((pooled.source.as_str(), pooled.logs), ("pooled", 3));
+        let f = pooled.fit;
+        let sig = |g: &arm_dynamics::identify::fit::Fit| [g.sigma[0], g.sigma[1], g.sigma[2], g.sigma_f_n];
+        let ci = f.ci95();
+        for k in 0..4 {
+            let mean_single = single.iter().map(|g| sig(g)[k]).sum::<f64>() / 3.0;
+            let ratio = sig(&f)[k] * 3f64.sqrt() / mean_single;
+            eprintln!("seed {seed} parameter {k}: pooled σ {:.3e}, single σ {mean_single:.3e}, ratio to 1/√3: {ratio:.3}", sig(&f)[k]);
+            assert!((0.75..1.33).contains(&ratio), "seed {seed} parameter {k}: {ratio}");
+            assert!(single.iter().all(|g| sig(&f)[k] < sig(g)[k]), "seed {seed} parameter {k}: the pooled interval is not narrower");
+            held += usize::from(ci[k].0 <= want[k] && want[k] <= ci[k].1);
         }
     }
+    assert!(held >= 7, "the pooled intervals held the truth in {held} of 8");
+}
+
+/// Logs that cannot be pooled are refused, naming both.
+#[test]
+fn logs_of_different_rates_are_not_pooled() {
+    let a = exact_log([0.076, 0.285, 7.26], COVERAGE_NOISE, 1);
+    let mut b = a.clone();
+    b.source = "other.csv".into();
+    b.dt = 2e-3;
+    let e = identify::identify_pooled(&[a, b], &WelchOptions::default(), &FitOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("exact_1.csv") && e.contains("other.csv") && e.contains("500 Hz"), "{e}");
+}
+
+/// A fit band beyond what the log resolves is an error that names the edge and the limit.
+#[test]
+fn a_band_beyond_the_log_is_an_error_naming_the_limit() {
+    let log = exact_log([0.076, 0.285, 7.26], COVERAGE_NOISE, 5);
+    let welch = WelchOptions::default();
+    for (band, says) in [
+        ((0.5, 600.0), "upper edge 600 Hz is above the Nyquist frequency 500 Hz"),
+        ((0.05, 20.0), "lower edge 0.05 Hz is below the frequency resolution fs/segment = 1000/8192 = 0.1221 Hz"),
+        ((0.5, 40.0), "upper edge 40 Hz is above the excitation band"),
+    ] {
+        let opts = FitOptions { band, ..FitOptions::default() };
+        let e = identify::identify(&log, &welch, &opts).unwrap_err().to_string();
+        assert!(e.contains(says), "{band:?}: {e}");
+    }
+    // The sweep covers 0.1–20 Hz: the default band is inside it.
+    identify::identify(&log, &welch, &FitOptions::default()).unwrap();
+}
+
+/// A segment too short for the resonance: a warning with the resolution, the bandwidth and the
+/// segment that would do; the default segment gives none for the model's arm (4.3 bins).
+#[test]
+fn a_segment_too_short_for_the_resonance_is_warned_of() {
+    let log = exact_log([0.076, 0.285, 7.26], COVERAGE_NOISE, 6);
+    let opts = FitOptions::default();
+    assert!(identify::identify(&log, &WelchOptions::default(), &opts).unwrap().warnings.is_empty());
+    let short = WelchOptions { segment: 2048, ..WelchOptions::default() };
+    let id = identify::identify(&log, &short, &opts).unwrap();
+    let w = id.warnings.join("\n");
+    assert!(
+        w.contains("segment of 2048 samples resolves 0.4883 Hz") && w.contains("half-power bandwidth of 0.5") && w.contains("--segment 7"),
+        "{w}"
+    );
 }

@@ -79,6 +79,14 @@ pub struct Fit {
     pub cov: [[f64; 3]; 3],
     /// How `cov` was obtained.
     pub method: SigmaMethod,
+    /// The estimator's own bias in (J_arm, b_arm, c_arm), estimated by indirect inference
+    /// (Gouriéroux, Monfort & Renault, *J. Appl. Econometrics* 8, 1993): the arm p̃ whose
+    /// noise-free response to the logged torque, put through the same estimator, gives the
+    /// fitted p̂; the bias is p̂ − p̃. Under a sweep the Welch estimate is biased where the
+    /// windows cut the arm's ringing (a percent in b_arm and c_arm at the defaults, many times
+    /// the random error of a 2 % noise), and no spread of the data shows that. Zero until
+    /// [`Fit::with_bias`]; the 95 % intervals are centred on p̂ − bias.
+    pub bias: [f64; 3],
     /// s² (JᵀJ)⁻¹ at the optimum, s² the residual variance: the uncertainty if the residuals
     /// were independent (they are not; kept for comparison, see the module's documentation).
     pub sigma_iid: [f64; 3],
@@ -151,19 +159,28 @@ impl Fit {
         self
     }
 
-    /// The 95 % intervals (lo, hi) of J_arm, b_arm, c_arm and f_n: the estimate ± [`Z95`] σ.
+    /// The fit with the estimator's bias `bias` (see [`Fit::bias`]).
+    pub fn with_bias(mut self, bias: [f64; 3]) -> Fit {
+        self.bias = bias;
+        self
+    }
+
+    /// J_arm, b_arm, c_arm with the estimator's bias removed, and f_n of them.
+    pub fn debiased(&self) -> [f64; 4] {
+        let p: [f64; 3] = [self.j_arm - self.bias[0], self.b_arm - self.bias[1], self.c_arm - self.bias[2]];
+        [p[0], p[1], p[2], (p[2] / (p[0] + self.j_str)).sqrt() / std::f64::consts::TAU]
+    }
+
+    /// The 95 % intervals (lo, hi) of J_arm, b_arm, c_arm and f_n: the estimate less its bias
+    /// ([`Fit::debiased`]) ± [`Z95`] σ.
     /// The estimator is, to first order in the noise, a linear function of Gaussian-distributed
     /// segment spectra (a sum over many segments and samples: the central limit theorem), so the
     /// normal quantile is the one that applies; the coverage is checked, not assumed
     /// (`tests/tests/identify.rs`).
     pub fn ci95(&self) -> [(f64, f64); 4] {
         let at = |v: f64, s: f64| (v - Z95 * s, v + Z95 * s);
-        [
-            at(self.j_arm, self.sigma[0]),
-            at(self.b_arm, self.sigma[1]),
-            at(self.c_arm, self.sigma[2]),
-            at(self.f_n, self.sigma_f_n),
-        ]
+        let d = self.debiased();
+        [at(d[0], self.sigma[0]), at(d[1], self.sigma[1]), at(d[2], self.sigma[2]), at(d[3], self.sigma_f_n)]
     }
 
     /// The first-order sensitivity of (J_arm, b_arm, c_arm) to the complex log residuals at
@@ -336,6 +353,7 @@ pub fn fit(frf: &Frf, opts: &FitOptions) -> Result<Fit, FitError> {
         method: SigmaMethod::IndependentResiduals,
         sigma_iid: [f64::NAN; 3],
         sigma_f_n_iid: f64::NAN,
+        bias: [0.0; 3],
         j_str: opts.j_str,
         b_str: opts.b_str,
         f_n,

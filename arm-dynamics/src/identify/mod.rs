@@ -218,7 +218,7 @@ fn identify_logs(logs: &[Log], source_name: &str, welch: &WelchOptions, options:
     }
     let fit_err = |error: FitError| IdentifyError::Fit { source_name: source_name.to_owned(), error };
     let fit = fit::fit(&adm, options).map_err(fit_err)?;
-    let fit = propagated(&fit, &adm, options, welch, logs, &all, &s, with_velocity).map_err(fit_err)?;
+    let fit = propagated(&fit, &adm, options, welch, logs, &s, with_velocity).map_err(fit_err)?;
     let swa: Vec<f64> = logs.iter().filter_map(Log::mean_angle_deg).collect();
     let swa_deg = (swa.len() == logs.len()).then(|| swa.iter().sum::<f64>() / swa.len() as f64);
     let mut warnings: Vec<String> = resolution_warning(source_name, &fit, fs, welch.segment).into_iter().collect();
@@ -245,14 +245,12 @@ fn identify_logs(logs: &[Log], source_name: &str, welch: &WelchOptions, options:
 }
 
 /// The fit with the covariance [`uncertainty`] propagates from the logs' noise.
-#[allow(clippy::too_many_arguments)]
 fn propagated(
     fit: &Fit,
     adm: &Frf,
     options: &FitOptions,
     welch: &WelchOptions,
     logs: &[Log],
-    each: &[Spectra],
     pooled: &Spectra,
     with_velocity: bool,
 ) -> Result<Fit, FitError> {
@@ -265,29 +263,78 @@ fn propagated(
     let bins: Vec<usize> = used.iter().map(|&i| i + 1).collect();
     let h: Vec<Complex64> = bins.iter().map(|&i| pooled.sxy[0][i] / pooled.sxx[i]).collect();
     let sxx: Vec<f64> = bins.iter().map(|&i| pooled.sxx[i]).collect();
-    // The model in the response's units: torque → velocity jω/D, torque → angle 1/D.
-    let model: Vec<Complex64> = pooled
-        .freq
-        .iter()
-        .map(|&f| {
-            let m = fit::h_adm(fit.j_arm, fit.b_arm, fit.c_arm, fit.j_str, fit.b_str, f);
-            if with_velocity { m } else { m / Complex64::new(0.0, std::f64::consts::TAU * f) }
-        })
-        .map(|m| if m.is_finite() { m } else { Complex64::new(0.0, 0.0) })
-        .collect();
-    let noise: Vec<uncertainty::LogNoise<'_>> = logs
-        .iter()
-        .zip(each)
-        .map(|(log, s)| uncertainty::LogNoise {
-            torque: &log.torque,
-            psd: uncertainty::noise_psd(&s.sxx, &s.sxy[0], &s.syy[0], &model, &welch::Layout::new(log.len(), welch)),
-        })
-        .collect();
+    // The estimator's own bias, by indirect inference: the same estimate made on the noise-free
+    // response of an arm p̃ to the logged torque gives est(p̃); p̃ is moved until est(p̃) = p̂, and
+    // the bias is p̂ − p̃ (see `Fit::bias`).
+    let p_hat = [fit.j_arm, fit.b_arm, fit.c_arm];
+    let mut p_tilde = p_hat;
+    for _ in 0..BIAS_ITERATIONS {
+        let again = simulated_estimate(p_tilde, fit, adm, options, welch, logs, with_velocity)?;
+        for k in 0..3 {
+            p_tilde[k] -= again[k] - p_hat[k];
+        }
+    }
+    let mut noise = Vec::with_capacity(logs.len());
+    for log in logs {
+        let y = response(log).map_err(|e| FitError::NotConverged(e.to_string()))?;
+        let r = uncertainty::residual(&log.torque, y, log.dt, uncertainty::Arm::of(p_tilde, fit), with_velocity).ok_or_else(|| unstable(p_tilde))?;
+        let psd = uncertainty::noise_psd(&r, welch).map_err(|e| FitError::NotConverged(e.to_string()))?;
+        noise.push(uncertainty::LogNoise { torque: &log.torque, psd });
+    }
     let cov = uncertainty::covariance(&noise, welch, &bins, &h, &sxx, &a);
     if cov.iter().flatten().any(|v| !v.is_finite()) {
         return Err(FitError::NotConverged("the propagated covariance of J_arm, b_arm, c_arm is not finite".into()));
     }
-    Ok(fit.with_covariance(cov, fit::SigmaMethod::WelchPropagated))
+    Ok(fit.with_covariance(cov, fit::SigmaMethod::WelchPropagated).with_bias(std::array::from_fn(|k| p_hat[k] - p_tilde[k])))
+}
+
+/// Fixed-point steps of the bias estimate: each divides the error left by about the bias's own
+/// relative size (a percent), so two leave a ten-thousandth of it.
+const BIAS_ITERATIONS: usize = 2;
+
+fn unstable(p: [f64; 3]) -> FitError {
+    FitError::NotConverged(format!(
+        "the arm J_arm {}, b_arm {}, c_arm {} is not stable, so its response to the log cannot be compared with the log",
+        p[0], p[1], p[2]
+    ))
+}
+
+/// The estimate the pipeline makes on the noise-free response of the arm `p` to the logs'
+/// torques (each with the initial state that fits its log best), over the same frequencies
+/// as the fit of the measurement (its coherence is used to select them).
+fn simulated_estimate(
+    p: [f64; 3],
+    fit: &Fit,
+    adm: &Frf,
+    options: &FitOptions,
+    welch: &WelchOptions,
+    logs: &[Log],
+    with_velocity: bool,
+) -> Result<[f64; 3], FitError> {
+    let mut pooled: Option<Spectra> = None;
+    for log in logs {
+        let y = response(log).map_err(|e| FitError::NotConverged(e.to_string()))?;
+        let (sim, _) = uncertainty::simulate(&log.torque, y, log.dt, uncertainty::Arm::of(p, fit), with_velocity).ok_or_else(|| unstable(p))?;
+        let s = welch::spectra(&log.torque, &[&sim], log.fs(), welch).map_err(|e| FitError::NotConverged(e.to_string()))?;
+        match &mut pooled {
+            None => pooled = Some(s),
+            Some(t) => {
+                t.sxx.iter_mut().zip(&s.sxx).for_each(|(a, b)| *a += b);
+                t.sxy[0].iter_mut().zip(&s.sxy[0]).for_each(|(a, b)| *a += b);
+                t.syy[0].iter_mut().zip(&s.syy[0]).for_each(|(a, b)| *a += b);
+            }
+        }
+    }
+    let Some(s) = pooled else { return Err(FitError::NotConverged("no log".into())) };
+    let mut frf = s.frf(0);
+    if !with_velocity {
+        for (h, f) in frf.h.iter_mut().zip(&frf.freq) {
+            *h *= Complex64::new(0.0, std::f64::consts::TAU * f);
+        }
+    }
+    frf.coherence.clone_from(&adm.coherence);
+    let again = fit::fit(&frf, options)?;
+    Ok([again.j_arm, again.b_arm, again.c_arm])
 }
 
 /// The fit band against what the log resolves: an error naming the edge and the limit if the

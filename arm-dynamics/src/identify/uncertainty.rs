@@ -25,14 +25,14 @@
 //! "propagation of distributions" to first order of JCGM 100:2008 (GUM) §5.2 with the full
 //! covariance of the inputs, here written out through the estimator. The weights G_q are built
 //! exactly from the logged torque (the X_ki), the window, the overlap, the padding and the
-//! fit's sensitivity. The only thing estimated is S_e: from each bin's residual of the fitted
-//! model over the segments, Σ_k |Y_ki − M_i X_ki|², which is S_yy − 2 Re(conj(M) S_xy) + |M|² S_xx
-//! (Bendat & Piersol, *Random Data*, the noise output spectrum S_yy(1 − γ²) of §9.1 with the
-//! model in place of H1), divided by the windows' energy over the log's own samples. The residual
-//! holds what the model does not explain as well as the noise, so a misfit widens the interval
-//! rather than narrowing it. Process noise (a torque on the wheel that is not logged) reaches y
-//! through the arm and is coloured: S_e is estimated per bin, so it is covered too. Noise on
-//! the logged torque is not (H1 is biased by it; Bendat & Piersol §9.2).
+//! fit's sensitivity. The only thing estimated is S_e, from the log's [`residual`]: the logged
+//! response minus the fitted arm's exact response to the logged torque, whose Welch spectrum
+//! ([`noise_psd`]) is S_e. The residual holds what the model does not explain as well as the
+//! noise, so a misfit widens the interval rather than narrowing it. Process noise (a torque on
+//! the wheel that is not logged) reaches y through the arm and is coloured: S_e is estimated per
+//! bin, so it is covered too. Noise on the logged torque is not (H1 is biased by it; Bendat &
+//! Piersol, *Random Data*, §9.2), nor is the estimator's own bias, which is not random: that of
+//! a segment too short for the resonance is warned of ([`super::resolution_warning`]).
 //!
 //! Several logs of one setting (the pooled fit) add their spectra; their noise is independent,
 //! so their covariances add, each log's weights built with the pooled S_xx and H.
@@ -40,7 +40,10 @@
 use realfft::RealFftPlanner;
 use realfft::num_complex::Complex64;
 
-use super::welch::{Layout, WelchOptions, hann};
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+
+use super::fit::Fit;
+use super::welch::{Layout, WelchError, WelchOptions, hann, spectra};
 
 /// One log's part of a fit: its excitation and the spectral density of its response's noise.
 #[derive(Clone, Debug, PartialEq)]
@@ -52,11 +55,94 @@ pub struct LogNoise<'a> {
     pub psd: Vec<f64>,
 }
 
-/// S_e of one log at the Welch bins: the residual of the model `model` (the response per unit
-/// torque at each bin 0 … N/2) over the segments, Σ_k |Y_ki − M_i X_ki|², from the summed spectra
-/// `sxx`, `sxy`, `syy`, divided by the window energy that fell on the log's own samples
-/// (padding copies an edge value and brings no new noise), Σ_k Σ_n w_n² over real samples.
-pub fn noise_psd(sxx: &[f64], sxy: &[Complex64], syy: &[f64], model: &[Complex64], layout: &Layout) -> Vec<f64> {
+/// The part of the logged response `y` the fitted arm does not explain: y minus the arm's exact
+/// response to the logged torque, with the free response from the best initial state and a
+/// constant (the angle's equilibrium, an offset of the velocity) fitted to y by least squares.
+///
+/// The arm is J_tot θ̈ + b_tot θ̇ + c θ = u with the torque u the straight line between its
+/// samples (first-order hold); over a step of `dt` the state moves by the exponential of the
+/// augmented system d/dt (θ, ω, u, u̇) = (ω, (u − b_tot ω − c θ)/J_tot, u̇, 0), exact for that
+/// torque. The residual is taken in time and not per segment of the estimator (Y_k − M X_k)
+/// because a windowed segment of a sweep's response also holds the ringing of what the window
+/// cut off, which is not noise and, at the resonance, is larger than it. `None` if the fitted
+/// arm is not stable (its response then grows without bound over the log).
+pub fn residual(torque: &[f64], y: &[f64], dt: f64, arm: Arm, velocity: bool) -> Option<Vec<f64>> {
+    simulate(torque, y, dt, arm, velocity).map(|(_, r)| r)
+}
+
+/// A 1-DOF arm: J_tot, b_tot, c.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arm {
+    /// J_tot = J_arm + J_str [kg·m²].
+    pub j_tot: f64,
+    /// b_tot = b_arm + b_str [N·m·s/rad].
+    pub b_tot: f64,
+    /// c [N·m/rad].
+    pub c: f64,
+}
+
+impl Arm {
+    /// The arm of (J_arm, b_arm, c_arm) on the wheel of `fit`.
+    pub fn of(p: [f64; 3], fit: &Fit) -> Arm {
+        Arm { j_tot: p[0] + fit.j_str, b_tot: p[1] + fit.b_str, c: p[2] }
+    }
+}
+
+/// The arm's response to the logged torque as [`residual`] fits it to `y` (forced response,
+/// free response from the best initial state, constant), and the residual y minus it.
+pub fn simulate(torque: &[f64], y: &[f64], dt: f64, arm: Arm, velocity: bool) -> Option<(Vec<f64>, Vec<f64>)> {
+    let Arm { j_tot: j, b_tot: b, c } = arm;
+    if !(j > 0.0 && b > 0.0 && c > 0.0 && dt > 0.0) {
+        return None;
+    }
+    #[rustfmt::skip]
+    let m = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -c / j, -b / j, 1.0 / j, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+        0.0, 0.0, 0.0, 0.0,
+    );
+    let e = (m * dt).exp();
+    let out = usize::from(velocity);
+    let n = y.len();
+    // The forced response from rest and the free responses from θ(0) = 1 and ω(0) = 1.
+    let mut columns = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let mut z = [Vector4::zeros(), Vector4::new(1.0, 0.0, 0.0, 0.0), Vector4::new(0.0, 1.0, 0.0, 0.0)];
+    for k in 0..n {
+        for (col, zc) in columns.iter_mut().zip(&z) {
+            col[k] = zc[out];
+        }
+        if k + 1 < n {
+            z[0][2] = torque[k];
+            z[0][3] = (torque[k + 1] - torque[k]) / dt;
+            for zc in &mut z {
+                *zc = e * *zc;
+            }
+        }
+    }
+    // y − forced = α free_θ + β free_ω + γ + residual, by the normal equations.
+    let d: Vec<f64> = y.iter().zip(&columns[0]).map(|(a, f)| a - f).collect();
+    let basis = [&columns[1][..], &columns[2][..]];
+    let mut ata = Matrix3::zeros();
+    let mut atb = Vector3::zeros();
+    for k in 0..n {
+        let row = Vector3::new(basis[0][k], basis[1][k], 1.0);
+        ata += row * row.transpose();
+        atb += row * d[k];
+    }
+    let coef = ata.try_inverse().map_or_else(|| Vector3::new(0.0, 0.0, d.iter().sum::<f64>() / n as f64), |inv| inv * atb);
+    let fitted: Vec<f64> = (0..n).map(|k| columns[0][k] + coef[0] * basis[0][k] + coef[1] * basis[1][k] + coef[2]).collect();
+    let r: Vec<f64> = y.iter().zip(&fitted).map(|(a, f)| a - f).collect();
+    (r.iter().chain(&fitted).all(|v| v.is_finite())).then_some((fitted, r))
+}
+
+/// S_e of one log at the Welch bins 0 … N/2 from its [`residual`] `r`: the residual's own Welch
+/// auto-spectrum Σ_k |R_k|² (segments as the estimator's), divided by the window energy that fell
+/// on the log's own samples, Σ_k Σ_n w_n² (padding copies an edge value and brings no new noise):
+/// white noise of variance σ² gives σ².
+pub fn noise_psd(r: &[f64], opts: &WelchOptions) -> Result<Vec<f64>, WelchError> {
+    let s = spectra(r, &[r], 1.0, opts)?;
+    let layout = Layout::new(r.len(), opts);
     let w = hann(layout.n);
     let mut energy = 0.0;
     for k in 0..layout.segments {
@@ -67,13 +153,7 @@ pub fn noise_psd(sxx: &[f64], sxy: &[Complex64], syy: &[f64], model: &[Complex64
             }
         }
     }
-    (0..sxx.len())
-        .map(|i| {
-            let m = model[i];
-            let r = syy[i] - 2.0 * (m.conj() * sxy[i]).re + m.norm_sqr() * sxx[i];
-            if r.is_finite() && energy > 0.0 { r.max(0.0) / energy } else { 0.0 }
-        })
-        .collect()
+    Ok(s.sxx.iter().map(|v| if energy > 0.0 { v / energy } else { 0.0 }).collect())
 }
 
 /// The covariance of (J_arm, b_arm, c_arm) from the noise of `logs`, for a fit that used the
