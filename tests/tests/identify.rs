@@ -72,8 +72,10 @@ fn a_known_inertia_spring_damper_comes_back() {
         );
         assert!(rel(f.j_arm, p[0]) < 0.02 && rel(f.b_arm, p[1]) < 0.02 && rel(f.c_arm, p[2]) < 0.02, "{p:?}: {f:?}");
         assert!(rel(f.f_n, f_n) < 0.01, "{p:?}: f_n {} vs {f_n}", f.f_n);
-        // The stated uncertainty is of the size of the error, not orders below it.
-        for (k, (got, want)) in [(f.j_arm, p[0]), (f.b_arm, p[1]), (f.c_arm, p[2])].into_iter().enumerate() {
+        // The stated uncertainty is of the size of the error of the debiased estimate (the
+        // centre of the stated interval), not orders below it.
+        let d = f.debiased();
+        for (k, (got, want)) in [(d[0], p[0]), (d[1], p[1]), (d[2], p[2])].into_iter().enumerate() {
             assert!((got - want).abs() < 10.0 * f.sigma[k] + 1e-3 * want, "{p:?}: parameter {k}: error {} vs σ {}", got - want, f.sigma[k]);
         }
     }

@@ -121,7 +121,8 @@ pub fn write_identification(
     let f_max = f_max(options);
     let mut files = Vec::with_capacity(tables.files.len() + 2 * logs.len() + 4);
     let mut tables_files = tables.files.into_iter();
-    let each = tables.results.iter().zip(tables.stems.iter().cloned()).chain(tables.pooled.iter().map(|p| (p, identify::POOLED.to_owned())));
+    let each =
+        tables.results.iter().zip(tables.stems.iter().cloned()).chain(tables.pooled.iter().map(|p| (p, identify::POOLED.to_owned())));
     for (id, stem) in each {
         files.extend(tables_files.by_ref().take(2));
         let label = id.swa_deg.map_or_else(|| stem.clone(), |a| format!("SWA {a:.0}°"));

@@ -277,7 +277,8 @@ fn propagated(
     let mut noise = Vec::with_capacity(logs.len());
     for log in logs {
         let y = response(log).map_err(|e| FitError::NotConverged(e.to_string()))?;
-        let r = uncertainty::residual(&log.torque, y, log.dt, uncertainty::Arm::of(p_tilde, fit), with_velocity).ok_or_else(|| unstable(p_tilde))?;
+        let r = uncertainty::residual(&log.torque, y, log.dt, uncertainty::Arm::of(p_tilde, fit), with_velocity)
+            .ok_or_else(|| unstable(p_tilde))?;
         let psd = uncertainty::noise_psd(&r, welch).map_err(|e| FitError::NotConverged(e.to_string()))?;
         noise.push(uncertainty::LogNoise { torque: &log.torque, psd });
     }
@@ -314,7 +315,8 @@ fn simulated_estimate(
     let mut pooled: Option<Spectra> = None;
     for log in logs {
         let y = response(log).map_err(|e| FitError::NotConverged(e.to_string()))?;
-        let (sim, _) = uncertainty::simulate(&log.torque, y, log.dt, uncertainty::Arm::of(p, fit), with_velocity).ok_or_else(|| unstable(p))?;
+        let (sim, _) =
+            uncertainty::simulate(&log.torque, y, log.dt, uncertainty::Arm::of(p, fit), with_velocity).ok_or_else(|| unstable(p))?;
         let s = welch::spectra(&log.torque, &[&sim], log.fs(), welch).map_err(|e| FitError::NotConverged(e.to_string()))?;
         match &mut pooled {
             None => pooled = Some(s),
@@ -566,7 +568,8 @@ pub fn write_tables(logs: &[Log], welch: &WelchOptions, options: &FitOptions, po
     let stems: Vec<String> =
         logs.iter().map(|l| Path::new(&l.source).file_stem().map_or_else(|| "log".into(), |s| s.to_string_lossy().into_owned())).collect();
     for (i, s) in stems.iter().enumerate() {
-        let clash = stems[..i].iter().position(|t| t == s).map(|j| logs[j].source.as_str()).or((pooled && s == POOLED).then_some("--pooled"));
+        let clash =
+            stems[..i].iter().position(|t| t == s).map(|j| logs[j].source.as_str()).or((pooled && s == POOLED).then_some("--pooled"));
         if let Some(other) = clash {
             return Err(IdentifyError::Write {
                 path: dir.join(format!("{s}_frf.csv")).display().to_string(),

@@ -159,7 +159,14 @@ pub fn noise_psd(r: &[f64], opts: &WelchOptions) -> Result<Vec<f64>, WelchError>
 /// The covariance of (J_arm, b_arm, c_arm) from the noise of `logs`, for a fit that used the
 /// Welch bins `bins` (indices into 0 … N/2) where the (pooled) H1 of the response is `h` and the
 /// (pooled) S_xx is `sxx`, with the fit's sensitivity `a` ([`super::fit::Fit::sensitivity`]).
-pub fn covariance(logs: &[LogNoise<'_>], opts: &WelchOptions, bins: &[usize], h: &[Complex64], sxx: &[f64], a: &[[Complex64; 3]]) -> [[f64; 3]; 3] {
+pub fn covariance(
+    logs: &[LogNoise<'_>],
+    opts: &WelchOptions,
+    bins: &[usize],
+    h: &[Complex64],
+    sxx: &[f64],
+    a: &[[Complex64; 3]],
+) -> [[f64; 3]; 3] {
     let mut cov = [[0.0; 3]; 3];
     for log in logs {
         let g = weights(log.torque, opts, bins, h, sxx, a);
@@ -186,7 +193,7 @@ fn weights(torque: &[f64], opts: &WelchOptions, bins: &[usize], h: &[Complex64],
     let mut spectrum = inverse.make_input_vec();
     let mut out = inverse.make_output_vec();
     let last = spectrum.len() - 1;
-    let nyquist = n % 2 == 0;
+    let nyquist = n.is_multiple_of(2);
     let mut g_pad: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; x.len()]);
     for k in 0..layout.segments {
         let s = layout.start(k);
@@ -248,17 +255,18 @@ fn quadratic_form(g: &[Vec<f64>; 3], psd: &[f64], n: usize) -> [[f64; 3]; 3] {
         .collect();
     let bins = transforms[0].len();
     let mut cov = [[0.0; 3]; 3];
-    for m in 0..bins {
+    for (m, ((t0, t1), t2)) in transforms[0].iter().zip(&transforms[1]).zip(&transforms[2]).enumerate() {
+        let t = [*t0, *t1, *t2];
         // Each frequency but 0 and (for an even length) len/2 stands for itself and its negative.
-        let weight = if m == 0 || (len % 2 == 0 && m == bins - 1) { 1.0 } else { 2.0 };
+        let weight = if m == 0 || (len.is_multiple_of(2) && m == bins - 1) { 1.0 } else { 2.0 };
         let at = m as f64 * n as f64 / len as f64;
         let lo = (at.floor() as usize).min(psd.len() - 1);
         let hi = (lo + 1).min(psd.len() - 1);
-        let frac = at - lo as f64;
-        let s = psd[lo] * (1.0 - frac) + psd[hi] * frac.min(1.0);
+        let frac = (at - lo as f64).clamp(0.0, 1.0);
+        let s = psd[lo] * (1.0 - frac) + psd[hi] * frac;
         for q in 0..3 {
             for r in q..3 {
-                let v = weight * s * (transforms[q][m] * transforms[r][m].conj()).re / len as f64;
+                let v = weight * s * (t[q] * t[r].conj()).re / len as f64;
                 cov[q][r] += v;
                 if r != q {
                     cov[r][q] += v;
@@ -294,8 +302,10 @@ mod tests {
             let h: Vec<Complex64> = bins.iter().map(|&i| s0.sxy[0][i] / s0.sxx[i]).collect();
             let sxx: Vec<f64> = bins.iter().map(|&i| s0.sxx[i]).collect();
             // Any sensitivity will do: δp_q = −Re Σ conj(a_qi) δr_i, δr = −δH/H.
-            let a: Vec<[Complex64; 3]> =
-                bins.iter().map(|_| std::array::from_fn(|_| Complex64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)))).collect();
+            let a: Vec<[Complex64; 3]> = bins
+                .iter()
+                .map(|_| std::array::from_fn(|_| Complex64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))))
+                .collect();
             let g = weights(&x, &opts, &bins, &h, &sxx, &a);
             for q in 0..3 {
                 let direct: f64 = bins
