@@ -364,9 +364,10 @@ const COVERAGE_NOISE: Noise = Noise { measurement: 0.02, process: 0.05 };
 /// outside which a true 95 % interval falls with probability 0.3 % (binomial: P(X ≤ 180) = 0.27 %,
 /// P(X ≥ 199) = 0.04 % for X ~ B(200, 0.95)), so too wide an interval fails as well as too
 /// narrow a one. The old intervals (fitted value ± 1.96 σ of independent residuals) must fail it.
-/// Measured (README, identification): see the numbers printed.
+/// Measured (README, identification): new 195, 183, 192, 190 of 200 (J_arm, b_arm, c_arm, f_n),
+/// old 110, 98, 1, 3; median |error|/σ new 0.73, 0.73, 0.58, 0.57, old 1.85, 1.97, 3.38, 2.99.
 #[test]
-#[ignore = "heavy: 200 simulated 20 s logs, each identified with its bias and uncertainty (about 5–9 min in a debug build on 2 shared cores); run with `cargo test -p tests --test identify -- --ignored coverage`"]
+#[ignore = "heavy: 200 simulated 20 s logs, each identified with its bias and uncertainty (measured 20 min in a debug build on 2 cores shared with other builds); run with `cargo test -p tests --test identify -- --ignored coverage`"]
 fn coverage_of_the_95_percent_intervals_on_200_seeds() {
     let start = std::time::Instant::now();
     let (new, old, z_new, z_old) = coverage([0.076, 0.285, 7.26], COVERAGE_NOISE, 0..200);
@@ -398,7 +399,7 @@ fn the_intervals_cover_the_truth_on_a_few_seeds() {
 /// Three logs of one truth (seeds 300…), pooled: the pooled σ is about 1/√3 of the single logs'
 /// (accepted 0.75–1.33 times σ_single/√3 on average) and the pooled intervals still hold the truth
 /// (at least 7 of the 8 parameter-seed cases over two seeds: a true 95 % interval misses more
-/// than once with probability 6 %... 5.7 %; the seeds are fixed, so the test is repeatable).
+/// than once in 8 with probability 5.7 %; the seeds are fixed, so the test is repeatable).
 #[test]
 fn a_pooled_fit_is_narrower_and_still_covers() {
     let p = [0.076, 0.285, 7.26];
@@ -464,8 +465,15 @@ fn a_segment_too_short_for_the_resonance_is_warned_of() {
     let short = WelchOptions { segment: 2048, ..WelchOptions::default() };
     let id = identify::identify(&log, &short, &opts).unwrap();
     let w = id.warnings.join("\n");
+    // The bandwidth is the fitted arm's, b_tot/(2π J_tot), and the segment that would put 4 bins across it.
+    let f = id.fit;
+    let b_r = (f.b_arm + f.b_str) / (std::f64::consts::TAU * (f.j_arm + f.j_str));
+    let need = format!("--segment {}", (4.0 * 1000.0 / b_r).ceil());
     assert!(
-        w.contains("segment of 2048 samples resolves 0.4883 Hz") && w.contains("half-power bandwidth of 0.5") && w.contains("--segment 7"),
+        w.contains("segment of 2048 samples resolves 0.4883 Hz")
+            && w.contains(&format!("half-power bandwidth of {b_r:.4} Hz"))
+            && w.contains("fewer than 4")
+            && w.contains(&need),
         "{w}"
     );
 }

@@ -83,8 +83,9 @@ pub struct Fit {
     /// (Gouriéroux, Monfort & Renault, *J. Appl. Econometrics* 8, 1993): the arm p̃ whose
     /// noise-free response to the logged torque, put through the same estimator, gives the
     /// fitted p̂; the bias is p̂ − p̃. Under a sweep the Welch estimate is biased where the
-    /// windows cut the arm's ringing (a percent in b_arm and c_arm at the defaults, many times
-    /// the random error of a 2 % noise), and no spread of the data shows that. Zero until
+    /// windows cut the arm's ringing (about a percent in b_arm and c_arm at the defaults, of one
+    /// sign in every seed and an order of magnitude above the scatter between seeds with a 2 %
+    /// noise), and no spread of the data shows that. Zero until
     /// [`Fit::with_bias`]; the 95 % intervals are centred on p̂ − bias.
     pub bias: [f64; 3],
     /// s² (JᵀJ)⁻¹ at the optimum, s² the residual variance: the uncertainty if the residuals
