@@ -383,8 +383,10 @@ fn coverage_of_the_95_percent_intervals_on_200_seeds() {
 
 /// A light version of the coverage check that runs with the suite: 12 seeds (200–211). Over 12
 /// seeds a true 95 % interval misses at most twice per parameter with probability 98 %
-/// (binomial), and the median |error|/σ of a right σ is 0.674 (accepted 0.3–1.3 over 12 seeds:
-/// a σ too large or too small by a factor 2 fails); the old σ's median is far outside that.
+/// (binomial). The median |error|/σ of a right σ is 0.674, the median of 12 having a standard
+/// error of about 0.23 (1/(2 f √12), f = 0.64 the density of |Z| there); accepted 0.3–1.3, so a σ
+/// too small by a factor 2 (median 1.35) fails, one too large by 2 (0.34) only nearly. The old
+/// σ's medians of b, c, f_n are far above it.
 #[test]
 fn the_intervals_cover_the_truth_on_a_few_seeds() {
     let (new, old, z_new, z_old) = coverage([0.076, 0.285, 7.26], COVERAGE_NOISE, 200..212);
