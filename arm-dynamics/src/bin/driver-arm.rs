@@ -141,7 +141,7 @@ fn run(command: Command) -> Result<(), Error> {
             Ok(())
         }
         Command::Frf { logs, frf, out } => {
-            let (columns, welch, fit) = (frf.columns(), frf.welch(), frf.fit()?);
+            let (columns, welch, fit) = (frf.columns(), frf.welch()?, frf.fit()?);
             let logs = logs.iter().map(|p| log::read(p, &columns)).collect::<Result<Vec<_>, _>>()?;
             let (results, written) = bode::write_identification(&logs, &welch, &fit, frf.pooled, &out)?;
             eprint!("{}", report::frf_warnings(&results));

@@ -716,14 +716,19 @@ impl FrfArgs {
     }
 
     /// The estimator's options.
-    pub fn welch(&self) -> WelchOptions {
-        WelchOptions { segment: self.segment, overlap: self.overlap, pad: !self.no_pad }
+    /// The estimator's options, checked before any log is read.
+    pub fn welch(&self) -> Result<WelchOptions, Error> {
+        let welch = WelchOptions { segment: self.segment, overlap: self.overlap, pad: !self.no_pad };
+        welch.check().map_err(|e| Error::Value(e.to_string()))?;
+        Ok(welch)
     }
 
     /// The fit's options: the rig's wheel as given, the band, the coherence.
     pub fn fit(&self) -> Result<FitOptions, Error> {
         let [lo, hi] = exactly("band", "LO,HI in Hz", &self.band)?;
-        Ok(FitOptions { j_str: self.j_str, b_str: self.b_str, band: (lo, hi), coherence: self.coherence })
+        let fit = FitOptions { j_str: self.j_str, b_str: self.b_str, band: (lo, hi), coherence: self.coherence };
+        fit.check().map_err(|e| Error::Value(e.to_string()))?;
+        Ok(fit)
     }
 }
 
@@ -836,7 +841,7 @@ mod tests {
         assert_eq!((rig.stiffness.as_slice(), rig.damping.as_slice()), (&DEFAULT_STIFFNESS[..], &DEFAULT_DAMPING[..]));
         let Ok(Cli { command: Command::Frf { frf, .. } }) = parse(&["frf", "log.csv"]) else { panic!() };
         assert_eq!(frf.fit().unwrap(), FitOptions::default(), "the fit's default wheel is the rig's");
-        assert_eq!(frf.welch(), WelchOptions::default());
+        assert_eq!(frf.welch().unwrap(), WelchOptions::default());
     }
 
     #[test]

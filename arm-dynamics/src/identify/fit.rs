@@ -306,18 +306,31 @@ impl LeastSquaresProblem<f64, Dyn, U3> for Problem<'_> {
     }
 }
 
+impl FitOptions {
+    /// The options alone, before any log is read: a band 0 < LO < HI, a
+    /// coherence threshold in 0…1, a rig's J_str and b_str finite and ≥ 0.
+    pub fn check(&self) -> Result<(), FitError> {
+        let (lo, hi) = self.band;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
+            return Err(FitError::Options(format!("--band {lo},{hi}: the band must be positive with LO < HI, in Hz")));
+        }
+        if !(0.0..=1.0).contains(&self.coherence) {
+            return Err(FitError::Options(format!("--coherence {}: the least coherence must be within 0…1", self.coherence)));
+        }
+        if !(self.j_str.is_finite() && self.j_str >= 0.0 && self.b_str.is_finite() && self.b_str >= 0.0) {
+            return Err(FitError::Options(format!(
+                "--j-str {} and --b-str {}: the rig's wheel inertia and damping must be finite and ≥ 0",
+                self.j_str, self.b_str
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// Fits the admittance to the measured H_adm (torque → angular velocity).
 pub fn fit(frf: &Frf, opts: &FitOptions) -> Result<Fit, FitError> {
+    opts.check()?;
     let (lo, hi) = opts.band;
-    if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
-        return Err(FitError::Options(format!("the band {lo}–{hi} Hz must be positive and ascending")));
-    }
-    if !(0.0..=1.0).contains(&opts.coherence) {
-        return Err(FitError::Options(format!("the coherence threshold {} must be within 0…1", opts.coherence)));
-    }
-    if !(opts.j_str.is_finite() && opts.j_str >= 0.0 && opts.b_str.is_finite() && opts.b_str >= 0.0) {
-        return Err(FitError::Options(format!("J_str = {} and b_str = {} must be finite and ≥ 0", opts.j_str, opts.b_str)));
-    }
     let keep = used(frf, opts);
     let freq: Vec<f64> = keep.iter().map(|&i| frf.freq[i]).collect();
     let h: Vec<Complex64> = keep.iter().map(|&i| frf.h[i]).collect();

@@ -140,6 +140,20 @@ impl Layout {
     }
 }
 
+impl WelchOptions {
+    /// The options alone, before any log is read: a segment of at least 16
+    /// samples, an overlap in 0 ≤ overlap < 1.
+    pub fn check(&self) -> Result<(), WelchError> {
+        if self.segment < 16 {
+            return Err(WelchError::Options(format!("--segment {} is too short: give at least 16 samples", self.segment)));
+        }
+        if !(0.0..1.0).contains(&self.overlap) {
+            return Err(WelchError::Options(format!("--overlap {} must be at least 0 and below 1", self.overlap)));
+        }
+        Ok(())
+    }
+}
+
 /// The periodic Hann window of `n` samples, w_i = sin²(π i / n).
 pub fn hann(n: usize) -> Vec<f64> {
     (0..n).map(|i| (std::f64::consts::PI * i as f64 / n as f64).sin().powi(2)).collect()
@@ -147,13 +161,8 @@ pub fn hann(n: usize) -> Vec<f64> {
 
 /// The averaged spectra of input `x` and `outputs`, all sampled at `fs` \[Hz\].
 pub fn spectra(x: &[f64], outputs: &[&[f64]], fs: f64, opts: &WelchOptions) -> Result<Spectra, WelchError> {
+    opts.check()?;
     let n = opts.segment;
-    if n < 16 {
-        return Err(WelchError::Options(format!("--segment {n} is too short: give at least 16 samples")));
-    }
-    if !(0.0..1.0).contains(&opts.overlap) {
-        return Err(WelchError::Options(format!("--overlap {} must be at least 0 and below 1", opts.overlap)));
-    }
     if !(fs.is_finite() && fs > 0.0) {
         return Err(WelchError::Options(format!("the sampling frequency {fs} Hz must be positive")));
     }
