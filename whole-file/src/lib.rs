@@ -6,12 +6,15 @@
 //! does all three:
 //!
 //! - **Whole or absent.** A regular file (or a path that does not exist yet) is
-//!   written to `<name>.<pid>.partial` beside it and renamed into place by
-//!   [`WholeFile::commit`]; dropped without a commit (an error, a panic
-//!   unwinding), the partial file is removed. The process id in its name makes
-//!   a leftover of a killed process recognisable and keeps two processes
-//!   writing one target from sharing a partial file. An existing target's
-//!   permissions are kept.
+//!   written to `.NAME.PROGRAM-PID.partial` beside it (hidden, and named for
+//!   the file, the program and the process writing it) and renamed into place
+//!   by [`WholeFile::commit`]; dropped without a commit (an error, a panic
+//!   unwinding), the partial file is removed, and a signal handler can remove
+//!   every partial file still open with [`abandon_all`]. The process id keeps
+//!   two processes writing one target from sharing a partial file and makes a
+//!   leftover of a killed process (SIGKILL, a power cut) recognisable: the next
+//!   [`WholeFile::create`] of the same target removes the leftovers whose
+//!   process is gone. An existing target's permissions are kept.
 //! - **Through links and devices.** A symbolic link is followed to its target
 //!   (the link stays a link); a target that exists and is not a regular file
 //!   (a FIFO, `/dev/null`, a terminal) is written straight through, since it
@@ -31,6 +34,82 @@ use std::sync::Mutex;
 
 /// The files this process has read as inputs, by (device, inode).
 static INPUTS: Mutex<Vec<FileId>> = Mutex::new(Vec::new());
+
+/// The partial files this process is writing, for [`abandon_all`].
+static PARTIALS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes every partial file this process is writing, and any it would
+/// create afterwards is removed as well (the lock is kept until the process
+/// ends). For a handler of SIGINT or SIGTERM that then exits: the targets
+/// stay as they were, and no partial file is left.
+pub fn abandon_all() {
+    let mut partials = PARTIALS.lock().unwrap_or_else(|e| e.into_inner());
+    for p in partials.drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+    // Held to the end: a `create` racing the exit waits instead of leaving a new partial.
+    std::mem::forget(partials);
+}
+
+fn forget_partial(partial: &Path) {
+    PARTIALS.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != partial);
+}
+
+/// The program's name in partial files: the file name of `argv[0]`, in
+/// letters, digits, `-` and `_` only.
+fn program() -> String {
+    let name = std::env::args_os().next().map(PathBuf::from).and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()));
+    let name: String = name.unwrap_or_default().chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+    if name.is_empty() { "whole-file".into() } else { name }
+}
+
+/// The partial file of `target` for this process: `.NAME.PROGRAM-PID.partial`.
+pub fn partial_path(target: &Path) -> PathBuf {
+    let mut name = std::ffi::OsString::from(".");
+    name.push(target.file_name().unwrap_or_default());
+    name.push(format!(".{}-{}.partial", program(), std::process::id()));
+    target.with_file_name(name)
+}
+
+/// The process id of a partial file of `target` named by any program
+/// (`.NAME.PROGRAM-PID.partial`, or `NAME.PID.partial` of earlier versions).
+fn partial_pid(target_name: &str, file_name: &str) -> Option<u32> {
+    let rest = file_name.strip_suffix(".partial")?;
+    let tagged = rest.strip_prefix('.').and_then(|r| r.strip_prefix(target_name)).and_then(|r| r.strip_prefix('.'));
+    let pid = match tagged {
+        Some(tag) => tag.rsplit_once('-')?.1,
+        None => rest.strip_prefix(target_name)?.strip_prefix('.')?,
+    };
+    pid.parse().ok()
+}
+
+/// Whether process `pid` is alive; `None` where that cannot be told (no
+/// `/proc`), so that nothing is removed on a guess.
+fn alive(pid: u32) -> Option<bool> {
+    let proc = Path::new("/proc");
+    proc.join("self").exists().then(|| proc.join(pid.to_string()).exists())
+}
+
+/// Removes the partial files of `target` left by processes that are gone
+/// (killed before they could clean up); those of live processes, which may
+/// be writing, stay. Returns the files removed.
+pub fn remove_stale_partials(target: &Path) -> Vec<PathBuf> {
+    let (Some(dir), Some(name)) = (target.parent(), target.file_name().and_then(|n| n.to_str())) else { return Vec::new() };
+    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name.to_str().and_then(|f| partial_pid(name, f)) else { continue };
+        if pid != std::process::id() && alive(pid) == Some(false) && entry.file_type().is_ok_and(|t| t.is_file()) {
+            let path = entry.path();
+            if std::fs::remove_file(&path).is_ok() {
+                removed.push(path);
+            }
+        }
+    }
+    removed
+}
 
 /// A file's identity: (device, inode) on Unix, the canonical path elsewhere.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -141,10 +220,14 @@ impl WholeFile {
             let file = OpenOptions::new().write(true).open(&resolved)?;
             return Ok(WholeFile { target: resolved, how: How::Through(BufWriter::new(file)) });
         }
-        let mut name = resolved.file_name().unwrap_or_default().to_owned();
-        name.push(format!(".{}.partial", std::process::id()));
-        let partial = resolved.with_file_name(name);
-        let file = File::create(&partial)?;
+        remove_stale_partials(&resolved);
+        let partial = partial_path(&resolved);
+        let file = {
+            let mut partials = PARTIALS.lock().unwrap_or_else(|e| e.into_inner());
+            let file = File::create(&partial)?;
+            partials.push(partial.clone());
+            file
+        };
         if let Some(m) = existing {
             // Keep the mode of the file replaced; a failure here only loses the mode.
             let _ = file.set_permissions(m.permissions());
@@ -167,6 +250,7 @@ impl WholeFile {
                     if done.is_err() {
                         let _ = std::fs::remove_file(&*partial);
                     }
+                    forget_partial(partial);
                     done?;
                 }
                 Ok(())
@@ -197,6 +281,7 @@ impl Drop for WholeFile {
         if let How::Replace { partial, writer } = &mut self.how {
             if writer.take().is_some() {
                 let _ = std::fs::remove_file(&*partial);
+                forget_partial(partial);
             }
         }
     }
@@ -227,7 +312,12 @@ mod tests {
         {
             let mut f = WholeFile::create(&target).unwrap();
             writeln!(f, "half").unwrap();
-            assert_eq!(entries(&dir), [format!("out.csv.{}.partial", std::process::id())]);
+            let partial = entries(&dir);
+            assert_eq!(partial, [partial_path(&target).file_name().unwrap().to_string_lossy().into_owned()]);
+            assert!(
+                partial[0].starts_with(".out.csv.") && partial[0].ends_with(&format!("-{}.partial", std::process::id())),
+                "{partial:?}"
+            );
         }
         assert!(entries(&dir).is_empty(), "dropped without commit: nothing left");
         let mut f = WholeFile::create(&target).unwrap();
@@ -235,6 +325,55 @@ mod tests {
         f.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "whole\n");
         assert_eq!(entries(&dir), ["out.csv"]);
+    }
+
+    /// A leftover of a process that is gone is removed by the next write of
+    /// the same target; one of a live process, another target's, or a file
+    /// that only looks like one, stays.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn stale_partials_of_dead_processes_are_removed() {
+        let dir = scratch("stale");
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let live = std::process::id();
+        let stale = [format!(".out.csv.driver-arm-{dead}.partial"), format!("out.csv.{dead}.partial")];
+        let kept = [
+            format!(".out.csv.driver-arm-{live}.partial"),
+            format!(".other.csv.driver-arm-{dead}.partial"),
+            ".out.csv.driver-arm-x.partial".to_owned(),
+            "out.csv.partial".to_owned(),
+        ];
+        for name in stale.iter().chain(&kept) {
+            std::fs::write(dir.join(name), "half").unwrap();
+        }
+        let mut f = WholeFile::create(&dir.join("out.csv")).unwrap();
+        write!(f, "whole").unwrap();
+        f.commit().unwrap();
+        let mut want: Vec<String> = kept.to_vec();
+        want.push("out.csv".into());
+        want.sort();
+        assert_eq!(entries(&dir), want);
+    }
+
+    /// What [`abandon_all`] removes: the partial files open, not the targets.
+    #[test]
+    fn abandoned_partials_are_removed() {
+        let dir = scratch("abandon");
+        std::fs::write(dir.join("old.csv"), "old").unwrap();
+        let mut f = WholeFile::create(&dir.join("old.csv")).unwrap();
+        write!(f, "new").unwrap();
+        let partial = partial_path(&dir.join("old.csv"));
+        assert!(partial.exists());
+        // As the handler does, without holding the lock to the end (the tests go on).
+        for p in PARTIALS.lock().unwrap().iter().filter(|p| p.starts_with(&dir)) {
+            std::fs::remove_file(p).unwrap();
+        }
+        assert!(!partial.exists());
+        assert!(f.commit().is_err(), "the rename finds no partial file");
+        assert_eq!(entries(&dir), ["old.csv"]);
+        assert_eq!(std::fs::read_to_string(dir.join("old.csv")).unwrap(), "old", "the target is as it was");
     }
 
     #[cfg(unix)]

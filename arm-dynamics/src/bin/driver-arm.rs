@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use arm_dynamics::cli::args::{self, Command, Joints, ModelName};
-use arm_dynamics::cli::{Cli, Error, Kind, Progress, Target, report};
+use arm_dynamics::cli::report::Failures;
+use arm_dynamics::cli::{Cli, Error, Kind, Progress, Target, report, say_text};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
 use arm_dynamics::experiments::variant_rig::RigRun;
@@ -15,17 +16,53 @@ use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thes
 use arm_dynamics::figures::bode;
 use arm_dynamics::identify::log;
 use arm_dynamics::model::{eval, posture::Arm};
+use arm_dynamics::say;
 use clap::Parser;
 use solver::model::Described;
+use solver::sweep::Values;
+
+/// What a unit of each long run costs, as bounds measured on a release
+/// build (arm-dynamics/README.md, "Long runs"): the seconds of one sample or
+/// angle, and the bytes of its CSV row. They only decide when a progress bar
+/// is worth drawing and when a run is absurd enough to warn of.
+mod cost {
+    /// `rig`, eight-hinge, one RK4 sample.
+    pub const RIG: (f64, f64) = (4e-6, 100.0);
+    /// `rig --model` of a redundant variant, one sample.
+    pub const VARIANT_RIG: (f64, f64) = (2e-5, 200.0);
+    /// `manoeuvre`, one sample.
+    pub const MANOEUVRE: (f64, f64) = (5e-6, 400.0);
+    /// `sweep`, one angle.
+    pub const SWEEP: (f64, f64) = (4e-6, 800.0);
+    /// `stiffness`, one angle of one shoulder setting.
+    pub const STIFFNESS: (f64, f64) = (5e-5, 200.0);
+    /// `thesis-stiffness`, one angle of one shoulder setting.
+    pub const THESIS: (f64, f64) = (1e-4, 600.0);
+    /// `muscles`, one angle.
+    pub const MUSCLES: (f64, f64) = (2e-3, 1200.0);
+}
+
+/// Says, before the work starts, what an absurd run would cost ([`report::long_run`]).
+fn warn_if_long(count: usize, unit: &str, (seconds, bytes): (f64, f64), change: &str) {
+    if let Some(w) = report::long_run(count as f64, unit, seconds, bytes, change) {
+        say_text(&w);
+    }
+}
+
+/// The samples of a time run of `duration` at `dt` (checked by [`args::timing`]).
+fn samples(duration: f64, dt: f64) -> usize {
+    (duration / dt).round() as usize + 1
+}
 
 fn main() -> ExitCode {
     // A usage error exits here, with clap's message and status 2.
     let cli = Cli::parse();
+    arm_dynamics::cli::on_interrupt();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.kind() == Kind::ClosedPipe => ExitCode::from(Kind::ClosedPipe.code()),
         Err(e) => {
-            eprintln!("error: {e}");
+            say!("error: {e}");
             ExitCode::from(e.kind().code())
         }
     }
@@ -41,22 +78,27 @@ fn run(command: Command) -> Result<(), Error> {
             Target::Stdout.text(&(serde_json::to_string_pretty(&value).map_err(|e| Error::Stdout(e.into()))? + "\n"))
         }
         Command::Sweep { arm, from, to, step, model, out } if !matches!(model.model, ModelName::EightHinge | ModelName::FreeAbduction) => {
-            let (p, grid, target) = (arm.params()?, args::grid(from, to, step)?, Target::new(out.as_deref()));
+            let (p, target) = (arm.params()?, Target::new(out.as_deref()));
+            // The redundant models solve their equilibria over the whole grid at once
+            // (`Redundant::sweep`), so their grid is a vector.
+            let grid: Vec<f64> = args::grid(from, to, step)?.iter().collect();
             let variant = model.model.variant().expect("a redundant variant");
             let joints = model.new_joints()?;
             let found =
                 variant.sweep(&p, &Rig::default(), &joints, &grid, model.posture_law.law()).map_err(|e| Error::Value(e.to_string()))??;
-            let missing: String = found.missing.iter().map(|(swa, e)| format!("SWA {swa}°: no equilibrium: {e}\n")).collect();
+            let mut missing = Failures::default();
+            found.missing.iter().for_each(|(swa, e)| missing.push(format_args!("SWA {swa}°: no equilibrium: {e}")));
             require_rows(found.rows.len(), &missing)?;
             target.csv(&found.header(), |w| {
                 found.rows.iter().try_for_each(|r| writeln!(w, "{}", VariantSweep::line(r))).map(Ok::<(), Error>)
             })?;
-            eprint!("{missing}");
+            say_text(&missing.text());
             target.note_rows(found.rows.len());
             Ok(())
         }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
-            let (arm, grid, target) = (Arm::new(arm.params()?), args::grid(from, to, step)?, Target::new(out.as_deref()));
+            let (arm, target) = (Arm::new(arm.params()?), Target::new(out.as_deref()));
+            let grid: Vec<f64> = args::grid(from, to, step)?.iter().collect();
             let (rows, missing) = target.write_csv(|w| {
                 let found = sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w)?;
                 Ok(found.map_err(Error::from).and_then(|(rows, missing)| match missing.first() {
@@ -66,18 +108,19 @@ fn run(command: Command) -> Result<(), Error> {
                     _ => Ok((rows, missing)),
                 }))
             })?;
-            for (swa, e) in &missing {
-                eprintln!("SWA {swa}°: no equilibrium: {e}");
-            }
+            let mut said = Failures::default();
+            missing.iter().for_each(|(swa, e)| said.push(format_args!("SWA {swa}°: no equilibrium: {e}")));
+            say_text(&said.text());
             target.note_rows(rows);
             Ok(())
         }
         Command::Sweep { arm, from, to, step, model: _, out } => {
             let (arm, grid) = (Arm::new(arm.params()?), args::grid(from, to, step)?);
-            let (target, progress) = (Target::new(out.as_deref()), Progress::new(grid.len(), 20_000));
+            warn_if_long(grid.len(), "angles", cost::SWEEP, "use a larger --step or a shorter --from … --to");
+            let (target, progress) = (Target::new(out.as_deref()), Progress::timed(grid.len(), cost::SWEEP.0));
             let report = target.write_csv(|w| {
-                let report = sweep::write_sweep(&arm, &grid, w, |_| progress.tick())?;
-                Ok(report.map_err(Error::from).and_then(|r| match r.unreachable.first() {
+                let report = sweep::stream_sweep(&arm, &grid, step, w, |_| progress.tick())?;
+                Ok(report.map_err(Error::from).and_then(|r| match &r.unreachable.first {
                     Some((swa, e)) if r.summary.solved == 0 => {
                         Err(Error::NoResult(format!("the hands reach no angle of the sweep (SWA {swa}°: {e})")))
                     }
@@ -85,7 +128,7 @@ fn run(command: Command) -> Result<(), Error> {
                 }))
             })?;
             drop(progress);
-            eprint!("{}", report::sweep_unreachable(&report, grid.len(), step));
+            say_text(&report::sweep_unreachable(&report, grid.len()));
             target.note_rows(report.summary.solved);
             Ok(())
         }
@@ -94,8 +137,16 @@ fn run(command: Command) -> Result<(), Error> {
             args::resolved("--frequency", frequency, dt)?;
             let arm = Arm::new(arm.params()?);
             let m = Manoeuvre { amplitude_deg: amplitude, frequency_hz: frequency, duration_s: duration, dt };
-            let target = Target::new(out.as_deref());
-            let rows = target.csv(&manoeuvre::header(), |w| m.run(&arm, |s| writeln!(w, "{}", s.csv())))?;
+            let n = samples(duration, dt);
+            warn_if_long(n, "samples", cost::MANOEUVRE, "use a larger --dt or a shorter --duration");
+            let (target, progress) = (Target::new(out.as_deref()), Progress::timed(n, cost::MANOEUVRE.0));
+            let rows = target.csv(&manoeuvre::header(), |w| {
+                m.run(&arm, |s| {
+                    progress.tick();
+                    writeln!(w, "{}", s.csv())
+                })
+            })?;
+            drop(progress);
             target.note_rows(rows);
             Ok(())
         }
@@ -108,9 +159,17 @@ fn run(command: Command) -> Result<(), Error> {
             args::resolved("--f-end", f_end.max(f_start), dt)?;
             let how = RigRun { excitation: args::chirp(amplitude, f_start, f_end, duration)?, duration, integrator: method.integrator(dt) };
             let (joints, law) = (model.new_joints()?, model.posture_law.law());
-            let (target, start) = (Target::new(out.as_deref()), Instant::now());
-            let run = target.csv(&variant.rig_header(), |w| variant.rig(&p, &rig, &joints, law, &how, |s| writeln!(w, "{}", s.csv())))?;
-            eprint!("{}", report::rig_run(&run, dt, start.elapsed()));
+            let n = samples(duration, dt);
+            warn_if_long(n, "samples", cost::VARIANT_RIG, "use a larger --dt or a shorter --duration");
+            let (target, start, progress) = (Target::new(out.as_deref()), Instant::now(), Progress::timed(n, cost::VARIANT_RIG.0));
+            let run = target.csv(&variant.rig_header(), |w| {
+                variant.rig(&p, &rig, &joints, law, &how, |s| {
+                    progress.tick();
+                    writeln!(w, "{}", s.csv())
+                })
+            })?;
+            drop(progress);
+            say_text(&report::rig_run(&run, dt, start.elapsed()));
             target.note_rows(run.steps + 1);
             Ok(())
         }
@@ -120,9 +179,17 @@ fn run(command: Command) -> Result<(), Error> {
             args::timing(duration, dt)?;
             args::resolved("--f-end", f_end.max(f_start), dt)?;
             let (sys, z0) = rig.system(&arm, args::chirp(amplitude, f_start, f_end, duration)?)?;
-            let (target, start) = (Target::new(out.as_deref()), Instant::now());
-            let run = target.csv(rig::HEADER, |w| rig::run(&sys, &z0, duration, method.integrator(dt), |s| writeln!(w, "{}", s.csv())))?;
-            eprint!("{}", report::rig_run(&run, dt, start.elapsed()));
+            let n = samples(duration, dt);
+            warn_if_long(n, "samples", cost::RIG, "use a larger --dt or a shorter --duration");
+            let (target, start, progress) = (Target::new(out.as_deref()), Instant::now(), Progress::timed(n, cost::RIG.0));
+            let run = target.csv(rig::HEADER, |w| {
+                rig::run(&sys, &z0, duration, method.integrator(dt), |s| {
+                    progress.tick();
+                    writeln!(w, "{}", s.csv())
+                })
+            })?;
+            drop(progress);
+            say_text(&report::rig_run(&run, dt, start.elapsed()));
             target.note_rows(run.steps + 1);
             Ok(())
         }
@@ -137,7 +204,7 @@ fn run(command: Command) -> Result<(), Error> {
                 }
             };
             Target::Stdout.text(&report::figures(&drawn, start.elapsed()))?;
-            eprint!("{}", report::figures_unreachable(&drawn, step));
+            say_text(&report::figures_unreachable(&drawn, step));
             Ok(())
         }
         Command::Frf { logs, frf, out } => {
@@ -151,27 +218,46 @@ fn run(command: Command) -> Result<(), Error> {
             let target = Target::new(out.as_deref());
             let Some(variant) = model.model.variant() else {
                 let mut joints = args::joint_impedance(joints, &rig, &muscles)?;
-                let rows = stiffness::table_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0));
-                let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-                let said = report::stiffness_failures(&failed);
-                require_rows(rows.len() - failed.len(), &said)?;
-                target.csv(stiffness::HEADER, |w| {
-                    rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
+                let n = 3 * grid.len();
+                warn_if_long(n, "angles (three shoulder settings)", cost::STIFFNESS, "use a larger --step or a shorter --from … --to");
+                let (progress, mut failures) = (Progress::timed(n, cost::STIFFNESS.0), Failures::default());
+                let rows = target.csv(stiffness::HEADER, |w| {
+                    let mut rows = 0;
+                    let impedance = |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0);
+                    stiffness::each_with(&p, &rig, &grid, impedance, |r| {
+                        progress.tick();
+                        match r {
+                            Ok(row) => {
+                                rows += 1;
+                                writeln!(w, "{}", row.csv())
+                            }
+                            Err(f) => {
+                                failures.push(report::stiffness_failure(&f));
+                                Ok(())
+                            }
+                        }
+                    })?;
+                    Ok(require_rows(rows, &failures))
                 })?;
-                eprint!("{said}");
-                target.note_rows(rows.len() - failed.len());
+                drop(progress);
+                say_text(&failures.text());
+                target.note_rows(rows);
                 return Ok(());
             };
+            // The redundant models solve their equilibria over the whole grid at once
+            // (`Redundant::sweep`), so their grid is a vector and their table is collected.
+            let grid: Vec<f64> = grid.iter().collect();
             let (new_joints, law) = (model.new_joints()?, model.posture_law.law());
             let csv = match joints {
                 Joints::Constant => variant.csv(&p, &rig, &new_joints, &grid, law),
                 Joints::Muscles => variant.csv_with_muscles(&p, &rig, &new_joints, &grid, law, &muscles.options()?),
             }
             .map_err(|e| Error::Value(e.to_string()))?;
-            let said = report::stiffness_failures(&csv.failures.iter().collect::<Vec<_>>());
-            require_rows(csv.lines.len(), &said)?;
+            let mut failures = Failures::default();
+            csv.failures.iter().for_each(|f| failures.push(report::stiffness_failure(f)));
+            require_rows(csv.lines.len(), &failures)?;
             target.csv(&csv.header, |w| csv.lines.iter().try_for_each(|l| writeln!(w, "{l}")).map(Ok::<(), Error>))?;
-            eprint!("{said}");
+            say_text(&failures.text());
             target.note_rows(csv.lines.len());
             Ok(())
         }
@@ -187,31 +273,58 @@ fn run(command: Command) -> Result<(), Error> {
                     }
                 }
                 None => {
-                    let rows = muscle_table::sweep(&arm, &range.grid()?, &options);
-                    let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-                    let said = report::muscle_failures(&failed);
-                    require_rows(rows.len() - failed.len(), &said)?;
-                    target.csv(&muscle_table::header(), |w| {
-                        rows.iter().flatten().try_for_each(|at| writeln!(w, "{}", muscle_table::row(at))).map(Ok::<(), Error>)
+                    let grid = range.grid()?;
+                    warn_if_long(grid.len(), "angles", cost::MUSCLES, "use a larger --step or a shorter --from … --to");
+                    let (progress, mut failures) = (Progress::timed(grid.len(), cost::MUSCLES.0), Failures::default());
+                    let rows = target.csv(&muscle_table::header(), |w| {
+                        let mut rows = 0;
+                        muscle_table::sweep_each(&arm, &grid, &options, |r| {
+                            progress.tick();
+                            match r {
+                                Ok(at) => {
+                                    rows += 1;
+                                    writeln!(w, "{}", muscle_table::row(&at))
+                                }
+                                Err(e) => {
+                                    failures.push(report::muscle_failure(&e));
+                                    Ok(())
+                                }
+                            }
+                        })?;
+                        Ok(require_rows(rows, &failures))
                     })?;
-                    eprint!("{said}");
-                    target.note_rows(rows.len() - failed.len());
+                    drop(progress);
+                    say_text(&failures.text());
+                    target.note_rows(rows);
                     Ok(())
                 }
             }
         }
         Command::ThesisStiffness { range, params, out } => {
-            let (p, grid) = (params.load()?, range.grid()?);
-            let rows = thesis_stiffness::table(&p, &Rig::default(), &grid);
-            let target = Target::new(out.as_deref());
-            let failed: Vec<_> = rows.iter().filter_map(|r| r.as_ref().err()).collect();
-            let said = report::thesis_stiffness_failures(&failed);
-            require_rows(rows.len() - failed.len(), &said)?;
-            target.csv(&thesis_stiffness::header(), |w| {
-                rows.iter().flatten().try_for_each(|row| writeln!(w, "{}", row.csv())).map(Ok::<(), Error>)
+            let (p, grid, target) = (params.load()?, range.grid()?, Target::new(out.as_deref()));
+            let n = 3 * grid.len();
+            warn_if_long(n, "angles (three shoulder settings)", cost::THESIS, "use a larger --step or a shorter --from … --to");
+            let (progress, mut failures) = (Progress::timed(n, cost::THESIS.0), Failures::default());
+            let rows = target.csv(&thesis_stiffness::header(), |w| {
+                let mut rows = 0;
+                thesis_stiffness::each(&p, &Rig::default(), &grid, |r| {
+                    progress.tick();
+                    match r {
+                        Ok(row) => {
+                            rows += 1;
+                            writeln!(w, "{}", row.csv())
+                        }
+                        Err(f) => {
+                            failures.push(report::thesis_stiffness_failure(&f));
+                            Ok(())
+                        }
+                    }
+                })?;
+                Ok(require_rows(rows, &failures))
             })?;
-            eprint!("{said}");
-            target.note_rows(rows.len() - failed.len());
+            drop(progress);
+            say_text(&failures.text());
+            target.note_rows(rows);
             Ok(())
         }
         Command::Study { out, step, reach_step, model, params } if model.model != ModelName::EightHinge => {
@@ -224,7 +337,7 @@ fn run(command: Command) -> Result<(), Error> {
             let table = out.join("findings.txt");
             Target::File(table.clone()).text(&variant_study::VariantTable(&findings).to_string())?;
             Target::Stdout.text(&report::variant_study(&findings, &table))?;
-            eprint!("{}", report::variant_study_unreachable(&findings, step));
+            say_text(&report::variant_study_unreachable(&findings, step));
             Ok(())
         }
         Command::Study { out, step, reach_step, model: _, params } => {
@@ -235,19 +348,21 @@ fn run(command: Command) -> Result<(), Error> {
             let table = out.join("findings.txt");
             Target::File(table.clone()).text(&study::Table(&findings).to_string())?;
             Target::Stdout.text(&report::study(&findings, &table))?;
-            eprint!("{}", report::study_unreachable(&findings, step));
+            say_text(&report::study_unreachable(&findings, step));
             Ok(())
         }
     }
 }
 
-/// A table with no row is no result: what failed is said (`said`, the
-/// command's report of its failures), and the run ends with
-/// [`Error::NoResult`] before anything is written.
-fn require_rows(rows: usize, said: &str) -> Result<(), Error> {
+/// A table with no row is no result: what failed is said (`failures`, the
+/// command's failures as it reports them), and the run ends with
+/// [`Error::NoResult`]. Called when the table is done and before the file is
+/// committed, so that no file is written (on standard output the header
+/// stays, as it must be written before the first row is known).
+fn require_rows(rows: usize, failures: &Failures) -> Result<usize, Error> {
     if rows > 0 {
-        return Ok(());
+        return Ok(rows);
     }
-    eprint!("{said}");
-    Err(Error::NoResult("no angle of the range has a row (every failure is said above)".into()))
+    say_text(&failures.text());
+    Err(Error::NoResult("no angle of the range has a row (the failures are said above)".into()))
 }

@@ -29,6 +29,7 @@ use crate::model::params::Params;
 use crate::model::posture::Arm;
 use crate::model::redundant::PostureLaw;
 use solver::dynamics::Integrator;
+use solver::sweep::Grid;
 
 /// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
 #[derive(Debug, PartialEq, Parser)]
@@ -396,7 +397,7 @@ pub struct WideRange {
 
 impl WideRange {
     /// The grid, checked as [`grid`] checks it.
-    pub fn grid(&self) -> Result<Vec<f64>, Error> {
+    pub fn grid(&self) -> Result<Grid, Error> {
         grid(self.from, self.to, self.step)
     }
 }
@@ -637,8 +638,10 @@ pub fn state(q: &[f64], qdot: &[f64], swa: f64) -> Result<([f64; NQ], [f64; NQ])
 }
 
 /// The angles `from..=to` in `step` degrees, refused if the range is empty,
-/// not finite or larger than 10⁸ angles.
-pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, Error> {
+/// not finite or larger than 10⁸ angles. A [`Grid`], not a vector: each
+/// angle is computed when the command reaches it, so 10⁸ of them take no
+/// memory (the same f64s as [`solver::sweep::grid`]'s).
+pub fn grid(from: f64, to: f64, step: f64) -> Result<Grid, Error> {
     if !(step.is_finite() && step > 0.0) {
         return Err(Error::Value(format!("--step must be a positive number of degrees, found {step}")));
     }
@@ -648,7 +651,7 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, Error> {
     if (to - from) / step > 1e8 {
         return Err(Error::Value(format!("--from {from} --to {to} --step {step} is more than 10⁸ angles; use a larger step")));
     }
-    Ok(solver::sweep::grid(from, to, step))
+    Ok(Grid::new(from, to, step))
 }
 
 /// `study --reach-step`, checked: a positive number of degrees, at most 10⁶ angles over ±180°.
@@ -837,7 +840,7 @@ mod tests {
         assert!(rig.rig(0.0).unwrap_err().to_string().contains("--stiffness takes three values"));
         assert!(grid(0.0, 1.0, 0.0).unwrap_err().to_string().contains("--step must be a positive"));
         assert!(grid(1.0, 0.0, 1.0).is_err() && grid(0.0, 1e9, 1.0).is_err());
-        assert_eq!(grid(-1.0, 1.0, 1.0).unwrap(), [-1.0, 0.0, 1.0]);
+        assert_eq!(grid(-1.0, 1.0, 1.0).unwrap().iter().collect::<Vec<_>>(), [-1.0, 0.0, 1.0]);
         assert!(state(&[0.0; 7], &[], 0.0).unwrap_err().to_string().contains("--q needs the 8 coordinates, found 7"));
         assert!(chirp(-1.0, 0.1, 20.0, 1.0).unwrap_err().to_string().contains("--amplitude is -1"));
     }

@@ -12,7 +12,7 @@ use solver::dynamics::RunReport;
 
 use crate::experiments::stiffness::Failure;
 use crate::experiments::study::{Findings, Table};
-use crate::experiments::sweep::{SweepReport, angle_ranges};
+use crate::experiments::sweep::{StreamReport, angle_ranges};
 use crate::experiments::variant_study::{VariantFindings, VariantTable};
 use crate::figures::Drawn;
 use crate::identify::Identification;
@@ -65,41 +65,84 @@ fn unreachable_settings<'a, E: std::fmt::Display + 'a>(settings: impl Iterator<I
     s
 }
 
-/// The angles of a sweep with no row, and why the first failed.
-pub fn sweep_unreachable(report: &SweepReport, angles: usize, step: f64) -> String {
-    if report.unreachable.is_empty() {
-        return String::new();
-    }
-    let missing: Vec<f64> = report.unreachable.iter().map(|(a, _)| *a).collect();
-    format!(
-        "unreachable ({} of {angles} angles, no row): {}\n  first: {}\n",
-        missing.len(),
-        angle_ranges(&missing, step),
-        report.unreachable[0].1
-    )
+/// The angles of a sweep with no row, as runs, and why the first failed.
+pub fn sweep_unreachable(report: &StreamReport, angles: usize) -> String {
+    let m = &report.unreachable;
+    let Some((_, first)) = &m.first else { return String::new() };
+    format!("unreachable ({} of {angles} angles, no row): {}\n  first: {first}\n", m.count, m.ranges())
 }
 
-/// The stiffness table's angles with no row.
-pub fn stiffness_failures(failed: &[&Failure]) -> String {
-    let mut s = String::new();
-    for (setting, swa, e) in failed {
-        let _ = writeln!(s, "shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1);
-    }
-    s
+/// The failures of a run over many angles, in memory that does not grow
+/// with them: the first [`Failures::KEEP`] lines as they were said, then
+/// only how many more. A run of 10⁸ angles past the arm's reach must not
+/// keep, nor print, 10⁸ messages.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Failures {
+    text: String,
+    count: usize,
 }
 
-/// The muscle sweep's angles with no row (unreachable, or a torque the muscles cannot produce).
-pub fn muscle_failures(failed: &[&crate::model::muscles::MuscleFailure]) -> String {
-    failed.iter().map(|e| format!("no row: {e}\n")).collect()
+impl Failures {
+    /// The most lines kept.
+    pub const KEEP: usize = 20;
+
+    /// One more failure, said as `line`.
+    pub fn push(&mut self, line: impl std::fmt::Display) {
+        if self.count < Self::KEEP {
+            let _ = writeln!(self.text, "{line}");
+        }
+        self.count += 1;
+    }
+
+    /// How many failures.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The lines kept, and a last one with how many more there were.
+    pub fn text(&self) -> String {
+        let mut s = self.text.clone();
+        if self.count > Self::KEEP {
+            let _ = writeln!(s, "… and {} more angles with no row ({} in all)", self.count - Self::KEEP, self.count);
+        }
+        s
+    }
 }
 
-/// The thesis estimate's angles with no row.
-pub fn thesis_stiffness_failures(failed: &[&crate::experiments::thesis_stiffness::Failure]) -> String {
-    let mut s = String::new();
-    for (setting, swa, e) in failed {
-        let _ = writeln!(s, "shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1);
+/// A stiffness table's angle with no row.
+pub fn stiffness_failure((setting, swa, e): &Failure) -> String {
+    format!("shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1)
+}
+
+/// The muscle sweep's angle with no row (unreachable, or a torque the muscles cannot produce).
+pub fn muscle_failure(e: &crate::model::muscles::MuscleFailure) -> String {
+    format!("no row: {e}")
+}
+
+/// The thesis estimate's angle with no row.
+pub fn thesis_stiffness_failure((setting, swa, e): &crate::experiments::thesis_stiffness::Failure) -> String {
+    format!("shoulders ({}°, {}°), SWA {swa}°: no row: {e}", setting.0, setting.1)
+}
+
+/// What a run would cost if it is absurd, said before it starts: `count`
+/// units (samples, angles) at `seconds_each` and `bytes_each` of output each
+/// (rough bounds measured on a release build), and `change`, the options
+/// that make it smaller. `None` below 10 minutes and 1 GB, a run nobody need
+/// be warned of.
+pub fn long_run(count: f64, unit: &str, seconds_each: f64, bytes_each: f64, change: &str) -> Option<String> {
+    let (seconds, bytes) = (count * seconds_each, count * bytes_each);
+    if seconds < 600.0 && bytes < 1e9 {
+        return None;
     }
-    s
+    let time = match seconds {
+        s if s < 3600.0 => format!("{:.0} min", s / 60.0),
+        s if s < 2.0 * 86400.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.0} days", s / 86400.0),
+    };
+    let size = if bytes < 1e9 { format!("{:.0} MB", bytes / 1e6) } else { format!("{:.1} GB", bytes / 1e9) };
+    Some(format!(
+        "warning: {count:.3e} {unit}: this run will take about {time} and write about {size}; {change} to make it smaller (Ctrl-C stops it and leaves no file)\n"
+    ))
 }
 
 /// The rig's run: steps, speed, constraint residual.
@@ -166,14 +209,46 @@ pub fn fits(results: &[Identification], written: &[PathBuf]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiments::sweep::Missing;
 
     #[test]
     fn a_sweep_names_its_unreachable_ranges() {
         let e = crate::model::posture::PostureError::OffBranchAtStart;
-        let report = SweepReport { unreachable: vec![(99.0, e), (100.0, e), (105.0, e)], ..Default::default() };
-        let text = sweep_unreachable(&report, 11, 1.0);
+        let mut unreachable = Missing::new(1.0);
+        for a in [99.0, 100.0, 105.0] {
+            unreachable.push(a, e);
+        }
+        let report = StreamReport { summary: Default::default(), unreachable };
+        let text = sweep_unreachable(&report, 11);
         assert!(text.starts_with("unreachable (3 of 11 angles, no row): 99° … 100°, 105°\n  first: the posture at SWA 0°"), "{text}");
-        assert_eq!(sweep_unreachable(&SweepReport::default(), 11, 1.0), "");
+        assert_eq!(sweep_unreachable(&StreamReport { summary: Default::default(), unreachable: Missing::new(1.0) }, 11), "");
+    }
+
+    /// However many failures, the first [`Failures::KEEP`] are said and the rest counted.
+    #[test]
+    fn failures_are_bounded() {
+        let mut f = Failures::default();
+        assert_eq!(f.text(), "");
+        for k in 0..1_000_000 {
+            f.push(format_args!("SWA {k}°: no row"));
+        }
+        let text = f.text();
+        assert_eq!((f.count(), text.lines().count()), (1_000_000, Failures::KEEP + 1));
+        assert!(text.starts_with("SWA 0°: no row\nSWA 1°: no row\n"), "{text}");
+        assert!(text.ends_with("SWA 19°: no row\n… and 999980 more angles with no row (1000000 in all)\n"), "{text}");
+        assert!(f.text.len() < 1000, "the lines past the first are not kept");
+    }
+
+    #[test]
+    fn an_absurd_run_is_said_before_it_starts() {
+        assert_eq!(long_run(20_001.0, "samples", 1e-5, 100.0, "use a larger --dt"), None);
+        let w = long_run(2e10 / 1e3, "samples", 1e-5, 100.0, "use a larger --dt").unwrap();
+        assert_eq!(
+            w,
+            "warning: 2.000e7 samples: this run will take about 3 min and write about 2.0 GB; use a larger --dt to make it smaller (Ctrl-C stops it and leaves no file)\n"
+        );
+        let w = long_run(1e8, "angles", 1e-4, 800.0, "use a larger --step").unwrap();
+        assert!(w.contains("about 2.8 h and write about 80.0 GB; use a larger --step"), "{w}");
     }
 
     #[test]

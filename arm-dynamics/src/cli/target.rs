@@ -92,7 +92,7 @@ impl Target {
     /// standard output, where the rows speak for themselves.
     pub fn note_rows(&self, rows: usize) {
         if let Target::File(path) = self {
-            eprintln!("wrote {rows} rows to {}", path.display());
+            crate::say!("wrote {rows} rows to {}", path.display());
         }
     }
 }

@@ -17,7 +17,7 @@ use serde_json::{Value, json};
 
 use crate::model::generated::MUSCLES;
 use crate::model::muscles::{MusclesAt, arm_of};
-pub use crate::model::muscles::{at_angle, sweep};
+pub use crate::model::muscles::{at_angle, sweep, sweep_each};
 
 /// The CSV header.
 pub fn header() -> String {

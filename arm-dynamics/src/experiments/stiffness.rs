@@ -4,6 +4,7 @@
 //! thesis ch. 4 §4.4, figure 15).
 
 use solver::model::StaticsData;
+use solver::sweep::Values;
 
 use crate::experiments::rig::{Admittance, Equilibrium, Preload, Rig, RigError};
 use crate::experiments::study::SETTINGS;
@@ -43,7 +44,7 @@ pub type Failure = ((f64, f64), f64, RigError);
 /// order, with the rig's own (constant) impedance; an angle the hands cannot
 /// reach (or where the linearisation fails) is its error, never a row of NaN.
 /// [`table_with`] of [`Constant`]`(rig.impedance)`.
-pub fn table(params: &Params, rig: &Rig, grid_deg: &[f64]) -> Vec<Result<StiffnessRow, Failure>> {
+pub fn table(params: &Params, rig: &Rig, grid_deg: &(impl Values + ?Sized)) -> Vec<Result<StiffnessRow, Failure>> {
     table_with(params, rig, grid_deg, Constant(rig.impedance))
 }
 
@@ -52,20 +53,45 @@ pub fn table(params: &Params, rig: &Rig, grid_deg: &[f64]) -> Vec<Result<Stiffne
 /// ([`Rig::equilibrium`]), the impedance there (`impedance.at`), then the
 /// linearisation with it. The rig's own `impedance` is not used. An angle at
 /// which any step fails (the source too) is reported and the table goes on.
-pub fn table_with(params: &Params, rig: &Rig, grid_deg: &[f64], mut impedance: impl JointImpedance) -> Vec<Result<StiffnessRow, Failure>> {
+/// The rows collected from [`each_with`].
+pub fn table_with(
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &(impl Values + ?Sized),
+    impedance: impl JointImpedance,
+) -> Vec<Result<StiffnessRow, Failure>> {
     let mut rows = Vec::new();
+    let Ok(()) = each_with(params, rig, grid_deg, impedance, |r| {
+        rows.push(r);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    rows
+}
+
+/// The rows of [`table_with`], each passed to `sink` as it is computed and
+/// not kept, so that a table of 10⁸ angles takes no more memory than one of
+/// ten (`driver-arm stiffness` writes them as they come). A sink error stops
+/// the table.
+pub fn each_with<E>(
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &(impl Values + ?Sized),
+    mut impedance: impl JointImpedance,
+    mut sink: impl FnMut(Result<StiffnessRow, Failure>) -> Result<(), E>,
+) -> Result<(), E> {
     for setting in SETTINGS {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
-        for &swa in grid_deg {
+        for k in 0..grid_deg.len() {
+            let swa = grid_deg.at(k);
             let r = Rig { swa_deg: swa, ..*rig };
             let admittance = r.equilibrium(&arm).and_then(|eq| {
                 let at = Rig { impedance: impedance.at(&arm, swa, &eq.q0, &eq.tau0)?, ..r };
                 at.admittance_at(&arm, &eq)?.stable()
             });
-            rows.push(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)));
+            sink(admittance.map(|admittance| StiffnessRow { setting, admittance }).map_err(|e| (setting, swa, e)))?;
         }
     }
-    rows
+    Ok(())
 }
 
 /// [`table`] for the arm with free shoulder abductions (issue 14): per

@@ -4,7 +4,7 @@
 use std::io::{self, Write};
 
 use solver::model::StaticsData;
-use solver::sweep::SweepSummary;
+use solver::sweep::{SweepSummary, Values};
 
 use solver::equilibrium::PathError;
 
@@ -79,9 +79,10 @@ pub struct SweepReport {
 /// Writes the CSV of spec §8 for every angle of `grid` (degrees) to `out`:
 /// the header, then one row per reachable angle as it is solved; `each` is
 /// called with every row (for statistics or progress), after it is written.
-pub fn write_sweep(
+/// The unreachable angles are kept, every one ([`stream_sweep`] keeps a few).
+pub fn write_sweep<V: Values + ?Sized>(
     arm: &Arm,
-    grid: &[f64],
+    grid: &V,
     out: &mut dyn Write,
     mut each: impl FnMut(&Row),
 ) -> io::Result<Result<SweepReport, PostureError>> {
@@ -96,17 +97,129 @@ pub fn write_sweep(
 /// The rows of a sweep (posture, τ and reactions at every reachable angle of
 /// `grid`, degrees), each passed to `sink` in order as it is solved: what
 /// [`write_sweep`] writes and the figures draw. A sink error stops the sweep.
-pub fn sweep_rows<E>(arm: &Arm, grid: &[f64], mut sink: impl FnMut(&Row) -> Result<(), E>) -> Result<Result<SweepReport, PostureError>, E> {
-    let mut data = StaticsData::default();
+pub fn sweep_rows<E, V: Values + ?Sized>(
+    arm: &Arm,
+    grid: &V,
+    mut sink: impl FnMut(&Row) -> Result<(), E>,
+) -> Result<Result<SweepReport, PostureError>, E> {
     let mut unreachable = Vec::new();
-    let result = arm.sweep(grid, |swa, r| -> Result<(), E> {
-        match r {
-            Ok(q) => sink(&Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) })?,
-            Err(e) => unreachable.push((swa, e)),
+    let result = sweep_each(arm, grid, |r| match r {
+        Ok(row) => sink(row),
+        Err(missing) => {
+            unreachable.push(missing);
+            Ok(())
         }
-        Ok(())
     })?;
     Ok(result.map(|summary| SweepReport { summary, unreachable }))
+}
+
+/// The sweep itself: every angle of `grid` (degrees) in order to `sink`, a
+/// solved one as its [`Row`], an unreachable one as the angle and the reason.
+/// Nothing is kept: memory does not grow with the grid. A sink error stops
+/// the sweep.
+pub fn sweep_each<E, V: Values + ?Sized>(
+    arm: &Arm,
+    grid: &V,
+    mut sink: impl FnMut(Result<&Row, (f64, PostureError)>) -> Result<(), E>,
+) -> Result<Result<SweepSummary, PostureError>, E> {
+    let mut data = StaticsData::default();
+    arm.sweep(grid, |swa, r| match r {
+        Ok(q) => sink(Ok(&Row { swa_deg: swa, q: *q, statics: statics(&arm.params, &arm.model, q, swa, &mut data) })),
+        Err(e) => sink(Err((swa, e))),
+    })
+}
+
+/// Angles with no row, kept in bounded memory: how many, the first with its
+/// reason, and the first [`Missing::RUNS`] runs of consecutive angles (a sweep
+/// of 10⁸ angles past the arm's reach has 10⁸ of them, and usually two runs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Missing<E> {
+    /// How many angles.
+    pub count: usize,
+    /// The first, and why.
+    pub first: Option<(f64, E)>,
+    /// Runs of consecutive grid angles `(lowest, highest)`, in order, at most [`Missing::RUNS`].
+    pub runs: Vec<(f64, f64)>,
+    /// Runs after those (their angles are in `count`).
+    pub more_runs: usize,
+    step: f64,
+    last: Option<f64>,
+}
+
+impl<E> Missing<E> {
+    /// The most runs kept.
+    pub const RUNS: usize = 20;
+
+    /// None yet, on a grid of `step`.
+    pub fn new(step: f64) -> Self {
+        Missing { count: 0, first: None, runs: Vec::new(), more_runs: 0, step, last: None }
+    }
+
+    /// One more angle (angles come in ascending order).
+    pub fn push(&mut self, swa: f64, e: E) {
+        let step = self.step;
+        let continues = self.last.is_some_and(|hi| (swa - hi - step).abs() < 1e-9 * step.max(1.0));
+        self.count += 1;
+        self.last = Some(swa);
+        if self.first.is_none() {
+            self.first = Some((swa, e));
+        }
+        if continues {
+            // A run past those kept is only counted.
+            if let (Some((_, hi)), 0) = (self.runs.last_mut(), self.more_runs) {
+                *hi = swa;
+            }
+        } else if self.runs.len() < Self::RUNS {
+            self.runs.push((swa, swa));
+        } else {
+            self.more_runs += 1;
+        }
+    }
+
+    /// The runs as "−90° … −75.5°, 80°", and ", and N more runs" past those kept.
+    pub fn ranges(&self) -> String {
+        let mut parts: Vec<String> =
+            self.runs.iter().map(|&(lo, hi)| if hi > lo { format!("{lo}° … {hi}°") } else { format!("{lo}°") }).collect();
+        if self.more_runs > 0 {
+            parts.push(format!("and {} more runs", self.more_runs));
+        }
+        parts.join(", ")
+    }
+}
+
+/// What [`stream_sweep`] wrote: the solver's summary and the angles with no
+/// row, in bounded memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StreamReport {
+    /// The solver's summary (the range in degrees).
+    pub summary: SweepSummary,
+    /// The angles that got no row.
+    pub unreachable: Missing<PostureError>,
+}
+
+/// [`write_sweep`] in memory that does not grow with the grid: the same CSV,
+/// row by row, and of the unreachable angles only a bounded [`Missing`]
+/// (`step` joins them into runs). What `driver-arm sweep` writes.
+pub fn stream_sweep<V: Values + ?Sized>(
+    arm: &Arm,
+    grid: &V,
+    step: f64,
+    out: &mut dyn Write,
+    mut each: impl FnMut(&Row),
+) -> io::Result<Result<StreamReport, PostureError>> {
+    writeln!(out, "{HEADER}")?;
+    let mut unreachable = Missing::new(step);
+    let found = sweep_each(arm, grid, |r| {
+        match r {
+            Ok(row) => {
+                writeln!(out, "{}", row.csv())?;
+                each(row);
+            }
+            Err((swa, e)) => unreachable.push(swa, e),
+        }
+        Ok::<(), io::Error>(())
+    })?;
+    Ok(found.map(|summary| StreamReport { summary, unreachable }))
 }
 
 /// The rows a redundant sweep wrote, and the angles without an equilibrium with the reason.
@@ -177,6 +290,27 @@ mod tests {
         let names: Vec<&str> = HEADER.split(',').collect();
         assert_eq!(names.len(), 42);
         assert_eq!((names[0], names[10], names[18], names[41]), ("swa_deg", "tau_alpha1", "shoulder_r_Fx", "elbow_l_Mz"));
+    }
+
+    /// The missing angles are kept as runs, at most [`Missing::RUNS`], however many there are.
+    #[test]
+    fn missing_angles_are_runs_in_bounded_memory() {
+        let mut m = Missing::new(0.5);
+        for a in [-90.0, -89.5, -89.0, 80.0] {
+            m.push(a, a as i32);
+        }
+        assert_eq!((m.count, m.first, m.ranges()), (4, Some((-90.0, -90)), "-90° … -89°, 80°".to_owned()));
+        let mut many = Missing::new(1.0);
+        for k in 0..1000 {
+            // Runs of three angles with a gap of one: 250 runs.
+            if k % 4 != 3 {
+                many.push(k as f64, ());
+            }
+        }
+        assert_eq!((many.count, many.runs.len(), many.more_runs), (750, Missing::<()>::RUNS, 250 - Missing::<()>::RUNS));
+        assert_eq!(many.runs[19], (76.0, 78.0));
+        assert!(many.ranges().ends_with("76° … 78°, and 230 more runs"), "{}", many.ranges());
+        assert_eq!(m.ranges(), angle_ranges(&[-90.0, -89.5, -89.0, 80.0], 0.5), "as the report of every angle says it");
     }
 
     #[test]

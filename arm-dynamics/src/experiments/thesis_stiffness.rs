@@ -82,12 +82,13 @@ use solver::posture::{State, posture_tangent};
 
 use crate::experiments::rig::{Admittance, Equilibrium, Preload, Rig, RigError};
 use crate::experiments::study::SETTINGS;
-use crate::experiments::sweep::{Row, sweep_rows};
+use crate::experiments::sweep::{Row, sweep_each};
 use crate::model::generated::{COORDINATES, NQ, NU, u};
 use crate::model::impedance::Impedance;
 use crate::model::params::Params;
 use crate::model::posture::{Arm, FREE, PostureError};
 use crate::model::statics::statics;
+use solver::sweep::Values;
 
 /// The step h of the central difference dM_j/dθ along the path \[deg\]: small
 /// enough that the truncation (h²/6 M_j‴ ≈ 1e-9 of M_j′) is below the noise of
@@ -231,30 +232,40 @@ pub fn at_row(arm: &Arm, setting: (f64, f64), row: &Row, rig: &Rig, h_deg: f64) 
 /// [`STEP_DEG`]; the rig's wheel and damping are `rig`'s (its stiffness and
 /// preload are replaced: K = diag(K_tangent), the profile's preload). An angle
 /// with no posture, or whose estimate fails, is its error, and the table goes on.
-pub fn table(params: &Params, rig: &Rig, grid_deg: &[f64]) -> Vec<Result<ThesisRow, Failure>> {
+/// The rows collected from [`each`].
+pub fn table(params: &Params, rig: &Rig, grid_deg: &(impl Values + ?Sized)) -> Vec<Result<ThesisRow, Failure>> {
     let mut out = Vec::new();
+    let Ok(()) = each(params, rig, grid_deg, |r| {
+        out.push(r);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    out
+}
+
+/// The rows of [`table`], each passed to `sink` in the table's order as it
+/// is computed and not kept (memory does not grow with the grid). The sweep
+/// hands over solved and unreachable angles alike in the grid's order, so no
+/// sorting is needed. A sink error stops the table.
+pub fn each<E>(
+    params: &Params,
+    rig: &Rig,
+    grid_deg: &(impl Values + ?Sized),
+    mut sink: impl FnMut(Result<ThesisRow, Failure>) -> Result<(), E>,
+) -> Result<(), E> {
     for setting in SETTINGS {
         let arm = Arm::new(params.clone().with_shoulders(setting.0, setting.1));
-        let mut rows: Vec<Result<ThesisRow, Failure>> = Vec::new();
-        let swept = sweep_rows(&arm, grid_deg, |row| {
-            rows.push(at_row(&arm, setting, row, rig, STEP_DEG).map_err(|e| (setting, row.swa_deg, e)));
-            Ok::<(), std::convert::Infallible>(())
-        });
-        let Ok(swept) = swept;
-        match swept {
-            Ok(report) => rows.extend(report.unreachable.into_iter().map(|(swa, e)| Err((setting, swa, ThesisError::from(e))))),
+        let swept = sweep_each(&arm, grid_deg, |r| match r {
+            Ok(row) => sink(at_row(&arm, setting, row, rig, STEP_DEG).map_err(|e| (setting, row.swa_deg, e))),
+            Err((swa, e)) => sink(Err((setting, swa, ThesisError::from(e)))),
+        })?;
+        if let Err(e) = swept {
             // No start at θ = 0: every angle of the setting fails.
-            Err(e) => rows.extend(grid_deg.iter().map(|&swa| Err((setting, swa, ThesisError::from(e))))),
+            for k in 0..grid_deg.len() {
+                sink(Err((setting, grid_deg.at(k), ThesisError::from(e))))?;
+            }
         }
-        // Back into the grid's order.
-        let angle = |r: &Result<ThesisRow, Failure>| match r {
-            Ok(t) => t.row.swa_deg,
-            Err((_, swa, _)) => *swa,
-        };
-        rows.sort_by(|a, b| angle(a).total_cmp(&angle(b)));
-        out.extend(rows);
     }
-    out
+    Ok(())
 }
 
 #[cfg(test)]
@@ -315,7 +326,7 @@ mod tests {
     fn the_path_derivative_does_not_depend_on_the_step() {
         let arm = Arm::new(Params::default());
         let mut rows = Vec::new();
-        sweep_rows(&arm, &[-60.0, 10.0, 75.0], |r| {
+        crate::experiments::sweep::sweep_rows(&arm, &[-60.0, 10.0, 75.0], |r| {
             rows.push(*r);
             Ok::<(), ()>(())
         })

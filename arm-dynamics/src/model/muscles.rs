@@ -37,6 +37,7 @@ use muscles::hill::{self, MuscleError, MuscleParameters, MuscleState, SHORT_RANG
 use muscles::static_opt::{StaticOptError, StaticOptOptions, StaticOptProblem, moment_arm_rows, static_optimization};
 use muscles::stiffness::{joint_damping, joint_stiffness};
 use solver::model::{MuscleData, MusclePaths, StaticsData};
+use solver::sweep::Values;
 
 use crate::model::generated::{self, COORDINATES, MUSCLES, NQ, q};
 use crate::model::impedance::{Impedance, ImpedanceError};
@@ -376,11 +377,28 @@ pub fn at_angle(arm: &Arm, swa_deg: f64, options: &MuscleOptions, warm: Option<&
 /// continuation along the grid (as `sweep`), each angle's optimisation
 /// warm-started from the last angle solved. An angle that fails (unreachable,
 /// or a torque the muscles cannot produce) is its error, and the sweep goes on.
-pub fn sweep(arm: &Arm, grid_deg: &[f64], options: &MuscleOptions) -> Vec<Result<MusclesAt, MuscleFailure>> {
-    let mut warm: Option<[f64; NQ]> = None;
+/// The results collected from [`sweep_each`].
+pub fn sweep(arm: &Arm, grid_deg: &(impl Values + ?Sized), options: &MuscleOptions) -> Vec<Result<MusclesAt, MuscleFailure>> {
     let mut out = Vec::with_capacity(grid_deg.len());
+    let Ok(()) = sweep_each(arm, grid_deg, options, |r| {
+        out.push(r);
+        Ok::<(), std::convert::Infallible>(())
+    });
+    out
+}
+
+/// [`sweep`] with each angle's result passed to `sink` as it is found and
+/// not kept: memory does not grow with the grid (`driver-arm muscles`
+/// writes the rows as they come). A sink error stops the sweep.
+pub fn sweep_each<E>(
+    arm: &Arm,
+    grid_deg: &(impl Values + ?Sized),
+    options: &MuscleOptions,
+    mut sink: impl FnMut(Result<MusclesAt, MuscleFailure>) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut warm: Option<[f64; NQ]> = None;
     let mut data = StaticsData::default();
-    let run = arm.sweep(grid_deg, |swa, q| -> Result<(), std::convert::Infallible> {
+    let run = arm.sweep(grid_deg, |swa, q| {
         let r = q.map_err(MuscleFailure::from).and_then(|q| {
             let s = statics_with_torque(&arm.params, &arm.model, q, swa, crate::model::statics::driver_torque(&arm.params, swa), &mut data);
             solve(arm, swa, q, &s.tau, options, warm.as_ref())
@@ -388,15 +406,15 @@ pub fn sweep(arm: &Arm, grid_deg: &[f64], options: &MuscleOptions) -> Vec<Result
         if let Ok(m) = &r {
             warm = Some(m.multipliers);
         }
-        out.push(r);
-        Ok(())
-    });
-    match run {
-        Ok(Ok(_)) => out,
+        sink(r)
+    })?;
+    if let Err(e) = run {
         // No start: every angle fails the same way.
-        Ok(Err(e)) => grid_deg.iter().map(|_| Err(MuscleFailure::Posture(e))).collect(),
-        Err(never) => match never {},
+        for _ in 0..grid_deg.len() {
+            sink(Err(MuscleFailure::Posture(e)))?;
+        }
     }
+    Ok(())
 }
 
 impl MusclesAt {

@@ -9,7 +9,7 @@
 
 use solver::newton::NewtonError;
 use solver::posture::{Continuation, ContinuationError, State, solve_posture};
-use solver::sweep::{SweepSummary, sweep};
+use solver::sweep::{Mapped, SweepSummary, Values, sweep};
 
 use crate::model::generated::{self as arm, NPX, NQ, NU, point, q};
 use crate::model::params::Params;
@@ -147,24 +147,25 @@ impl Arm {
 
     /// The posture at every angle of the ascending grid `swa_deg` (degrees),
     /// on the natural branch, each passed to `sink` in order as it is found
-    /// (memory stays flat). A sink error stops the sweep. The summary's range
-    /// is in degrees.
-    pub fn sweep<E>(
+    /// (memory stays flat: the angles are read by index, converted to radians
+    /// as they are reached, and a [`solver::sweep::Grid`] stores none). A sink
+    /// error stops the sweep. The summary's range is in degrees.
+    pub fn sweep<E, V: Values + ?Sized>(
         &self,
-        swa_deg: &[f64],
+        swa_deg: &V,
         mut sink: impl FnMut(f64, Result<&[f64; NQ], PostureError>) -> Result<(), E>,
     ) -> Result<Result<SweepSummary, PostureError>, E> {
         let start = match self.start() {
             Ok(s) => s,
             Err(e) => return Ok(Err(e)),
         };
-        let radians: Vec<f64> = swa_deg.iter().map(|d| d.to_radians()).collect();
+        let radians = Mapped(swa_deg, f64::to_radians);
         // The sweep visits the grid in order, once each: the k-th result is swa_deg[k]
         // (passed as given, not converted back from radians).
         let mut k = 0;
         self.with_continuation(|c| {
             sweep(c, &start, &radians, |_, r| {
-                let deg = swa_deg[k];
+                let deg = swa_deg.at(k);
                 k += 1;
                 match r {
                     Ok(state) => sink(deg, Ok(&state.q)),

@@ -8,6 +8,16 @@ use std::time::Instant;
 
 use clap::Parser;
 
+/// `eprintln!` that ignores a failed write: with standard error closed
+/// (`model-gen … 2>&-`) or a pipe whose reader is gone, `eprintln!` panics
+/// and the exit status becomes 101 instead of the run's own.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 /// Generate flat Rust kernels from a body topology (TOML).
 #[derive(Parser)]
 #[command(version, about)]
@@ -41,7 +51,7 @@ fn main() -> ExitCode {
     let source = match whole_file::read_input(&cli.topology, model_gen::builder::TOPOLOGY_LIMIT) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: cannot read `{}`: {e}", cli.topology.display());
+            say!("error: cannot read `{}`: {e}", cli.topology.display());
             return ExitCode::FAILURE;
         }
     };
@@ -50,22 +60,22 @@ fn main() -> ExitCode {
     {
         Ok(f) => f,
         Err(e) => {
-            eprintln!("{e}");
+            say!("{e}");
             return ExitCode::FAILURE;
         }
     };
     let elapsed = start.elapsed();
     if cli.stats {
-        eprintln!(
+        say!(
             "model `{}`: {} expression nodes, {} bytes of Rust, generated in {:.1} ms",
             file.model,
             file.nodes,
             file.content.len(),
             elapsed.as_secs_f64() * 1e3
         );
-        eprintln!("{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}", "kernel", "nonzeros", "lets", "add", "mul", "div", "trig");
+        say!("{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}", "kernel", "nonzeros", "lets", "add", "mul", "div", "trig");
         for k in &file.kernels {
-            eprintln!(
+            say!(
                 "{:<27} {:>9} {:>6} {:>6} {:>6} {:>5} {:>5}",
                 k.name,
                 format!("{}/{}", k.nonzeros.0, k.nonzeros.1),
@@ -81,7 +91,7 @@ fn main() -> ExitCode {
         return match std::fs::read_to_string(target) {
             Ok(existing) if existing == file.content => ExitCode::SUCCESS,
             Ok(_) => {
-                eprintln!(
+                say!(
                     "error: `{}` is not the code of `{}`: regenerate it with `model-gen {} --name {} -o {}`",
                     target.display(),
                     cli.topology.display(),
@@ -92,7 +102,7 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
             Err(e) => {
-                eprintln!("error: cannot read `{}`: {e}", target.display());
+                say!("error: cannot read `{}`: {e}", target.display());
                 ExitCode::FAILURE
             }
         };
@@ -101,7 +111,7 @@ fn main() -> ExitCode {
         Some(path) => match model_gen::builder::write_file_if_changed(path, file.content.as_bytes()) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("{e}");
+                say!("{e}");
                 ExitCode::FAILURE
             }
         },
@@ -113,7 +123,7 @@ fn main() -> ExitCode {
                 // A closed pipe (`model-gen arm.toml | head`): end quietly, as `cat` does.
                 Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
                 Err(e) => {
-                    eprintln!("error: cannot write to standard output: {e}");
+                    say!("error: cannot write to standard output: {e}");
                     ExitCode::FAILURE
                 }
             }
