@@ -28,6 +28,12 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+fn entries(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
 #[test]
 fn summary_lists_the_generated_model() {
     let out = run(&["summary"]);
@@ -185,7 +191,7 @@ fn unreachable_angles_get_no_row_and_are_named() {
     let csv = std::fs::read_to_string(&file).unwrap();
     let rows = csv.lines().count() - 1;
     assert!((1..11).contains(&rows), "some angles solved, the others named: {rows} rows\n{err}");
-    assert!(!dir.join("far.csv.partial").exists());
+    assert_eq!(entries(&dir), ["far.csv"], "no partial file left");
 }
 
 #[test]
@@ -928,4 +934,133 @@ fn muscles_options_are_checked() {
     let o = run(&["muscles", "--swa", "90"]);
     assert_eq!(status(&o), 3, "{}", stderr(&o));
     assert!(stderr(&o).contains("cannot produce the torque about gamma"), "{}", stderr(&o));
+}
+
+/// SIGINT (Ctrl-C) and SIGTERM while a long rig run writes its file: the
+/// partial file is removed, no target appears, and the status is 130. The
+/// real binary, a real signal (the `kill` command).
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_leaves_nothing_and_exits_130() {
+    for signal in ["-INT", "-TERM"] {
+        let dir = scratch(&format!("interrupt{signal}"));
+        let log = dir.join("long.csv");
+        // 10⁷ samples: minutes, even in a release build.
+        let mut child = Command::new(EXE)
+            .args(["rig", "--duration", "10000", "--dt", "0.001", "--out", log.to_str().unwrap()])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        while !entries(&dir).iter().any(|n| n.ends_with(".partial")) {
+            assert!(started.elapsed().as_secs() < 120, "no partial file after two minutes");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        // Rows are being written.
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        let partial = entries(&dir);
+        assert_eq!(partial.len(), 1, "{partial:?}");
+        assert!(
+            partial[0].starts_with(".long.csv.driver-arm-") && partial[0].ends_with(&format!("-{}.partial", child.id())),
+            "{partial:?}"
+        );
+        assert!(std::fs::metadata(dir.join(&partial[0])).unwrap().len() > 0, "the run is writing");
+        let kill = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(kill.success());
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(130), "{signal}: {status:?}\n{err}");
+        assert_eq!(entries(&dir), Vec::<String>::new(), "{signal}: neither the partial file nor the target");
+    }
+}
+
+/// A partial file left by a process that was killed (SIGKILL: no handler
+/// runs) says what it is, and the next run to the same target removes it;
+/// a partial file of a process still alive stays.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_leftover_of_a_killed_run_is_removed_by_the_next() {
+    let dir = scratch("leftover");
+    let log = dir.join("long.csv");
+    let mut child = Command::new(EXE)
+        .args(["rig", "--duration", "10000", "--dt", "0.001", "--out", log.to_str().unwrap()])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while entries(&dir).is_empty() {
+        assert!(started.elapsed().as_secs() < 120, "no partial file after two minutes");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let left = entries(&dir);
+    assert_eq!(left, [format!(".long.csv.driver-arm-{}.partial", child.id())], "SIGKILL leaves the partial file");
+    let alive = format!(".long.csv.driver-arm-{}.partial", std::process::id());
+    std::fs::write(dir.join(&alive), "another run's").unwrap();
+    let o = run(&["sweep", "--from", "0", "--to", "1", "--out", log.to_str().unwrap()]);
+    assert_eq!(status(&o), 0, "{}", stderr(&o));
+    assert_eq!(entries(&dir), [alive, "long.csv".to_owned()], "the dead run's leftover is gone, the live one's stays");
+}
+
+/// With standard error closed (`2>&-`) or a pipe whose reader is gone, a run
+/// still ends with its own status, not a panic (101): a failing run its
+/// error's, a good run 0 with its file.
+#[cfg(unix)]
+#[test]
+fn a_closed_standard_error_does_not_panic() {
+    let dir = scratch("closed-stderr");
+    let file = dir.join("s.csv");
+    let closed = |args: &[&str]| Command::new("sh").arg("-c").arg("exec \"$0\" \"$@\" 2>&-").arg(EXE).args(args).output().unwrap();
+    let gone = |args: &[&str]| {
+        let mut child =
+            Command::new(EXE).args(args).stderr(std::process::Stdio::piped()).stdout(std::process::Stdio::null()).spawn().unwrap();
+        drop(child.stderr.take());
+        child.wait().unwrap().code()
+    };
+    for (args, want) in [
+        (vec!["sweep", "--step", "0"], 1),
+        (vec!["sweep", "--from", "100", "--to", "110", "--step", "5", "--out", file.to_str().unwrap()], 3),
+        (vec!["sweep", "--from", "0", "--to", "2", "--out", file.to_str().unwrap()], 0),
+        (vec!["stiffness", "--from", "85", "--to", "120", "--step", "5", "--out", file.to_str().unwrap()], 0),
+    ] {
+        assert_eq!(closed(&args).status.code(), Some(want), "{args:?} 2>&-");
+        assert_eq!(gone(&args), Some(want), "{args:?} 2>(closed pipe)");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap().lines().next(), Some(STIFFNESS_HEADER));
+}
+
+const STIFFNESS_HEADER: &str = "alpha1_deg,alpha4_deg,swa_deg,j_arm,b_arm,c_arm,c_joints,c_gravity,c_preload,f_n_hz,zeta";
+
+/// A run that would be absurdly long says so before it starts, with the
+/// option to change (here it then stops at once: its output is a directory).
+#[test]
+fn an_absurd_run_is_said_before_it_starts() {
+    let dir = scratch("absurd");
+    let o = run(&["rig", "--duration", "100000", "--dt", "0.001", "--out", dir.to_str().unwrap()]);
+    assert_eq!(status(&o), 4, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.starts_with("warning: 1.000e8 samples: this run will take about "), "{err}");
+    assert!(err.contains("GB; use a larger --dt or a shorter --duration to make it smaller"), "{err}");
+    let o = run(&["rig", "--duration", "10", "--dt", "0.001", "--out", dir.to_str().unwrap()]);
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+}
+
+/// Failures are said bounded: a sweep of many angles past the reach names
+/// them as runs and the first reason, in a few lines, however many.
+#[test]
+fn many_failures_are_said_in_a_few_lines() {
+    let dir = scratch("many-failures");
+    let file = dir.join("s.csv");
+    let o = run(&["stiffness", "--from", "60", "--to", "180", "--step", "1", "--out", file.to_str().unwrap()]);
+    assert_eq!(status(&o), 0, "{}", stderr(&o));
+    let err = stderr(&o);
+    let lines: Vec<&str> = err.lines().collect();
+    assert!(lines.len() <= 22, "{err}");
+    assert!(lines[20].starts_with("… and ") && lines[20].ends_with(" in all)"), "{err}");
+    let o = run(&["sweep", "--from", "-180", "--to", "180", "--step", "0.01", "--out", file.to_str().unwrap()]);
+    assert_eq!(status(&o), 0, "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.starts_with("unreachable (") && err.lines().count() == 3, "{err}");
 }

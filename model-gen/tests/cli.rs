@@ -94,3 +94,19 @@ fn never_writes_over_its_input_and_survives_a_closed_pipe() {
     assert_eq!(zero.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&zero.stderr).contains("longer than"), "{}", String::from_utf8_lossy(&zero.stderr));
 }
+
+/// With standard error closed (`2>&-`) the error is lost but the status is
+/// the run's (1 for a file that cannot be read, 0 for `--stats`), never the
+/// 101 of a panic in `eprintln!`.
+#[cfg(unix)]
+#[test]
+fn a_closed_standard_error_does_not_panic() {
+    let dir = scratch("closed-stderr");
+    let topo = dir.join("pendulum.toml");
+    std::fs::write(&topo, PENDULUM).unwrap();
+    let closed = |args: &[&std::ffi::OsStr]| {
+        Command::new("sh").arg("-c").arg("exec \"$0\" \"$@\" 2>&- >/dev/null").arg(EXE).args(args).status().unwrap().code()
+    };
+    assert_eq!(closed(&[dir.join("missing.toml").as_os_str()]), Some(1));
+    assert_eq!(closed(&[topo.as_os_str(), "--stats".as_ref()]), Some(0));
+}
