@@ -299,8 +299,8 @@ mod tests {
     fn partition_point_bisects_as_the_slice_does() {
         let v = grid(-3.0, 7.0, 0.5);
         for x in [-10.0, -3.0, -2.9, 0.0, 6.99, 7.0, 8.0] {
-            assert_eq!(Values::partition_point(&v[..], |a| a < x), v.partition_point(|&a| a < x), "{x}");
-            assert_eq!(Grid::new(-3.0, 7.0, 0.5).partition_point(|a| a < x), v.partition_point(|&a| a < x), "{x}");
+            assert_eq!(Values::partition_point(&v[..], |a| a < x), <[f64]>::partition_point(&v, |&a| a < x), "{x}");
+            assert_eq!(Grid::new(-3.0, 7.0, 0.5).partition_point(|a| a < x), <[f64]>::partition_point(&v, |&a| a < x), "{x}");
         }
     }
 

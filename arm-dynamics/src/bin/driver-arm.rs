@@ -21,25 +21,26 @@ use clap::Parser;
 use solver::model::Described;
 use solver::sweep::Values;
 
-/// What a unit of each long run costs, as bounds measured on a release
-/// build (arm-dynamics/README.md, "Long runs"): the seconds of one sample or
-/// angle, and the bytes of its CSV row. They only decide when a progress bar
-/// is worth drawing and when a run is absurd enough to warn of.
+/// What a unit of each long run costs: the CPU seconds of one sample or
+/// angle and the bytes of its CSV row, measured on a release build of this
+/// 2-core machine (arm-dynamics/README.md, "Long runs"). They only decide
+/// when a progress bar is worth drawing and when a run is absurd enough to
+/// warn of, so rough figures do.
 mod cost {
-    /// `rig`, eight-hinge, one RK4 sample.
-    pub const RIG: (f64, f64) = (4e-6, 100.0);
-    /// `rig --model` of a redundant variant, one sample.
-    pub const VARIANT_RIG: (f64, f64) = (2e-5, 200.0);
-    /// `manoeuvre`, one sample.
-    pub const MANOEUVRE: (f64, f64) = (5e-6, 400.0);
-    /// `sweep`, one angle.
-    pub const SWEEP: (f64, f64) = (4e-6, 800.0);
-    /// `stiffness`, one angle of one shoulder setting.
-    pub const STIFFNESS: (f64, f64) = (5e-5, 200.0);
-    /// `thesis-stiffness`, one angle of one shoulder setting.
-    pub const THESIS: (f64, f64) = (1e-4, 600.0);
-    /// `muscles`, one angle.
-    pub const MUSCLES: (f64, f64) = (2e-3, 1200.0);
+    /// `rig`, eight-hinge, one RK4 sample (200 001 in 1.8 s, 18 MB).
+    pub const RIG: (f64, f64) = (9e-6, 91.0);
+    /// `rig --model wrist`, one sample (20 001 in 0.32 s, 4.4 MB).
+    pub const VARIANT_RIG: (f64, f64) = (1.6e-5, 222.0);
+    /// `manoeuvre`, one sample (400 001 in 6.0 s, 247 MB).
+    pub const MANOEUVRE: (f64, f64) = (1.5e-5, 617.0);
+    /// `sweep`, one angle (10⁷ in 173 s, 8.3 GB).
+    pub const SWEEP: (f64, f64) = (1.7e-5, 831.0);
+    /// `stiffness`, one angle of one shoulder setting (5403 in 0.07 s, 0.8 MB).
+    pub const STIFFNESS: (f64, f64) = (1.3e-5, 147.0);
+    /// `thesis-stiffness`, one angle of one shoulder setting (1083 in 0.03 s, 0.66 MB).
+    pub const THESIS: (f64, f64) = (2.8e-5, 609.0);
+    /// `muscles`, one angle (61 in 0.06 s, 117 kB).
+    pub const MUSCLES: (f64, f64) = (1e-3, 1922.0);
 }
 
 /// Says, before the work starts, what an absurd run would cost ([`report::long_run`]).
