@@ -619,6 +619,7 @@ fn a_run_with_no_result_is_an_error_and_writes_nothing() {
         assert_eq!(status(&o), 3, "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains("no result to write") && stderr(&o).contains(why), "{args:?}: {}", stderr(&o));
         assert!(!out.exists(), "{args:?}: no file");
+        assert_eq!(entries(&dir), ["s.csv"], "{args:?}: no partial file left either");
     }
 }
 
