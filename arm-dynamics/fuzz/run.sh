@@ -24,7 +24,8 @@ for target in "${targets[@]}"; do
     found=1
     status=1
   fi
-  runs="$(grep -Eo '#[0-9]+' "${log}" | tail -1 | tr -d '#')"
+  # libFuzzer ends with "Done N runs in T second(s)".
+  runs="$(grep -Eo 'Done [0-9]+ runs' "${log}" | grep -Eo '[0-9]+' | tail -1)"
   echo "${target}: ${runs:-0} executions in ${seconds} s, $( [ "${found}" = 0 ] && echo 'no finding' || echo "a finding: see fuzz/artifacts/${target}/ and ${log}" )"
   [ "${found}" = 0 ] && rm -f "${log}"
   rm -rf "${work}"
