@@ -276,6 +276,25 @@ pub fn check_seen(e: &Entry, seen: &Seen) -> Result<(), String> {
     }
 }
 
+/// Runs every row whose [`Entry::owner`] is `owner` (`exe` its binary) and
+/// panics with all the rows that fail; there must be at least `least`.
+pub fn check_all(owner: &str, exe: &str, least: usize) {
+    let all = entries();
+    let ours: Vec<_> = all.iter().filter(|e| e.owner() == owner).collect();
+    assert!(ours.len() >= least, "the catalogue has only {} {owner} rows", ours.len());
+    let scratch = std::env::temp_dir().join(format!("{owner}-errors-{}", std::process::id()));
+    let mut failures = Vec::new();
+    for e in &ours {
+        let checked = match &e.feed {
+            Feed::Command { words, .. } => check_seen(e, &run(exe, words, &scratch.join(&e.id))),
+            Feed::Test { file, function } => check_test(e, file, function),
+        };
+        failures.extend(checked.err());
+    }
+    let _ = std::fs::remove_dir_all(&scratch);
+    assert!(failures.is_empty(), "{} of {} rows fail:\n{}", failures.len(), ours.len(), failures.join("\n"));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

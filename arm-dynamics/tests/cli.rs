@@ -830,7 +830,7 @@ fn frf_identifies_rig_logs_and_writes_tables_and_plots() {
         (vec!["frf", gap.to_str().unwrap()], "line 4"),
         (vec!["frf", short.to_str().unwrap(), "--out", bad.join("o").to_str().unwrap()], "fewer than one segment"),
         (vec!["frf", logs[0].to_str().unwrap(), "--torque", "m_motor"], "no column `m_motor`"),
-        (vec!["frf", logs[0].to_str().unwrap(), "--band", "5,1"], "positive and ascending"),
+        (vec!["frf", logs[0].to_str().unwrap(), "--band", "5,1"], "--band 5,1: the band must be positive with LO < HI"),
     ] {
         let out = run(&args);
         assert!(!out.status.success(), "{args:?}");

@@ -5,24 +5,7 @@
 #[path = "../../tests/catalogue.rs"]
 mod catalogue;
 
-use catalogue::{Feed, check_seen, check_test, entries, run};
-
-const EXE: &str = env!("CARGO_BIN_EXE_model-gen");
-
 #[test]
 fn every_model_gen_row_of_the_catalogue_holds() {
-    let all = entries();
-    let ours: Vec<_> = all.iter().filter(|e| e.owner() == "model-gen").collect();
-    assert!(ours.len() >= 20, "the catalogue has only {} model-gen rows", ours.len());
-    let scratch = std::env::temp_dir().join(format!("model-gen-errors-{}", std::process::id()));
-    let mut failures = Vec::new();
-    for e in &ours {
-        let checked = match &e.feed {
-            Feed::Command { words, .. } => check_seen(e, &run(EXE, words, &scratch.join(&e.id))),
-            Feed::Test { file, function } => check_test(e, file, function),
-        };
-        failures.extend(checked.err());
-    }
-    let _ = std::fs::remove_dir_all(&scratch);
-    assert!(failures.is_empty(), "{} of {} rows fail:\n{}", failures.len(), ours.len(), failures.join("\n"));
+    catalogue::check_all("model-gen", env!("CARGO_BIN_EXE_model-gen"), 20);
 }
