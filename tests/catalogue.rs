@@ -68,12 +68,20 @@ impl Entry {
 /// opens a span that the next run of exactly n closes; one space at each
 /// end is dropped when both are there).
 pub fn code_spans(cell: &str) -> Vec<String> {
+    spans_and_rest(cell).0
+}
+
+/// The code spans of a cell and the text outside them.
+fn spans_and_rest(cell: &str) -> (Vec<String>, String) {
+    let mut rest = String::new();
     let b = cell.as_bytes();
     let run = |i: usize| b[i..].iter().take_while(|&&c| c == b'`').count();
     let (mut spans, mut i) = (Vec::new(), 0);
     while i < b.len() {
         if b[i] != b'`' {
-            i += 1;
+            let next = cell[i..].find('`').map_or(cell.len(), |k| i + k);
+            rest.push_str(&cell[i..next]);
+            i = next;
             continue;
         }
         let n = run(i);
@@ -93,13 +101,16 @@ pub fn code_spans(cell: &str) -> Vec<String> {
                 j += 1;
             }
         };
-        let Some(end) = close else { break };
+        let Some(end) = close else {
+            rest.push_str(&cell[i..]);
+            break;
+        };
         let text = &cell[start..end];
         let text = if text.len() >= 2 && text.starts_with(' ') && text.ends_with(' ') { &text[1..text.len() - 1] } else { text };
         spans.push(text.to_string());
         i = end + n;
     }
-    spans
+    (spans, rest)
 }
 
 /// Splits a command at spaces, keeping `'…'` together.
@@ -163,9 +174,13 @@ pub fn parse(text: &str) -> Result<Vec<Entry>, String> {
             }
         };
         let status = status.parse().map_err(|_| at(format!("the exit status `{status}` is not a number")))?;
-        let spans = code_spans(says);
-        if spans.is_empty() && says != "(nothing)" {
-            return Err(at(format!("`says` must be code spans or (nothing), found `{says}`")));
+        let (spans, rest) = spans_and_rest(says);
+        let nothing = spans.is_empty() && says == "(nothing)";
+        if !nothing && (spans.is_empty() || !rest.trim().is_empty()) {
+            return Err(at(format!(
+                "`says` must be code spans (``…`` around a phrase with a backtick) or (nothing), found `{}` outside them",
+                rest.trim()
+            )));
         }
         entries.push(Entry { id: id.into(), line: line_no, what: what.into(), feed, status, says: spans });
     }
@@ -304,6 +319,7 @@ mod tests {
         assert_eq!(code_spans("`a` and ``b `c` d``"), ["a", "b `c` d"]);
         assert_eq!(code_spans("`` `x` ``"), ["`x`"]);
         assert!(code_spans("no span `open").is_empty());
+        assert_eq!(spans_and_rest("`a` x `b`").1, " x ");
     }
 
     #[test]
@@ -318,5 +334,7 @@ mod tests {
         assert!(e.contains("line 3") && e.contains("neither"), "{e}");
         let e = parse("| A1 | x | `driver-arm a` | 1 | `y` |\n| A1 | x | `driver-arm b` | 1 | `y` |\n").unwrap_err();
         assert!(e.contains("line 2") && e.contains("twice"), "{e}");
+        let e = parse("| A1 | x | `driver-arm a` | 1 | `got `5`` |\n").unwrap_err();
+        assert!(e.contains("line 1") && e.contains("outside them"), "{e}");
     }
 }
