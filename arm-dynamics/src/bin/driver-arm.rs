@@ -81,8 +81,8 @@ fn run(command: Command) -> Result<(), Error> {
         Command::Sweep { arm, from, to, step, model, out } if !matches!(model.model, ModelName::EightHinge | ModelName::FreeAbduction) => {
             let (p, target) = (arm.params()?, Target::new(out.as_deref()));
             // The redundant models solve their equilibria over the whole grid at once
-            // (`Redundant::sweep`), so their grid is a vector.
-            let grid: Vec<f64> = args::grid(from, to, step)?.iter().collect();
+            // (`Redundant::sweep`), so their grid is a vector, of at most 10⁶ angles.
+            let grid = args::whole_grid(&args::grid(from, to, step)?, model.model.name())?;
             let variant = model.model.variant().expect("a redundant variant");
             let joints = model.new_joints()?;
             let found =
@@ -99,7 +99,7 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Sweep { arm, from, to, step, model, out } if model.model == ModelName::FreeAbduction => {
             let (arm, target) = (Arm::new(arm.params()?), Target::new(out.as_deref()));
-            let grid: Vec<f64> = args::grid(from, to, step)?.iter().collect();
+            let grid = args::whole_grid(&args::grid(from, to, step)?, model.model.name())?;
             let (rows, missing) = target.write_csv(|w| {
                 let found = sweep::write_sweep_free_abduction(&arm, &grid, model.posture_law.law(), w)?;
                 Ok(found.map_err(Error::from).and_then(|(rows, missing)| match missing.first() {
@@ -247,8 +247,9 @@ fn run(command: Command) -> Result<(), Error> {
                 return Ok(());
             };
             // The redundant models solve their equilibria over the whole grid at once
-            // (`Redundant::sweep`), so their grid is a vector and their table is collected.
-            let grid: Vec<f64> = grid.iter().collect();
+            // (`Redundant::sweep`), so their grid is a vector, of at most 10⁶ angles,
+            // and their table is collected.
+            let grid = args::whole_grid(&grid, model.model.name())?;
             let (new_joints, law) = (model.new_joints()?, model.posture_law.law());
             let csv = match joints {
                 Joints::Constant => variant.csv(&p, &rig, &new_joints, &grid, law),

@@ -659,6 +659,25 @@ pub fn grid(from: f64, to: f64, step: f64) -> Result<Grid, Error> {
     Ok(Grid::new(from, to, step))
 }
 
+/// The most angles a redundant model's sweep or table takes: its equilibria
+/// are solved over the whole grid at once (`Redundant::sweep`), so its grid
+/// and its rows are held in memory (some 10 MB for 10⁶ angles), and at its
+/// cost of an equilibrium solve an angle, 10⁶ angles are already hours.
+pub const MAX_WHOLE_GRID: usize = 1_000_000;
+
+/// The angles of `grid` as a vector, for a model that solves them all at
+/// once; more than [`MAX_WHOLE_GRID`] is refused before any work, naming the
+/// model, so that memory stays bounded.
+pub fn whole_grid(grid: &Grid, model: &str) -> Result<Vec<f64>, Error> {
+    let n = grid.iter().len();
+    if n > MAX_WHOLE_GRID {
+        return Err(Error::Value(format!(
+            "--model {model} solves its equilibria over the whole range at once and takes at most 10⁶ angles, here {n}: use a larger --step or a shorter range (the eight-hinge model streams any number)"
+        )));
+    }
+    Ok(grid.iter().collect())
+}
+
 /// `study --reach-step`, checked: a positive number of degrees, at most 10⁶ angles over ±180°.
 pub fn reach_step(step: f64) -> Result<f64, Error> {
     if step.is_finite() && step >= 360.0 / 1e6 {
