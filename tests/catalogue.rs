@@ -5,17 +5,16 @@
 //! the message must say. Two harnesses run it: `arm-dynamics/tests/errors.rs`
 //! (the `driver-arm` rows) and `model-gen/tests/catalogue.rs` (the
 //! `model-gen` rows); each includes this file with `#[path]`, since neither
-//! crate may depend on the other's tests. A row that no harness claims, or a
-//! table that is not in the catalogue's shape, fails them both: the document
-//! cannot say more than the tests check.
+//! crate may depend on the other's tests. Every row is run by one of them
+//! ([`Entry::owner`]), and a row that is not in the catalogue's shape fails
+//! both: the document cannot say more than the tests check.
 //!
 //! A command is split at spaces, with `'…'` for a value that holds spaces.
 //! In it `@NAME` is a fresh copy of `docs/errors/NAME` in the row's own
-//! scratch folder (`@NAME/REST` a path under it), `{tmp}` that folder, and a last word `>/dev/full`,
-//! `>closed` or `2>closed` sends standard output to a full disk, standard
-//! output to a pipe whose reader has gone, or standard error to one.
-
-#![allow(dead_code)] // each harness uses its half
+//! scratch folder (`@NAME/REST` a path under it), `{tmp}` that folder, and a
+//! last word `>/dev/full`, `>closed` or `2>closed` sends standard output to a
+//! full disk, standard output to a pipe whose reader has gone, or standard
+//! error to one.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
