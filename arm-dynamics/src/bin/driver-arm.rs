@@ -10,6 +10,8 @@ use arm_dynamics::cli::report::Failures;
 use arm_dynamics::cli::{Cli, Error, Kind, Progress, Target, report, say_text};
 use arm_dynamics::experiments::manoeuvre::{self, Manoeuvre};
 use arm_dynamics::experiments::rig::Rig;
+use arm_dynamics::experiments::stiffness::StiffnessRow;
+use arm_dynamics::experiments::thesis_stiffness::ThesisRow;
 use arm_dynamics::experiments::variant_rig::RigRun;
 use arm_dynamics::experiments::variants::VariantSweep;
 use arm_dynamics::experiments::{muscle_table, rig, stiffness, study, sweep, thesis_stiffness, variant_study};
@@ -226,19 +228,8 @@ fn run(command: Command) -> Result<(), Error> {
                 let rows = target.csv(stiffness::HEADER, |w| {
                     let mut rows = 0;
                     let impedance = |arm: &_, swa, q0: &_, tau0: &_| joints.at(arm, swa, q0, tau0);
-                    stiffness::each_with(&p, &rig, &grid, impedance, |r| {
-                        progress.tick();
-                        match r {
-                            Ok(row) => {
-                                rows += 1;
-                                writeln!(w, "{}", row.csv())
-                            }
-                            Err(f) => {
-                                failures.push(report::stiffness_failure(&f));
-                                Ok(())
-                            }
-                        }
-                    })?;
+                    let sink = table_sink(w, &mut rows, &mut failures, &progress, StiffnessRow::csv, report::stiffness_failure);
+                    stiffness::each_with(&p, &rig, &grid, impedance, sink)?;
                     Ok(require_rows(rows, &failures))
                 })?;
                 drop(progress);
@@ -310,19 +301,8 @@ fn run(command: Command) -> Result<(), Error> {
             let (progress, mut failures) = (Progress::timed(n, cost::THESIS.0), Failures::default());
             let rows = target.csv(&thesis_stiffness::header(), |w| {
                 let mut rows = 0;
-                thesis_stiffness::each(&p, &Rig::default(), &grid, |r| {
-                    progress.tick();
-                    match r {
-                        Ok(row) => {
-                            rows += 1;
-                            writeln!(w, "{}", row.csv())
-                        }
-                        Err(f) => {
-                            failures.push(report::thesis_stiffness_failure(&f));
-                            Ok(())
-                        }
-                    }
-                })?;
+                let sink = table_sink(w, &mut rows, &mut failures, &progress, ThesisRow::csv, report::thesis_stiffness_failure);
+                thesis_stiffness::each(&p, &Rig::default(), &grid, sink)?;
                 Ok(require_rows(rows, &failures))
             })?;
             drop(progress);
@@ -353,6 +333,33 @@ fn run(command: Command) -> Result<(), Error> {
             Target::Stdout.text(&report::study(&findings, &table))?;
             say_text(&report::study_unreachable(&findings, step));
             Ok(())
+        }
+    }
+}
+
+/// The sink of a table streamed to `w`: each row written as it comes and
+/// counted in `rows`, each failure said through `say` into `failures`, the
+/// bar ticked per angle (what `stiffness` and `thesis-stiffness` give their
+/// experiment's `each`).
+fn table_sink<'a, R, F>(
+    w: &'a mut dyn std::io::Write,
+    rows: &'a mut usize,
+    failures: &'a mut Failures,
+    progress: &'a Progress,
+    line: impl Fn(&R) -> String + 'a,
+    say: impl Fn(&F) -> String + 'a,
+) -> impl FnMut(Result<R, F>) -> std::io::Result<()> + 'a {
+    move |r| {
+        progress.tick();
+        match r {
+            Ok(row) => {
+                *rows += 1;
+                writeln!(w, "{}", line(&row))
+            }
+            Err(f) => {
+                failures.push(say(&f));
+                Ok(())
+            }
         }
     }
 }
