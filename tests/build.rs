@@ -3,7 +3,7 @@
 
 fn main() -> Result<(), model_gen::Error> {
     let config = model_gen::Config::new();
-    for model in ["pendulum", "double_pendulum", "four_bar", "muscle_hinge", "muscle_swivel"] {
+    for model in ["pendulum", "double_pendulum", "four_bar", "muscle_hinge", "muscle_swivel", "general_joints"] {
         config.compile(format!("models/{model}.toml"))?;
     }
     println!("cargo:rerun-if-changed=models/chain.toml.in");

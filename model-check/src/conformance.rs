@@ -248,7 +248,7 @@ pub fn check_model<
         }
         for &b in &inertial {
             let iw = frames.rotation[b] * reference.inertia(b) * frames.rotation[b].transpose();
-            let chain = reference.chain(b);
+            let chain = reference.turning_chain(b);
             for &i in &chain {
                 for &j in &chain {
                     let (ai, aj): (Vector3<f64>, Vector3<f64>) = (frames.axis[i], frames.axis[j]);

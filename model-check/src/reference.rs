@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use model_gen::Topology;
-use model_gen::topology::{Axis, Target};
+use model_gen::topology::{Axis, Direction, Motion, Target};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 /// A topology with parameter values, evaluated at run time.
@@ -25,11 +25,32 @@ pub struct Frames {
     pub axis: Vec<Vector3<f64>>,
 }
 
-fn unit(axis: Axis) -> Unit<Vector3<f64>> {
+fn unit(axis: Direction) -> Unit<Vector3<f64>> {
     match axis {
-        Axis::X => Vector3::x_axis(),
-        Axis::Y => Vector3::y_axis(),
-        Axis::Z => Vector3::z_axis(),
+        Direction::Axis(Axis::X) => Vector3::x_axis(),
+        Direction::Axis(Axis::Y) => Vector3::y_axis(),
+        Direction::Axis(Axis::Z) => Vector3::z_axis(),
+        Direction::Unit(v) => Unit::new_normalize(Vector3::from(v)),
+    }
+}
+
+/// A URDF-style roll, pitch and yaw: nalgebra's Euler angles, R_z(yaw) R_y(pitch) R_x(roll).
+fn rpy(env: &HashMap<String, f64>, v: &Option<[model_gen::formula::Ast; 3]>) -> Matrix3<f64> {
+    match v {
+        Some(v) => {
+            let e = |k: usize| v[k].eval(&|n| env[n]);
+            Rotation3::from_euler_angles(e(0), e(1), e(2)).into_inner()
+        }
+        None => Matrix3::identity(),
+    }
+}
+
+/// The frame and origin after one joint step from `(r, o)`.
+fn step(r: &mut Matrix3<f64>, o: &mut Vector3<f64>, s: &model_gen::topology::Step, q: &[f64]) {
+    let a = unit(s.axis);
+    match s.motion {
+        Motion::Rotation => *r *= Rotation3::from_axis_angle(&a, q[s.coordinate]).into_inner(),
+        Motion::Translation => *o += *r * a.into_inner() * q[s.coordinate],
     }
 }
 
@@ -73,14 +94,14 @@ impl<'t> Reference<'t> {
                 Some(p) => (rotation[p], origin[p]),
                 None => (Matrix3::identity(), Vector3::zeros()),
             };
-            origin[b] = op + rp * Self::vec3(&env, &body.joint);
-            let mut r = rp;
-            for rot in &body.rotations {
-                let a = unit(rot.axis);
-                axis[rot.coordinate] = r * a.into_inner();
-                r *= Rotation3::from_axis_angle(&a, q[rot.coordinate]).into_inner();
+            let mut o = op + rp * Self::vec3(&env, &body.joint);
+            let mut r = rp * rpy(&env, &body.orientation);
+            for s in &body.steps {
+                axis[s.coordinate] = r * unit(s.axis).into_inner();
+                step(&mut r, &mut o, s, q);
             }
             rotation[b] = r;
+            origin[b] = o;
         }
         Frames { rotation, origin, axis }
     }
@@ -118,14 +139,16 @@ impl<'t> Reference<'t> {
             let at = Self::vec3(&env, &p.at);
             match (p.body, p.after) {
                 (Some(b), None) => f.origin[b] + f.rotation[b] * at,
-                // The frame after the body's first k rotations: its parent's, turned by those.
+                // The frame after the body's first k steps: its parent's, moved by those.
                 (Some(b), Some(k)) => {
                     let body = &self.topo.bodies[b];
-                    let mut r = body.parent.map_or_else(Matrix3::identity, |p| f.rotation[p]);
-                    for rot in &body.rotations[..k] {
-                        r *= Rotation3::from_axis_angle(&unit(rot.axis), q[rot.coordinate]).into_inner();
+                    let (rp, op) = body.parent.map_or_else(|| (Matrix3::identity(), Vector3::zeros()), |p| (f.rotation[p], f.origin[p]));
+                    let mut o = op + rp * Self::vec3(&env, &body.joint);
+                    let mut r = rp * rpy(&env, &body.orientation);
+                    for s in &body.steps[..k] {
+                        step(&mut r, &mut o, s, q);
                     }
-                    f.origin[b] + r * at
+                    o + r * at
                 }
                 (None, _) => at,
             }
@@ -183,7 +206,10 @@ impl<'t> Reference<'t> {
         let env = self.env(&vec![0.0; self.topo.inputs.len()]);
         match &self.topo.bodies[b].inertia {
             None => Matrix3::zeros(),
-            Some(i) => Matrix3::from_fn(|r, c| i.entry(r, c).eval(&|n| env[n])),
+            Some(i) => {
+                let turn = rpy(&env, &i.rpy);
+                turn * Matrix3::from_fn(|r, c| i.entry(r, c).eval(&|n| env[n])) * turn.transpose()
+            }
         }
     }
 
@@ -197,16 +223,23 @@ impl<'t> Reference<'t> {
         self.topo.chain(b)
     }
 
+    /// The coordinates that turn body `b` (its chain's rotations, not its
+    /// translations), root first.
+    pub fn turning_chain(&self, b: usize) -> Vec<usize> {
+        self.topo.chain(b).into_iter().filter(|&i| self.topo.coordinates[i].motion == Motion::Rotation).collect()
+    }
+
     /// The gravity vector.
     pub fn gravity(&self) -> Vector3<f64> {
         let env = self.env(&vec![0.0; self.topo.inputs.len()]);
         Self::vec3(&env, &self.topo.gravity)
     }
 
-    /// The world angular velocity of body `b`: the sum of the axes of its chain times their rates.
+    /// The world angular velocity of body `b`: the sum of the axes of its
+    /// chain's rotations times their rates.
     pub fn angular_velocity(&self, q: &[f64], qd: &[f64], b: usize) -> Vector3<f64> {
         let f = self.frames(q);
-        self.topo.chain(b).iter().map(|&i| f.axis[i] * qd[i]).sum()
+        self.turning_chain(b).iter().map(|&i| f.axis[i] * qd[i]).sum()
     }
 
     /// The potential energy of gravity, V = −Σ m_b gravity · x_b.

@@ -43,7 +43,7 @@ use crate::diff::TimeDerivative;
 use crate::expr::{Arena, ExprId, SymbolId, SymbolKind};
 use crate::formula::{Ast, Func};
 use crate::hash::FxHashMap;
-use crate::topology::{Axis, PathPoint, Target, Topology};
+use crate::topology::{Axis, Direction, Motion, PathPoint, Target, Topology};
 
 /// The symbols of a model, by role, in declaration order.
 #[derive(Clone, Debug, Default)]
@@ -186,6 +186,83 @@ fn elementary(a: &mut Arena, axis: Axis, s: ExprId, c: ExprId) -> Mat3 {
     }
 }
 
+/// The rotation of a step about `dir` by the angle with sine `s` and cosine
+/// `c`: elementary about an axis of the frame (a unit vector along minus an
+/// axis is the elementary rotation by −q), otherwise Rodrigues' formula
+/// R = c I + s \[a\]× + (1 − c) a aᵀ (Murray, Li & Sastry 1994, eq. 2.14).
+fn step_rotation(a: &mut Arena, dir: Direction, s: ExprId, c: ExprId) -> Mat3 {
+    let v = match dir {
+        Direction::Axis(axis) => return elementary(a, axis, s, c),
+        Direction::Unit(v) => v,
+    };
+    let along = [Axis::X, Axis::Y, Axis::Z].into_iter().find(|x| v[x.index()] == -1.0);
+    if let Some(axis) = along {
+        let ms = a.neg(s);
+        return elementary(a, axis, ms, c);
+    }
+    let one = a.one();
+    let versine = a.sub(one, c);
+    let mut r = identity(a);
+    for (i, row) in r.iter_mut().enumerate() {
+        for (j, e) in row.iter_mut().enumerate() {
+            let outer = a.num(v[i] * v[j]);
+            let mut terms = vec![a.mul2(versine, outer)];
+            if i == j {
+                terms.push(c);
+            } else {
+                // [a]×_ij = −ε_ijk a_k: +a_k for (i, j, k) cyclic, −a_k otherwise.
+                let k = 3 - i - j;
+                let sign = if (j + 3 - i) % 3 == 1 { -1.0 } else { 1.0 };
+                let coef = a.num(sign * v[k]);
+                terms.push(a.mul2(coef, s));
+            }
+            *e = a.add(&terms);
+        }
+    }
+    r
+}
+
+/// The fixed rotation of roll, pitch and yaw about the fixed axes x, y, z:
+/// R = R_z(yaw) R_y(pitch) R_x(roll) (the URDF convention, ROS REP 103).
+fn roll_pitch_yaw(a: &mut Arena, rpy: &[ExprId; 3]) -> Mat3 {
+    let mut r = identity(a);
+    for (axis, angle) in [(Axis::Z, rpy[2]), (Axis::Y, rpy[1]), (Axis::X, rpy[0])] {
+        if a.as_const(angle) == Some(0.0) {
+            continue;
+        }
+        let (s, c) = (a.sin(angle), a.cos(angle));
+        let e = elementary(a, axis, s, c);
+        r = matmul(a, &r, &e);
+    }
+    r
+}
+
+/// The world direction of a step in the frame `r`: a column of `r` for an
+/// axis, `r v` for a unit vector.
+fn world_direction(a: &mut Arena, r: &Mat3, dir: Direction) -> [ExprId; 3] {
+    match dir {
+        Direction::Axis(axis) => {
+            let k = axis.index();
+            [r[0][k], r[1][k], r[2][k]]
+        }
+        Direction::Unit(v) => {
+            let v = v.map(|x| a.num(x));
+            matvec(a, r, &v)
+        }
+    }
+}
+
+/// Sᵀ v for the direction `dir`: a row of S for an axis.
+fn transposed_times(a: &mut Arena, s: &Mat3, dir: Direction) -> [ExprId; 3] {
+    match dir {
+        Direction::Axis(axis) => s[axis.index()],
+        Direction::Unit(v) => {
+            let v = v.map(|x| a.num(x));
+            matvec(a, &transpose(s), &v)
+        }
+    }
+}
+
 fn matmul(a: &mut Arena, x: &Mat3, y: &Mat3) -> Mat3 {
     let mut r = identity(a);
     for (i, row) in r.iter_mut().enumerate() {
@@ -251,37 +328,60 @@ pub fn derive(topo: &Topology) -> Derived {
     let mut alpha: Vec<[ExprId; 3]> = vec![zero3; nb];
     let mut origin_acc: Vec<[ExprId; 3]> = vec![zero3; nb];
     let mut axes: Vec<[ExprId; 3]> = vec![zero3; nq];
-    // The elementary rotation matrix of every coordinate, for the body-frame axes.
+    // The rotation matrix of every rotation coordinate (identity for a
+    // translation), and every body's fixed orientation, for the body-frame axes.
     let mut elem: Vec<Mat3> = vec![ident; nq];
-    // partial[b][k]: the frame of body b after its first k rotations (k = 0: the parent's turned frame).
-    let mut partial: Vec<Vec<Mat3>> = vec![Vec::new(); nb];
+    let mut fixed: Vec<Option<Mat3>> = vec![None; nb];
+    // partial[b][k]: the frame and origin of body b after its first k steps (k = 0: the joint frame).
+    let mut partial: Vec<Vec<(Mat3, [ExprId; 3])>> = vec![Vec::new(); nb];
     for &b in &topo.order {
         let body = &topo.bodies[b];
         let parent = body.parent.map(|p| (rotations[p], origins[p], omega[p], alpha[p], origin_acc[p]));
         let (r_parent, o_parent, w_parent, al_parent, acc_parent) = parent.unwrap_or((ident, zero3, zero3, zero3, zero3));
         let joint = low.lower3(&body.joint);
+        let orientation = body.orientation.as_ref().map(|rpy| low.lower3(rpy));
         let a = &mut low.arena;
         let offset = matvec(a, &r_parent, &joint);
-        origins[b] = add3(a, &o_parent, &offset);
-        origin_acc[b] = point_acceleration(a, &acc_parent, &w_parent, &al_parent, &offset);
+        let mut o = add3(a, &o_parent, &offset);
+        let mut acc = point_acceleration(a, &acc_parent, &w_parent, &al_parent, &offset);
         let (mut r, mut w, mut al) = (r_parent, w_parent, al_parent);
-        partial[b].push(r);
-        for rot in &body.rotations {
-            let i = rot.coordinate;
-            let k = rot.axis.index();
-            let axis = [r[0][k], r[1][k], r[2][k]];
-            // α += (ω × a_i) q̇_i with ω the frame's angular velocity before this rotation.
-            let turning = cross(a, &w, &axis);
-            let turning = scale3(a, &turning, qd_e[i]);
-            al = add3(a, &al, &turning);
-            let spin = scale3(a, &axis, qd_e[i]);
-            w = add3(a, &w, &spin);
+        if let Some(rpy) = orientation {
+            let turn = roll_pitch_yaw(a, &rpy);
+            r = matmul(a, &r, &turn);
+            fixed[b] = Some(turn);
+        }
+        partial[b].push((r, o));
+        for step in &body.steps {
+            let i = step.coordinate;
+            let axis = world_direction(a, &r, step.axis);
             axes[i] = axis;
             let q = a.sym(syms.q[i]);
-            let (s, c) = (a.sin(q), a.cos(q));
-            elem[i] = elementary(a, rot.axis, s, c);
-            r = matmul(a, &r, &elem[i]);
-            partial[b].push(r);
+            match step.motion {
+                Motion::Rotation => {
+                    // α += (ω × a_i) q̇_i with ω the frame's angular velocity before this rotation.
+                    let turning = cross(a, &w, &axis);
+                    let turning = scale3(a, &turning, qd_e[i]);
+                    al = add3(a, &al, &turning);
+                    let spin = scale3(a, &axis, qd_e[i]);
+                    w = add3(a, &w, &spin);
+                    let (s, c) = (a.sin(q), a.cos(q));
+                    elem[i] = step_rotation(a, step.axis, s, c);
+                    r = matmul(a, &r, &elem[i]);
+                }
+                Motion::Translation => {
+                    // o += d q_i along the world direction d, fixed in a frame that
+                    // turns with ω: ä_O gains α × d q + ω × (ω × d q) + 2 ω × d q̇.
+                    let slide = scale3(a, &axis, q);
+                    acc = point_acceleration(a, &acc, &w, &al, &slide);
+                    let coriolis = cross(a, &w, &axis);
+                    let two = a.num(2.0);
+                    let rate = a.mul2(two, qd_e[i]);
+                    let coriolis = scale3(a, &coriolis, rate);
+                    acc = add3(a, &acc, &coriolis);
+                    o = add3(a, &o, &slide);
+                }
+            }
+            partial[b].push((r, o));
         }
         for (i, row) in r.iter().enumerate() {
             for (j, &e) in row.iter().enumerate() {
@@ -289,11 +389,13 @@ pub fn derive(topo: &Topology) -> Derived {
             }
         }
         for k in 0..3 {
-            a.set_hint(origins[b][k], format!("{}_origin_{}", body.name, XYZ[k]));
+            a.set_hint(o[k], format!("{}_origin_{}", body.name, XYZ[k]));
             a.set_hint(w[k], format!("omega_{}_{}", body.name, XYZ[k]));
             a.set_hint(al[k], format!("alpha_{}_{}", body.name, XYZ[k]));
         }
         rotations[b] = r;
+        origins[b] = o;
+        origin_acc[b] = acc;
         omega[b] = w;
         alpha[b] = al;
     }
@@ -340,17 +442,17 @@ pub fn derive(topo: &Topology) -> Derived {
                 None => at,
                 Some(b) => {
                     let a = &mut low.arena;
-                    let frame = match p.after {
-                        Some(k) => &partial[b][k],
-                        None => &rotations[b],
+                    let (frame, origin) = match p.after {
+                        Some(k) => (&partial[b][k].0, &partial[b][k].1),
+                        None => (&rotations[b], &origins[b]),
                     };
                     let r = matvec(a, frame, &at);
-                    add3(a, &origins[b], &r)
+                    add3(a, origin, &r)
                 }
             });
         }
         let a = &mut low.arena;
-        let frame = |p: &PathPoint| (p.body, p.after.filter(|&k| p.body.is_some_and(|b| k < topo.bodies[b].rotations.len())));
+        let frame = |p: &PathPoint| (p.body, p.after.filter(|&k| p.body.is_some_and(|b| k < topo.bodies[b].steps.len())));
         let segments: Vec<ExprId> = (1..m.path.len())
             .map(|k| {
                 let same = frame(&m.path[k]) == frame(&m.path[k - 1]);
@@ -418,7 +520,17 @@ pub fn derive(topo: &Topology) -> Derived {
                         *e = low.lower(i.entry(r, c));
                     }
                 }
-                m
+                match &i.rpy {
+                    // In the body frame: R I Rᵀ, R the inertial frame's orientation.
+                    Some(rpy) => {
+                        let rpy = low.lower3(rpy);
+                        let a = &mut low.arena;
+                        let turn = roll_pitch_yaw(a, &rpy);
+                        let turned = matmul(a, &turn, &m);
+                        matmul(a, &turned, &transpose(&turn))
+                    }
+                    None => m,
+                }
             })
         })
         .collect();
@@ -438,15 +550,28 @@ pub fn derive(topo: &Topology) -> Derived {
         let chain = topo.chain(b);
         let mut jw = vec![zero3; nq];
         for &i in &chain {
-            jw[i] = axes[i];
+            if topo.coordinates[i].motion == Motion::Rotation {
+                jw[i] = axes[i];
+            }
         }
-        // Body-frame axis of coordinate i: Sᵀ e_a, S the product of the rotations after i.
+        // Body-frame axis of rotation coordinate i: Sᵀ a_i, S the product of
+        // the rotations after i (the steps' and the bodies' fixed orientations),
+        // walked from the body to the ground.
         let mut jb = vec![zero3; nq];
         let mut s = identity(&a);
-        for &i in chain.iter().rev() {
-            let k = topo.coordinates[i].axis.index();
-            jb[i] = s[k];
-            s = matmul(&mut a, &elem[i], &s);
+        let mut k = Some(b);
+        while let Some(body) = k {
+            for step in topo.bodies[body].steps.iter().rev() {
+                if step.motion == Motion::Rotation {
+                    let i = step.coordinate;
+                    jb[i] = transposed_times(&mut a, &s, step.axis);
+                    s = matmul(&mut a, &elem[i], &s);
+                }
+            }
+            if let Some(turn) = &fixed[body] {
+                s = matmul(&mut a, turn, &s);
+            }
+            k = topo.bodies[body].parent;
         }
         for r in 0..3 {
             for col in &jw {

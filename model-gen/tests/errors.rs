@@ -162,7 +162,7 @@ fn bad_axis() {
     let (line, col, msg, help, _) = diagnose(&src);
     assert_eq!(msg, "`w` is not an axis");
     assert_eq!((line, col), (line_of(&src, "\"w\""), 15));
-    assert!(help.contains("\"x\", \"y\" or \"z\""), "{help}");
+    assert!(help.contains("\"x\", \"y\", \"z\" or a vector of three numbers"), "{help}");
 }
 
 #[test]
@@ -189,10 +189,10 @@ fn body_without_com() {
 fn unused_and_reused_coordinates() {
     let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [\"a\", \"b\", \"c\"]");
     let (_, _, msg, _, _) = diagnose(&src);
-    assert_eq!(msg, "the coordinate `c` drives no rotation");
+    assert_eq!(msg, "the coordinate `c` drives no rotation or translation");
     let src = with("[\"y\", \"b\"]", "[\"y\", \"a\"]");
     let (_, _, msg, _, _) = diagnose(&src);
-    assert!(msg.starts_with("the coordinate `a` already drives a rotation"), "{msg}");
+    assert!(msg.starts_with("the coordinate `a` already drives a rotation or translation"), "{msg}");
 }
 
 #[test]
@@ -322,7 +322,7 @@ fn a_coordinate_table_names_its_mistakes_where_they_are() {
     let src =
         with("coordinates = [\"a\", \"b\"]", "coordinates = [{ name = \"a\" }, { name = \"b\", doc = \"lower\" }, { name = \"cc\" }]");
     let (line, col, msg, _, _) = diagnose(&src);
-    assert_eq!(msg, "the coordinate `cc` drives no rotation");
+    assert_eq!(msg, "the coordinate `cc` drives no rotation or translation");
     assert_eq!((line, col), (line_of(&src, "\"cc\""), src.lines().nth(line - 1).unwrap().find("\"cc\"").unwrap() + 1));
 
     let src = with("coordinates = [\"a\", \"b\"]", "coordinates = [{ name = \"a\", unit = \"rad\" }, \"b\"]");

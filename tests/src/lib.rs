@@ -30,6 +30,9 @@ pub mod models {
     pub mod muscle_swivel {
         include!(concat!(env!("OUT_DIR"), "/muscle_swivel.rs"));
     }
+    pub mod general_joints {
+        include!(concat!(env!("OUT_DIR"), "/general_joints.rs"));
+    }
     macro_rules! chains {
         ($($name:ident),*) => {$(
             pub mod $name {

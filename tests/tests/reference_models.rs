@@ -9,7 +9,7 @@ use model_check::check::{self, assert_close, assert_close_floor, flat};
 use model_check::conformance::{EXACT_TOL, check_model};
 use model_check::reference::Reference;
 use solver::model::{Constraints, Described, Kinematics, MassProperties, MusclePaths, PointKinematics, Potential};
-use tests::models::{double_pendulum, four_bar, muscle_hinge, muscle_swivel, pendulum};
+use tests::models::{double_pendulum, four_bar, general_joints, muscle_hinge, muscle_swivel, pendulum};
 
 #[test]
 fn pendulum_closed_form() {
@@ -241,3 +241,27 @@ macro_rules! chain_tests {
 }
 
 chain_tests!(chain_2: 2, chain_3: 3, chain_4: 4, chain_5: 5, chain_6: 6, chain_7: 7, chain_8: 8, chain_9: 9, chain_10: 10, chain_11: 11, chain_12: 12);
+
+/// Every joint step a URDF needs (fixed roll-pitch-yaw, unit-vector and
+/// minus-axis rotations, slides, a cylindrical joint, a turned inertial frame,
+/// a welded body) against model-check's nalgebra evaluation and finite
+/// differences; and a closed form: at q = 0 the slider's CoM moves along its
+/// world direction at unit rate, so its column of T is that direction.
+#[test]
+fn general_joints_conformance() {
+    use general_joints::q::S3;
+    let m = general_joints::Model::default();
+    let topo = tests::topology("general_joints");
+    let reference = Reference::new(&topo, &m.to_array());
+    check_model(&m, &reference, 21, 30);
+    check::check_potential(&m, &reference, 22, 10);
+    let q = [0.0; 6];
+    let frames = reference.frames(&q);
+    let mut t = [[0.0; 6]; 18];
+    m.com_jacobian(&q, &mut t);
+    let slider = general_joints::body::SLIDER;
+    let column: Vec<f64> = (0..3).map(|k| t[3 * slider + k][S3]).collect();
+    assert_close("slider column of T", &column, frames.axis[S3].as_slice(), EXACT_TOL);
+    let length: f64 = column.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert_close("a unit slide", &[length], &[1.0], EXACT_TOL);
+}

@@ -96,7 +96,7 @@ pub(super) fn description(topo: &Topology, d: &Derived, emitted: &[EmittedKernel
             ("name", ast::str_lit(&b.name)),
             ("doc", ast::str_lit(&b.doc)),
             ("parent", ast::option(b.parent.map(ast::usize_lit))),
-            ("coordinates", usize_list(&mut b.rotations.iter().map(|r| r.coordinate))),
+            ("coordinates", usize_list(&mut b.steps.iter().map(|r| r.coordinate))),
             ("has_inertia", ast::bool_lit(b.inertia.is_some())),
         ];
         ast::struct_lit(info("BodyInfo"), fields, false)

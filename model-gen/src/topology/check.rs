@@ -5,9 +5,10 @@ use std::ops::Range;
 
 use toml::Spanned;
 
-use super::raw::{RawBody, RawFile, RawFormula, RawMuscle, RawVector};
+use super::raw::{RawBody, RawFile, RawFormula, RawMuscle, RawStepItem, RawVector};
 use super::{
-    Axis, Body, Constraint, Coordinate, Declared, Inertia, MUSCLE_PARAMETERS, Muscle, PathPoint, Point, Rotation, Target, Topology,
+    Axis, Body, Constraint, Coordinate, Declared, Direction, Inertia, MUSCLE_PARAMETERS, Motion, Muscle, PathPoint, Point, Step, Target,
+    Topology,
 };
 use crate::error::Diagnostic;
 use crate::formula::{self, Ast};
@@ -253,7 +254,11 @@ impl<'a> Checker<'a> {
             );
             None
         };
-        let rotations = self.rotations(bi, b, names, uses);
+        let steps = self.steps(bi, b, names, uses);
+        let orientation = match &b.orientation {
+            Some(v) => Some(self.vector(v, Scope::Constant, ctx, "an orientation")?),
+            None => None,
+        };
         let joint = match &b.joint {
             Some(v) => self.vector(v, Scope::Constant, ctx, "the joint point"),
             None => Some(zero_vector()),
@@ -304,44 +309,50 @@ impl<'a> Checker<'a> {
                         None => Ast::Num(0.0),
                     });
                 }
-                Some(Inertia { entries: entries.try_into().unwrap_or_else(|_| unreachable!("six inertia entries")) })
+                let rpy = match &i.rpy {
+                    Some(v) => Some(self.vector(v, Scope::Constant, ctx, "an inertial frame's rpy")?),
+                    None => None,
+                };
+                Some(Inertia { entries: entries.try_into().unwrap_or_else(|_| unreachable!("six inertia entries")), rpy })
             }
         };
-        Some(Body { name: bname.clone(), doc: b.doc.clone(), parent, joint: joint?, rotations, com: com?, mass: mass?, inertia })
+        Some(Body { name: bname.clone(), doc: b.doc.clone(), parent, joint: joint?, orientation, steps, com: com?, mass: mass?, inertia })
     }
 
-    /// The rotations of a body's joint; records which coordinate drives which.
-    fn rotations(&mut self, bi: usize, b: &RawBody, names: &Names<'_>, uses: &mut [Option<CoordinateUse>]) -> Vec<Rotation> {
-        let mut rotations = Vec::new();
-        for (ri, r) in b.rotations.iter().enumerate() {
+    /// The steps of a body's joint, its rotations then its translations;
+    /// records which coordinate drives which.
+    fn steps(&mut self, bi: usize, b: &RawBody, names: &Names<'_>, uses: &mut [Option<CoordinateUse>]) -> Vec<Step> {
+        let mut steps = Vec::new();
+        let listed = b.rotations.iter().map(|r| (r, Motion::Rotation)).chain(b.translations.iter().map(|r| (r, Motion::Translation)));
+        for (r, motion) in listed {
+            let key = match motion {
+                Motion::Rotation => "rotation",
+                Motion::Translation => "translation",
+            };
             let pair = r.get_ref();
             if pair.len() != 2 {
                 self.err(
                     r.span(),
-                    format!("a rotation is a pair [axis, coordinate], found {} item(s)", pair.len()),
-                    Some("write for example [\"x\", \"alpha1\"]".into()),
+                    format!("a {key} is a pair [axis, coordinate], found {} item(s)", pair.len()),
+                    Some("write for example [\"x\", \"alpha1\"], or [[0, 0.6, 0.8], \"alpha1\"] for a unit vector".into()),
                 );
                 continue;
             }
-            let axis = match pair[0].get_ref().as_str() {
-                "x" => Some(Axis::X),
-                "y" => Some(Axis::Y),
-                "z" => Some(Axis::Z),
-                other => {
-                    self.err(
-                        pair[0].span(),
-                        format!("`{other}` is not an axis"),
-                        Some("the axis of a rotation is \"x\", \"y\" or \"z\"".into()),
-                    );
-                    None
-                }
-            };
-            let Some(&c) = names.coordinate_index.get(pair[1].get_ref().as_str()) else {
+            let axis = self.direction(&pair[0], key);
+            let Some(cname) = pair[1].get_ref().name() else {
                 self.err(
                     pair[1].span(),
-                    format!("unknown coordinate `{}` in a rotation of body `{}`", pair[1].get_ref(), b.name.get_ref()),
+                    format!("the second item of a {key} names its coordinate"),
+                    Some("write a name, as [\"x\", \"phi\"]".into()),
+                );
+                continue;
+            };
+            let Some(&c) = names.coordinate_index.get(cname) else {
+                self.err(
+                    pair[1].span(),
+                    format!("unknown coordinate `{cname}` in a {key} of body `{}`", b.name.get_ref()),
                     Some(suggest(
-                        pair[1].get_ref(),
+                        cname,
                         &names.coordinates,
                         "add it to the `coordinates` list at the top of the file, or use one of those declared",
                     )),
@@ -349,24 +360,62 @@ impl<'a> Checker<'a> {
                 continue;
             };
             // A bad axis is reported above; the coordinate still counts as used, so
-            // that it is not also reported as driving no rotation.
-            let axis = axis.unwrap_or(Axis::X);
+            // that it is not also reported as driving nothing.
+            let axis = axis.unwrap_or(Direction::Axis(Axis::X));
             if let Some(first) = &uses[c] {
                 let (line, _) = line_col(self.source, first.span.start);
                 self.err(
                     pair[1].span(),
-                    format!("the coordinate `{}` already drives a rotation of body `{}`", pair[1].get_ref(), names.bodies[first.body]),
-                    Some(format!("each coordinate drives one rotation (the first is on line {line}); declare a new coordinate")),
+                    format!("the coordinate `{cname}` already drives a rotation or translation of body `{}`", names.bodies[first.body]),
+                    Some(format!(
+                        "each coordinate drives one rotation or translation (the first is on line {line}); declare a new coordinate"
+                    )),
                 );
             } else {
-                uses[c] = Some(CoordinateUse { body: bi, rotation: ri, axis, span: pair[1].span() });
+                uses[c] = Some(CoordinateUse { body: bi, step: steps.len(), axis, motion, span: pair[1].span() });
             }
-            rotations.push(Rotation { axis, coordinate: c });
+            steps.push(Step { axis, motion, coordinate: c });
         }
-        rotations
+        steps
     }
 
-    /// Every coordinate drives exactly one rotation.
+    /// The direction of a step: `"x"`, `"y"`, `"z"`, or a vector of three
+    /// finite numbers, not zero, normalised. A unit vector along an axis is that axis.
+    fn direction(&mut self, item: &Spanned<RawStepItem>, key: &str) -> Option<Direction> {
+        let help = Some(format!("the axis of a {key} is \"x\", \"y\", \"z\" or a vector of three numbers, as [0, 0.6, 0.8]"));
+        match item.get_ref() {
+            RawStepItem::Name(n) => match n.as_str() {
+                "x" => Some(Direction::Axis(Axis::X)),
+                "y" => Some(Direction::Axis(Axis::Y)),
+                "z" => Some(Direction::Axis(Axis::Z)),
+                other => {
+                    self.err(item.span(), format!("`{other}` is not an axis"), help);
+                    None
+                }
+            },
+            RawStepItem::Vector(v) => {
+                let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if v.len() != 3 || !norm.is_finite() || norm == 0.0 {
+                    let what = if v.len() != 3 { format!("{} numbers", v.len()) } else { format!("length {norm}") };
+                    self.err(item.span(), format!("the axis of a {key} is a vector of {what}"), help);
+                    return None;
+                }
+                let unit = [v[0] / norm, v[1] / norm, v[2] / norm];
+                Some(match unit {
+                    [1.0, 0.0, 0.0] => Direction::Axis(Axis::X),
+                    [0.0, 1.0, 0.0] => Direction::Axis(Axis::Y),
+                    [0.0, 0.0, 1.0] => Direction::Axis(Axis::Z),
+                    _ => Direction::Unit(unit),
+                })
+            }
+            RawStepItem::Other(_) => {
+                self.err(item.span(), format!("the axis of a {key} is not a name or a vector of numbers"), help);
+                None
+            }
+        }
+    }
+
+    /// Every coordinate drives exactly one rotation or translation.
     fn coordinates(&mut self, raw: &RawFile, uses: &[Option<CoordinateUse>]) -> Vec<Coordinate> {
         if raw.coordinates.get_ref().is_empty() {
             self.err(
@@ -382,13 +431,17 @@ impl<'a> Checker<'a> {
                     name: c.name.get_ref().clone(),
                     doc: c.doc.clone(),
                     body: u.body,
-                    rotation: u.rotation,
+                    step: u.step,
                     axis: u.axis,
+                    motion: u.motion,
                 }),
                 None => self.err(
                     c.name.span(),
-                    format!("the coordinate `{}` drives no rotation", c.name.get_ref()),
-                    Some("use it in the `rotations` of a body, as [\"x\", \"name\"], or remove it from `coordinates`".into()),
+                    format!("the coordinate `{}` drives no rotation or translation", c.name.get_ref()),
+                    Some(
+                        "use it in the `rotations` (or `translations`) of a body, as [\"x\", \"name\"], or remove it from `coordinates`"
+                            .into(),
+                    ),
                 ),
             }
         }
@@ -515,7 +568,8 @@ impl<'a> Checker<'a> {
     /// body's rotations its frame has, up to and including that coordinate's.
     fn after_rotation(&mut self, after: &Spanned<String>, b: usize, muscle: &str, raw: &RawFile) -> Option<Option<usize>> {
         let body = raw.bodies[b].get_ref();
-        let own: Vec<&str> = body.rotations.iter().filter_map(|r| r.get_ref().get(1).map(|c| c.get_ref().as_str())).collect();
+        let own: Vec<&str> =
+            body.rotations.iter().chain(&body.translations).filter_map(|r| r.get_ref().get(1).and_then(|c| c.get_ref().name())).collect();
         if let Some(k) = own.iter().position(|c| *c == after.get_ref()) {
             return Some(Some(k + 1));
         }
@@ -937,8 +991,9 @@ struct SymbolTable {
 #[derive(Clone)]
 struct CoordinateUse {
     body: usize,
-    rotation: usize,
-    axis: Axis,
+    step: usize,
+    axis: Direction,
+    motion: Motion,
     span: Range<usize>,
 }
 

@@ -26,10 +26,17 @@
 //! doc = "the rod and its bob"      # (bodies, points, constraints: optional docs)
 //! parent = "ground"                 # `ground` or another body
 //! joint = [0, 0, 0]                 # joint point in the parent's frame (default: origin)
-//! rotations = [["y", "phi"]]        # elementary rotations applied in order: axis, coordinate
+//! rotations = [["y", "phi"]]        # rotations applied in order: axis, coordinate
 //! com = [0, 0, "-l"]                # centre of mass in the body's own frame
 //! mass = "m"
 //! inertia = { xx = 0, yy = "m*half^2/3", zz = 0 }   # optional, about the CoM, body frame
+//!
+//! # A joint may also be turned at its point before it moves, turn about any
+//! # unit axis, and slide (the joints of a URDF):
+//! # orientation = [0, 0, 1.5708]    # fixed roll, pitch, yaw: R_z(yaw) R_y(pitch) R_x(roll)
+//! # rotations = [[[0, 0.6, 0.8], "phi"]]   # about a unit vector of the frame
+//! # translations = [["z", "d"]]     # slides along an axis (or a unit vector), after the rotations
+//! # inertia = { xx = …, yy = …, zz = …, rpy = [0, 0, 0.3] }  # in an inertial frame turned by rpy
 //!
 //! [[points]]                        # named points (hands, tips)
 //! name = "tip"
@@ -58,6 +65,18 @@
 //! distances between consecutive points in the world frame, its moment arms
 //! r = −∂l/∂q (positive when the muscle's tension drives the coordinate
 //! positive: shortening along q) and ∂r/∂q.
+//!
+//! A body's frame is built from its parent's: its origin moved to `joint`
+//! (in the parent's frame), turned by the fixed `orientation` (roll, pitch,
+//! yaw about the fixed axes x, y, z: R = R_z(yaw) R_y(pitch) R_x(roll), as a
+//! URDF `<origin rpy>`), turned by each of its `rotations` in order (about an
+//! axis `"x"`, `"y"`, `"z"` or a unit vector `[ax, ay, az]` of the frame built
+//! so far: R = I + sin q \[a\]× + (1 − cos q) \[a\]×², Rodrigues), and moved
+//! by each of its `translations` (a length q along such a direction). A
+//! vector that is not of unit length is normalised; a zero one is refused.
+//! Every coordinate drives exactly one rotation or translation. A body with
+//! neither is welded to its parent (a URDF fixed joint), and the generated
+//! kernels still give its frame.
 //!
 //! A path point may name one of its body's own rotation coordinates,
 //! `{ body = "forearm", after = "gamma", at = […] }`: it is then fixed in the
@@ -162,35 +181,79 @@ pub struct Declared {
     pub default: Option<f64>,
 }
 
-/// A generalized coordinate: the one elementary rotation it drives.
+/// The direction of a joint step in the frame built so far: one of its
+/// axes, or any unit vector (normalised by validation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Direction {
+    /// One of the frame's axes, written `"x"`, `"y"` or `"z"`.
+    Axis(Axis),
+    /// A unit vector, written `[ax, ay, az]` (a URDF `<axis xyz>`).
+    Unit([f64; 3]),
+}
+
+impl Direction {
+    /// The direction as a unit vector of the frame.
+    pub fn vector(self) -> [f64; 3] {
+        match self {
+            Direction::Axis(a) => {
+                let mut v = [0.0; 3];
+                v[a.index()] = 1.0;
+                v
+            }
+            Direction::Unit(v) => v,
+        }
+    }
+}
+
+/// What a joint step does with its coordinate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Motion {
+    /// Turns the frame about the direction by the coordinate's angle (a revolute joint).
+    Rotation,
+    /// Moves the frame's origin along the direction by the coordinate's length (a prismatic joint).
+    Translation,
+}
+
+/// A generalized coordinate: the one joint step it drives.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coordinate {
     /// Its name.
     pub name: String,
     /// What it is (may be empty).
     pub doc: String,
-    /// The body whose joint it rotates.
+    /// The body whose joint it moves.
     pub body: usize,
-    /// The position of its rotation in that body's `rotations`.
-    pub rotation: usize,
-    /// The axis of that rotation.
-    pub axis: Axis,
+    /// The position of its step in that body's `steps`.
+    pub step: usize,
+    /// The direction of that step.
+    pub axis: Direction,
+    /// Whether it turns or slides.
+    pub motion: Motion,
 }
 
-/// One elementary rotation of a joint.
+/// One step of a joint: a rotation about, or a translation along, a
+/// direction of the frame built so far, by a coordinate.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Rotation {
-    /// About which axis of the frame built so far.
-    pub axis: Axis,
-    /// The coordinate that gives the angle.
+pub struct Step {
+    /// The direction.
+    pub axis: Direction,
+    /// Whether it turns or slides.
+    pub motion: Motion,
+    /// The coordinate that gives the angle or the length.
     pub coordinate: usize,
 }
 
-/// Rotational inertia about the CoM in the body frame (symmetric).
+/// Rotational inertia about the CoM (symmetric), in the body frame or in an
+/// inertial frame turned from it by `rpy`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Inertia {
     /// I_xx, I_yy, I_zz, I_xy, I_xz, I_yz.
     pub entries: [Ast; 6],
+    /// The inertial frame's roll, pitch and yaw in the body frame
+    /// (R = R_z(yaw) R_y(pitch) R_x(roll), URDF's `<inertial><origin rpy>`),
+    /// `None` when the entries are in the body frame. The body-frame inertia
+    /// is R I Rᵀ.
+    pub rpy: Option<[Ast; 3]>,
 }
 
 impl Inertia {
@@ -219,8 +282,13 @@ pub struct Body {
     pub parent: Option<usize>,
     /// The joint point in the parent's frame.
     pub joint: [Ast; 3],
-    /// The elementary rotations of the joint, applied in order.
-    pub rotations: Vec<Rotation>,
+    /// A fixed rotation of the joint frame from the parent's, as roll, pitch
+    /// and yaw (R_z(yaw) R_y(pitch) R_x(roll), URDF's `<origin rpy>`), applied
+    /// before the steps; `None` for none.
+    pub orientation: Option<[Ast; 3]>,
+    /// The steps of the joint, applied in order: its rotations as written,
+    /// then its translations.
+    pub steps: Vec<Step>,
     /// The CoM in the body's frame.
     pub com: [Ast; 3],
     /// The mass.
@@ -248,7 +316,7 @@ pub struct PathPoint {
     /// The body it is fixed to, `None` for ground.
     pub body: Option<usize>,
     /// `Some(k)`: fixed in the body's intermediate frame after its first `k`
-    /// rotations only (`after = "<coordinate>"`), not in the body frame.
+    /// steps only (`after = "<coordinate>"`), not in the body frame.
     pub after: Option<usize>,
     /// Its position in the body's frame (in the world frame for ground).
     pub at: [Ast; 3],
@@ -371,7 +439,7 @@ impl Topology {
         while let Some(p) = self.bodies[*bodies.last().unwrap_or(&b)].parent {
             bodies.push(p);
         }
-        bodies.iter().rev().flat_map(|&k| self.bodies[k].rotations.iter().map(|r| r.coordinate)).collect()
+        bodies.iter().rev().flat_map(|&k| self.bodies[k].steps.iter().map(|r| r.coordinate)).collect()
     }
 }
 

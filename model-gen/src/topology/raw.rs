@@ -96,6 +96,26 @@ pub(super) enum RawFormula {
 
 pub(super) type RawVector = Spanned<Vec<Spanned<RawFormula>>>;
 
+/// An item of a joint step `[axis, coordinate]`: a name (an axis `"x"` or a
+/// coordinate) or a direction `[ax, ay, az]` of numbers.
+#[derive(Deserialize, Clone)]
+#[serde(untagged)]
+pub(super) enum RawStepItem {
+    Name(String),
+    Vector(Vec<f64>),
+    Other(serde::de::IgnoredAny),
+}
+
+impl RawStepItem {
+    /// The name, if the item is one.
+    pub(super) fn name(&self) -> Option<&str> {
+        match self {
+            RawStepItem::Name(n) => Some(n),
+            _ => None,
+        }
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawBody {
@@ -106,7 +126,11 @@ pub(super) struct RawBody {
     #[serde(default)]
     pub(super) joint: Option<RawVector>,
     #[serde(default)]
-    pub(super) rotations: Vec<Spanned<Vec<Spanned<String>>>>,
+    pub(super) orientation: Option<RawVector>,
+    #[serde(default)]
+    pub(super) rotations: Vec<Spanned<Vec<Spanned<RawStepItem>>>>,
+    #[serde(default)]
+    pub(super) translations: Vec<Spanned<Vec<Spanned<RawStepItem>>>>,
     #[serde(default)]
     pub(super) com: Option<RawVector>,
     #[serde(default)]
@@ -127,6 +151,8 @@ pub(super) struct RawInertia {
     pub(super) xz: Option<Spanned<RawFormula>>,
     #[serde(default)]
     pub(super) yz: Option<Spanned<RawFormula>>,
+    #[serde(default)]
+    pub(super) rpy: Option<RawVector>,
 }
 
 #[derive(Deserialize)]
