@@ -136,6 +136,9 @@ pub enum Error {
     /// A setting of the builder is missing or wrong.
     #[error("{0}")]
     Config(String),
+    /// A URDF that cannot be read or holds what the generator does not support.
+    #[error("error: {0}")]
+    Urdf(#[from] crate::urdf::UrdfError),
     /// Two topology files of one build name their models alike, so both would
     /// be written to the same `<name>.rs` and the last would silently win.
     #[error(

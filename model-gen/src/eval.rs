@@ -19,7 +19,7 @@
 
 use crate::expr::SymbolId;
 use crate::hash::FxHashMap;
-use crate::kinematics::derive;
+use crate::kinematics::{Derived, derive};
 use crate::topology::Topology;
 
 /// The state and the parameters to evaluate at.
@@ -85,6 +85,28 @@ pub enum EvalError {
 
 /// Evaluates `topo` at `state`.
 pub fn evaluate(topo: &Topology, state: &State) -> Result<Evaluation, EvalError> {
+    Evaluator::new(topo).at(state)
+}
+
+/// A topology derived once, to evaluate at many states.
+pub struct Evaluator<'t> {
+    topo: &'t Topology,
+    d: Derived,
+}
+
+impl<'t> Evaluator<'t> {
+    /// Derives `topo`'s quantities (the expensive part).
+    pub fn new(topo: &'t Topology) -> Self {
+        Evaluator { topo, d: derive(topo) }
+    }
+
+    /// The quantities at `state`.
+    pub fn at(&self, state: &State) -> Result<Evaluation, EvalError> {
+        at(self.topo, &self.d, state)
+    }
+}
+
+fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalError> {
     let (nq, nu) = (topo.coordinates.len(), topo.inputs.len());
     let sized = |v: &[f64], option: &'static str, n: usize, what: &'static str, required: bool| -> Result<Vec<f64>, EvalError> {
         match v.len() {
@@ -125,7 +147,6 @@ pub fn evaluate(topo: &Topology, state: &State) -> Result<Evaluation, EvalError>
     if !missing.is_empty() {
         return Err(EvalError::Missing(missing));
     }
-    let d = derive(topo);
     let mut values: FxHashMap<SymbolId, f64> = FxHashMap::default();
     let assign = |values: &mut FxHashMap<SymbolId, f64>, syms: &[SymbolId], v: &[f64]| {
         for (&s, &x) in syms.iter().zip(v) {
@@ -138,7 +159,8 @@ pub fn evaluate(topo: &Topology, state: &State) -> Result<Evaluation, EvalError>
     assign(&mut values, &d.syms.u, &u);
     assign(&mut values, &d.syms.ud, &vec![0.0; nu]);
     let env = |s: SymbolId| values.get(&s).copied().unwrap_or(0.0);
-    let at = |id| d.arena.eval(id, &env);
+    let values = d.arena.eval_every(&env);
+    let at = |id: crate::expr::ExprId| values[id.index()];
     let mass: Vec<Vec<f64>> = (0..nq).map(|i| (0..nq).map(|j| at(d.mass_matrix[i * nq + j])).collect()).collect();
     let q_g: Vec<f64> = d.gravity.iter().map(|&e| at(e)).collect();
     let h: Vec<f64> = d.inertial_bias.iter().map(|&e| at(e)).collect();
@@ -151,11 +173,11 @@ pub fn evaluate(topo: &Topology, state: &State) -> Result<Evaluation, EvalError>
         .map(|(b, body)| {
             let o = std::array::from_fn(|k| at(d.origins[b][k]));
             let r = std::array::from_fn(|i| std::array::from_fn(|j| at(d.rotations[b][i][j])));
-            (body.name.clone(), o, r)
+            (body.label.clone(), o, r)
         })
         .collect();
     let out = Evaluation {
-        coordinates: topo.coordinates.iter().map(|c| c.name.clone()).collect(),
+        coordinates: topo.coordinates.iter().map(|c| c.label.clone()).collect(),
         mass_matrix: mass,
         inverse_dynamics: tau,
         gravity,

@@ -289,6 +289,31 @@ impl Arena {
         self.eval_memo(id, env, &mut memo)
     }
 
+    /// The value of every node of the arena, indexed by [`ExprId::index`]:
+    /// one pass in the order of creation, in which every node's children
+    /// come before it. Each node is computed as [`Arena::eval`] computes it
+    /// (the same operations in the same order), so the values are those of
+    /// `eval`, bit for bit, at a cost linear in the arena instead of per root.
+    pub fn eval_every(&self, env: &dyn Fn(SymbolId) -> f64) -> Vec<f64> {
+        let mut v: Vec<f64> = Vec::with_capacity(self.len());
+        for i in 0..self.len() {
+            let node = self.node(ExprId(i as u32));
+            debug_assert!(node.children().iter().all(|c| c.index() < i), "a node after its children");
+            let x = match node {
+                Node::Const(n) => n.value(),
+                Node::Sym(s) => env(*s),
+                Node::Add(c) => c.iter().map(|t| v[t.index()]).sum(),
+                Node::Mul(c) => c.iter().map(|t| v[t.index()]).product(),
+                Node::Pow(b, n) => v[b.index()].powi(*n),
+                Node::Sin(x) => v[x.index()].sin(),
+                Node::Cos(x) => v[x.index()].cos(),
+                Node::Sqrt(x) => v[x.index()].sqrt(),
+            };
+            v.push(x);
+        }
+        v
+    }
+
     fn eval_memo(&self, id: ExprId, env: &dyn Fn(SymbolId) -> f64, memo: &mut FxHashMap<ExprId, f64>) -> f64 {
         if let Some(&v) = memo.get(&id) {
             return v;

@@ -173,7 +173,12 @@ def one_robot(path, rng):
             "mass_matrix": rows(mass[np.ix_(order, order)]),
             "inverse_dynamics": vec(rnea[order]),
             "gravity": vec(grav[order]),
-            "forward_dynamics": vec(aba[order]),
+            # A robot with massless moving links has a singular mass matrix, and
+            # aba gives NaN: null then, with the reason beside it.
+            **({"forward_dynamics": vec(aba[order])} if np.all(np.isfinite(aba)) else {
+                "forward_dynamics": None,
+                "forward_dynamics_note": "aba is not finite: the mass matrix is singular (massless moving links)",
+            }),
         })
     return {
         "pinocchio": pin.__version__,

@@ -18,12 +18,15 @@ macro_rules! say {
     }};
 }
 
-/// Generate flat Rust kernels from a body topology (TOML).
+/// Generate flat Rust kernels from a body topology (TOML) or a URDF.
 #[derive(Parser)]
 #[command(version, about)]
 struct Cli {
-    /// The topology file.
+    /// The topology file, or a URDF.
     topology: PathBuf,
+    /// Print the topology file (TOML) a URDF is read as, instead of the code.
+    #[arg(long = "topology", conflicts_with_all = ["check", "stats", "kernels"])]
+    as_topology: bool,
     /// Write the generated code to this file (default: standard output).
     #[arg(short, long, conflicts_with = "check")]
     out: Option<PathBuf>,
@@ -51,7 +54,7 @@ struct Cli {
 #[derive(Parser)]
 #[command(name = "model-gen eval", allow_negative_numbers = true)]
 struct EvalCli {
-    /// The topology file.
+    /// The topology file, or a URDF.
     topology: PathBuf,
     /// The coordinates q, comma-separated, in the order of the file's `coordinates`.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
@@ -117,6 +120,48 @@ fn eval(cli: EvalCli) -> ExitCode {
     }
 }
 
+/// `model-gen robot.urdf --topology`: the TOML a URDF is read as, written as the code would be.
+fn as_topology(cli: &Cli, name: &str, source: &str) -> ExitCode {
+    if !source.trim_start().starts_with('<') {
+        say!("error: `{}` is a topology file already: --topology prints the topology a URDF is read as", cli.topology.display());
+        return ExitCode::FAILURE;
+    }
+    let text = match model_gen::urdf::parse(source, name) {
+        Ok(robot) => model_gen::urdf::convert(&robot),
+        Err(e) => {
+            say!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    write_out(cli.out.as_deref(), text.as_bytes())
+}
+
+/// Writes `bytes` to `path` (whole or not at all), or to standard output.
+fn write_out(path: Option<&std::path::Path>, bytes: &[u8]) -> ExitCode {
+    match path {
+        Some(path) => match model_gen::builder::write_file_if_changed(path, bytes) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                say!("{e}");
+                ExitCode::FAILURE
+            }
+        },
+        None => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            match out.write_all(bytes).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`model-gen arm.toml | head`): end quietly, as `cat` does.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
+                Err(e) => {
+                    say!("error: cannot write to standard output: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}
+
 fn main() -> ExitCode {
     // `model-gen eval FILE …`: a subcommand beside the generator's own
     // arguments (a topology file named `eval` is written `./eval`).
@@ -133,6 +178,9 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    if cli.as_topology {
+        return as_topology(&cli, &name, &source);
+    }
     let start = Instant::now();
     let file = match model_gen::generate(&name, &source, &model_gen::Options { runtime: cli.runtime.clone(), kernels: cli.kernels.clone() })
     {
@@ -185,26 +233,5 @@ fn main() -> ExitCode {
             }
         };
     }
-    match &cli.out {
-        Some(path) => match model_gen::builder::write_file_if_changed(path, file.content.as_bytes()) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                say!("{e}");
-                ExitCode::FAILURE
-            }
-        },
-        None => {
-            use std::io::Write;
-            let mut out = std::io::stdout().lock();
-            match out.write_all(file.content.as_bytes()).and_then(|()| out.flush()) {
-                Ok(()) => ExitCode::SUCCESS,
-                // A closed pipe (`model-gen arm.toml | head`): end quietly, as `cat` does.
-                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::from(141),
-                Err(e) => {
-                    say!("error: cannot write to standard output: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
-    }
+    write_out(cli.out.as_deref(), file.content.as_bytes())
 }

@@ -150,16 +150,37 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     let [lnq, lnu, lnp, lnb, lnx, lnpx, lnc, lnw, lnm] = [nq, nu, np, nb, 3 * nb, npx, nc, nw, nm].map(Literal::usize_unsuffixed);
 
     let names = |v: Vec<String>| -> TokenStream { quote!([#(#v),*]) };
-    let coord_names = names(topo.coordinates.iter().map(|c| c.name.clone()).collect());
+    let coord_names = names(topo.coordinates.iter().map(|c| c.label.clone()).collect());
     let input_names = names(topo.inputs.iter().map(|c| c.name.clone()).collect());
     let param_names = names(topo.parameters.iter().map(|c| c.name.clone()).collect());
-    let body_names = names(topo.bodies.iter().map(|c| c.name.clone()).collect());
+    let body_names = names(topo.bodies.iter().map(|c| c.label.clone()).collect());
     let point_names = names(topo.points.iter().map(|c| c.name.clone()).collect());
     let npoints = Literal::usize_unsuffixed(topo.points.len());
     let muscle_names = names(topo.muscles.iter().map(|c| c.name.clone()).collect());
     let row_names: Vec<String> =
         topo.constraints.iter().flat_map(|c| c.components.iter().map(move |&k| format!("{}.{}", c.name, ["x", "y", "z"][k]))).collect();
     let row_names = names(row_names);
+    // The coordinates' limits, infinite where the file gives none.
+    let float = |v: f64| -> TokenStream {
+        match v {
+            f64::INFINITY => quote!(f64::INFINITY),
+            f64::NEG_INFINITY => quote!(f64::NEG_INFINITY),
+            v => {
+                let l = Literal::f64_unsuffixed(v);
+                quote!(#l)
+            }
+        }
+    };
+    let limits = |f: &dyn Fn(&crate::topology::Limits) -> TokenStream| -> TokenStream {
+        let v = topo.coordinates.iter().map(|c| f(&c.limits));
+        quote!([#(#v),*])
+    };
+    let position_limits = limits(&|l| {
+        let (lo, hi) = (float(l.lower), float(l.upper));
+        quote!([#lo, #hi])
+    });
+    let effort_limits = limits(&|l| float(l.effort));
+    let velocity_limits = limits(&|l| float(l.velocity));
 
     // Sparsity patterns of the matrix kernels.
     let mut sparsity: Vec<syn::Item> = Vec::new();
@@ -236,6 +257,13 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const NM: usize = #lnm;
         /// The generalized coordinates, in the order of q.
         pub const COORDINATES: [&str; NQ] = #coord_names;
+        /// The lower and upper limits of every coordinate \[rad or m\] (a URDF
+        /// `<limit>`), infinite where the file gives none.
+        pub const POSITION_LIMITS: [[f64; 2]; NQ] = #position_limits;
+        /// The largest effort of every coordinate \[N·m or N\], infinite where none is given.
+        pub const EFFORT_LIMITS: [f64; NQ] = #effort_limits;
+        /// The largest speed of every coordinate \[rad/s or m/s\], infinite where none is given.
+        pub const VELOCITY_LIMITS: [f64; NQ] = #velocity_limits;
         /// The inputs, in the order of u.
         pub const INPUTS: [&str; NU] = #input_names;
         /// The parameters, in the order of `Model::to_array`.

@@ -7,8 +7,8 @@ use toml::Spanned;
 
 use super::raw::{RawBody, RawFile, RawFormula, RawMuscle, RawStepItem, RawVector};
 use super::{
-    Axis, Body, Constraint, Coordinate, Declared, Direction, Inertia, MUSCLE_PARAMETERS, Motion, Muscle, PathPoint, Point, Step, Target,
-    Topology,
+    Axis, Body, Constraint, Coordinate, Declared, Direction, Inertia, Limits, MUSCLE_PARAMETERS, Motion, Muscle, PathPoint, Point, Step,
+    Target, Topology,
 };
 use crate::error::Diagnostic;
 use crate::formula::{self, Ast};
@@ -27,6 +27,11 @@ pub(super) fn toml_help(msg: &str) -> Option<String> {
 
 /// Names that formulas reserve (generated code renames its locals around any other name).
 const RESERVED: &[&str] = &["ground", "pi", "sin", "cos", "sqrt"];
+
+/// Whether `name` is a Rust keyword (strict or reserved), which no generated identifier may be.
+pub(crate) fn is_keyword(name: &str) -> bool {
+    RUST_KEYWORDS.contains(&name)
+}
 
 const RUST_KEYWORDS: &[&str] = &[
     "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn", "for", "gen", "if",
@@ -278,11 +283,11 @@ impl<'a> Checker<'a> {
             Some(m) => {
                 let a = self.scalar(m, Scope::Constant, ctx, "a mass");
                 if let Some(Ast::Num(v)) = &a {
-                    if *v <= 0.0 || !v.is_finite() {
+                    if *v < 0.0 || !v.is_finite() {
                         self.err(
                             m.span(),
                             format!("the mass of body `{bname}` is {v}"),
-                            Some("a mass is positive: write a positive number or a parameter".into()),
+                            Some("a mass is positive (or zero, for a massless frame): write a number or a parameter".into()),
                         );
                     }
                 }
@@ -316,7 +321,18 @@ impl<'a> Checker<'a> {
                 Some(Inertia { entries: entries.try_into().unwrap_or_else(|_| unreachable!("six inertia entries")), rpy })
             }
         };
-        Some(Body { name: bname.clone(), doc: b.doc.clone(), parent, joint: joint?, orientation, steps, com: com?, mass: mass?, inertia })
+        Some(Body {
+            name: bname.clone(),
+            label: b.label.clone().unwrap_or_else(|| bname.clone()),
+            doc: b.doc.clone(),
+            parent,
+            joint: joint?,
+            orientation,
+            steps,
+            com: com?,
+            mass: mass?,
+            inertia,
+        })
     }
 
     /// The steps of a body's joint, its rotations then its translations;
@@ -415,6 +431,34 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A coordinate's limits: lower ≤ upper, effort and speed positive; NaN refused.
+    fn limits(&mut self, c: &super::raw::RawCoordinate) -> Limits {
+        let d = Limits::default();
+        let l = &c.limits;
+        let limits = Limits {
+            lower: l.lower.unwrap_or(d.lower),
+            upper: l.upper.unwrap_or(d.upper),
+            effort: l.effort.unwrap_or(d.effort),
+            velocity: l.velocity.unwrap_or(d.velocity),
+        };
+        let all = [limits.lower, limits.upper, limits.effort, limits.velocity];
+        if all.iter().any(|v| v.is_nan()) || limits.lower > limits.upper || limits.effort <= 0.0 || limits.velocity <= 0.0 {
+            self.err(
+                c.name.span(),
+                format!(
+                    "the limits of coordinate `{}` are lower {}, upper {}, effort {}, velocity {}",
+                    c.name.get_ref(),
+                    limits.lower,
+                    limits.upper,
+                    limits.effort,
+                    limits.velocity
+                ),
+                Some("give lower ≤ upper, and a positive effort and velocity (or leave a limit out: none)".into()),
+            );
+        }
+        limits
+    }
+
     /// Every coordinate drives exactly one rotation or translation.
     fn coordinates(&mut self, raw: &RawFile, uses: &[Option<CoordinateUse>]) -> Vec<Coordinate> {
         if raw.coordinates.get_ref().is_empty() {
@@ -429,6 +473,8 @@ impl<'a> Checker<'a> {
             match &uses[i] {
                 Some(u) => coordinates.push(Coordinate {
                     name: c.name.get_ref().clone(),
+                    label: c.label.clone().unwrap_or_else(|| c.name.get_ref().clone()),
+                    limits: self.limits(c),
                     doc: c.doc.clone(),
                     body: u.body,
                     step: u.step,

@@ -141,7 +141,7 @@ mod check;
 mod raw;
 
 /// "did you mean …?", for names outside the topology file too (the kernels).
-pub(crate) use check::suggest;
+pub(crate) use check::{is_keyword, suggest};
 
 use crate::error::{Diagnostic, Error};
 use crate::formula::Ast;
@@ -219,8 +219,15 @@ pub enum Motion {
 pub struct Coordinate {
     /// Its name.
     pub name: String,
+    /// Its name as its source knows it (a URDF joint's name, which need not
+    /// be an identifier): the generated `COORDINATES` and `model-gen eval`
+    /// give it. The name when the file gives none.
+    pub label: String,
     /// What it is (may be empty).
     pub doc: String,
+    /// Its limits (URDF's `<limit>`): lower and upper position, the largest
+    /// effort and speed; infinite where the file gives none.
+    pub limits: Limits,
     /// The body whose joint it moves.
     pub body: usize,
     /// The position of its step in that body's `steps`.
@@ -229,6 +236,25 @@ pub struct Coordinate {
     pub axis: Direction,
     /// Whether it turns or slides.
     pub motion: Motion,
+}
+
+/// A coordinate's limits, infinite where none is given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// The lower position limit \[rad or m\] (−∞ for none).
+    pub lower: f64,
+    /// The upper position limit (+∞ for none).
+    pub upper: f64,
+    /// The largest effort \[N·m or N\] (+∞ for none).
+    pub effort: f64,
+    /// The largest speed \[rad/s or m/s\] (+∞ for none).
+    pub velocity: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, effort: f64::INFINITY, velocity: f64::INFINITY }
+    }
 }
 
 /// One step of a joint: a rotation about, or a translation along, a
@@ -276,6 +302,9 @@ impl Inertia {
 pub struct Body {
     /// Its name.
     pub name: String,
+    /// Its name as its source knows it (a URDF link's name): the generated
+    /// `BODIES` and `model-gen eval`'s frames give it. The name when the file gives none.
+    pub label: String,
     /// What it is.
     pub doc: String,
     /// The parent body, `None` for ground.
@@ -405,9 +434,19 @@ pub struct Topology {
 }
 
 impl Topology {
-    /// Reads and validates a topology file from its text. `file` names it in
-    /// diagnostics and in the generated header.
+    /// Reads and validates a topology from its text: a topology file (TOML),
+    /// or a URDF (text whose first non-blank character is `<`, which no TOML
+    /// file starts with; see [`crate::urdf`]). `file` names it in diagnostics
+    /// and in the generated header.
     pub fn parse(file: &str, source: &str) -> Result<Topology, Error> {
+        if source.trim_start().starts_with('<') {
+            return crate::urdf::to_topology(file, source);
+        }
+        Topology::parse_toml(file, source)
+    }
+
+    /// Reads and validates a topology file (TOML).
+    pub fn parse_toml(file: &str, source: &str) -> Result<Topology, Error> {
         let raw: raw::RawFile = match toml::from_str(source) {
             Ok(r) => r,
             Err(e) => {

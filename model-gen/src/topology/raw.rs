@@ -38,6 +38,17 @@ pub(super) struct RawFile {
 pub(super) struct RawCoordinate {
     pub(super) name: Spanned<String>,
     pub(super) doc: String,
+    pub(super) label: Option<String>,
+    pub(super) limits: RawLimits,
+}
+
+/// A coordinate's limits as written (`lower`, `upper`, `effort`, `velocity`; URDF's `<limit>`).
+#[derive(Clone, Copy, Default)]
+pub(super) struct RawLimits {
+    pub(super) lower: Option<f64>,
+    pub(super) upper: Option<f64>,
+    pub(super) effort: Option<f64>,
+    pub(super) velocity: Option<f64>,
 }
 
 impl<'de> Deserialize<'de> for RawCoordinate {
@@ -46,15 +57,17 @@ impl<'de> Deserialize<'de> for RawCoordinate {
         let value: Spanned<CoordinateForm> = Deserialize::deserialize(d)?;
         let span = value.span();
         Ok(match value.into_inner() {
-            CoordinateForm::Name(name) => RawCoordinate { name: Spanned::new(span, name), doc: String::new() },
-            CoordinateForm::Table { name, doc } => RawCoordinate { name, doc },
+            CoordinateForm::Name(name) => {
+                RawCoordinate { name: Spanned::new(span, name), doc: String::new(), label: None, limits: RawLimits::default() }
+            }
+            CoordinateForm::Table { name, doc, label, limits } => RawCoordinate { name, doc, label, limits },
         })
     }
 }
 
 enum CoordinateForm {
     Name(String),
-    Table { name: Spanned<String>, doc: String },
+    Table { name: Spanned<String>, doc: String, label: Option<String>, limits: RawLimits },
 }
 
 impl<'de> Deserialize<'de> for CoordinateForm {
@@ -69,17 +82,27 @@ impl<'de> Deserialize<'de> for CoordinateForm {
                 Ok(CoordinateForm::Name(v.to_owned()))
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<CoordinateForm, A::Error> {
-                let (mut name, mut doc) = (None, None);
+                let (mut name, mut doc, mut label, mut limits) = (None, None, None, RawLimits::default());
                 while let Some(key) = map.next_key::<String>()? {
                     match key.as_str() {
                         // (TOML itself refuses a key given twice.)
                         "name" => name = Some(map.next_value::<Spanned<String>>()?),
                         "doc" => doc = Some(map.next_value::<String>()?),
-                        other => return Err(serde::de::Error::unknown_field(other, &["name", "doc"])),
+                        "label" => label = Some(map.next_value::<String>()?),
+                        "lower" => limits.lower = Some(map.next_value::<f64>()?),
+                        "upper" => limits.upper = Some(map.next_value::<f64>()?),
+                        "effort" => limits.effort = Some(map.next_value::<f64>()?),
+                        "velocity" => limits.velocity = Some(map.next_value::<f64>()?),
+                        other => {
+                            return Err(serde::de::Error::unknown_field(
+                                other,
+                                &["name", "doc", "label", "lower", "upper", "effort", "velocity"],
+                            ));
+                        }
                     }
                 }
                 let name = name.ok_or_else(|| serde::de::Error::missing_field("name"))?;
-                Ok(CoordinateForm::Table { name, doc: doc.unwrap_or_default() })
+                Ok(CoordinateForm::Table { name, doc: doc.unwrap_or_default(), label, limits })
             }
         }
         d.deserialize_any(Visitor)
@@ -122,6 +145,8 @@ pub(super) struct RawBody {
     pub(super) name: Spanned<String>,
     #[serde(default)]
     pub(super) doc: String,
+    #[serde(default)]
+    pub(super) label: Option<String>,
     pub(super) parent: Spanned<String>,
     #[serde(default)]
     pub(super) joint: Option<RawVector>,

@@ -1,5 +1,5 @@
-//! URDF read into a tree of links and joints (issue 17, first step: the
-//! reader; the conversion into a topology comes next).
+//! URDF: read into a tree of links and joints ([`parse`]), and turned into a
+//! topology ([`to_topology`], [`convert`]).
 //!
 //! URDF (ROS's Unified Robot Description Format,
 //! <http://wiki.ros.org/urdf/XML>) describes a tree of `<link>`s joined by
@@ -22,6 +22,9 @@
 //! a tree with no root or more than one.
 
 use std::collections::HashMap;
+
+mod convert;
+pub use convert::{convert, to_topology};
 
 /// A place in the file: 1-based line and column.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
