@@ -31,6 +31,8 @@ pub struct State {
     pub qdot: Vec<f64>,
     /// q̈ (zeros if empty).
     pub qddot: Vec<f64>,
+    /// τ for the forward dynamics (zeros if empty).
+    pub tau: Vec<f64>,
     /// The inputs u (zeros if empty).
     pub inputs: Vec<f64>,
     /// Parameter values by name; the others take the file's defaults.
@@ -50,6 +52,24 @@ pub struct Evaluation {
     pub gravity: Vec<f64>,
     /// Per body (file order): its name, O_b and R_b (rows).
     pub frames: Vec<(String, [f64; 3], [[f64; 3]; 3])>,
+    /// The same quantities by the recursive algorithms, and what only they give.
+    pub recursive: Recursive,
+}
+
+/// The quantities of [`crate::recursive`] at the state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recursive {
+    /// M̄ by the RNEA at unit accelerations, rows.
+    pub mass_matrix: Vec<Vec<f64>>,
+    /// τ = M̄ q̈ + h − Q_g by the RNEA.
+    pub inverse_dynamics: Vec<f64>,
+    /// −Q_g by the RNEA.
+    pub gravity: Vec<f64>,
+    /// q̈ = M̄⁻¹ (τ − h + Q_g) at the state's τ, by Lᵀ D L.
+    pub forward_dynamics: Vec<f64>,
+    /// Per body (file order): its name and its frame Jacobians, world then
+    /// local, 6 rows (linear, angular) of NQ.
+    pub jacobians: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)>,
 }
 
 /// Why a state cannot be evaluated.
@@ -118,9 +138,14 @@ fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalErr
     let q = sized(&state.q, "q", nq, "coordinates", true)?;
     let qd = sized(&state.qdot, "qdot", nq, "coordinates", false)?;
     let qdd = sized(&state.qddot, "qddot", nq, "coordinates", false)?;
+    let tau_in = sized(&state.tau, "tau", nq, "coordinates", false)?;
     let u = sized(&state.inputs, "u", nu, "inputs", false)?;
-    for (name, v) in
-        q.iter().map(|v| ("a coordinate", v)).chain(qd.iter().map(|v| ("a rate", v))).chain(qdd.iter().map(|v| ("an acceleration", v)))
+    for (name, v) in q
+        .iter()
+        .map(|v| ("a coordinate", v))
+        .chain(qd.iter().map(|v| ("a rate", v)))
+        .chain(qdd.iter().map(|v| ("an acceleration", v)))
+        .chain(tau_in.iter().map(|v| ("a force", v)))
     {
         if !v.is_finite() {
             return Err(EvalError::NonFinite(format!("{name} given ({v})")));
@@ -156,6 +181,8 @@ fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalErr
     assign(&mut values, &d.syms.params, &params.iter().map(|p| p.unwrap_or(0.0)).collect::<Vec<_>>());
     assign(&mut values, &d.syms.q, &q);
     assign(&mut values, &d.syms.qd, &qd);
+    assign(&mut values, &d.syms.qdd, &qdd);
+    assign(&mut values, &d.syms.tau, &tau_in);
     assign(&mut values, &d.syms.u, &u);
     assign(&mut values, &d.syms.ud, &vec![0.0; nu]);
     let env = |s: SymbolId| values.get(&s).copied().unwrap_or(0.0);
@@ -176,7 +203,26 @@ fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalErr
             (body.label.clone(), o, r)
         })
         .collect();
+    let rows =
+        |v: &[crate::expr::ExprId], n: usize| -> Vec<Vec<f64>> { v.chunks(n.max(1)).map(|r| r.iter().map(|&e| at(e)).collect()).collect() };
+    let jacobians = topo
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(b, body)| {
+            let block = |v: &[crate::expr::ExprId]| rows(&v[b * 6 * nq..(b + 1) * 6 * nq], nq);
+            (body.label.clone(), block(&d.frame_jacobians_world), block(&d.frame_jacobians_local))
+        })
+        .collect();
+    let recursive = Recursive {
+        mass_matrix: rows(&d.recursive_mass_matrix, nq),
+        inverse_dynamics: d.inverse_dynamics.iter().map(|&e| at(e)).collect(),
+        gravity: d.gravity_torque.iter().map(|&e| at(e)).collect(),
+        forward_dynamics: d.forward_dynamics.iter().map(|&e| at(e)).collect(),
+        jacobians,
+    };
     let out = Evaluation {
+        recursive,
         coordinates: topo.coordinates.iter().map(|c| c.label.clone()).collect(),
         mass_matrix: mass,
         inverse_dynamics: tau,

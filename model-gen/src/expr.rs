@@ -60,6 +60,10 @@ pub enum SymbolKind {
     Coordinate(usize),
     /// The rate `q̇[i]` of a generalized coordinate.
     Rate(usize),
+    /// The acceleration `q̈[i]` of a generalized coordinate.
+    Acceleration(usize),
+    /// The generalized force `τ[i]` applied at a coordinate.
+    Effort(usize),
     /// A run-time input `u[i]` (for the arm: the steering wheel angle).
     Input(usize),
     /// The rate `u̇[i]` of an input.

@@ -135,6 +135,10 @@ pub enum Arg {
     Q,
     /// `qd: &[f64; NQ]`
     Qd,
+    /// `qdd: &[f64; NQ]`
+    Qdd,
+    /// `tau: &[f64; NQ]`
+    Tau,
     /// `u: &[f64; NU]`
     U,
     /// `ud: &[f64; NU]`
@@ -147,6 +151,8 @@ impl Arg {
         match self {
             Arg::Q => "q",
             Arg::Qd => "qd",
+            Arg::Qdd => "qdd",
+            Arg::Tau => "tau",
             Arg::U => "u",
             Arg::Ud => "ud",
         }

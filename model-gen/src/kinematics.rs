@@ -54,6 +54,10 @@ pub struct Symbols {
     pub q: Vec<SymbolId>,
     /// Rates q̇.
     pub qd: Vec<SymbolId>,
+    /// Accelerations q̈ (the inverse dynamics' argument).
+    pub qdd: Vec<SymbolId>,
+    /// Generalized forces τ (the forward dynamics' argument).
+    pub tau: Vec<SymbolId>,
     /// Inputs u.
     pub u: Vec<SymbolId>,
     /// Input rates u̇.
@@ -124,6 +128,20 @@ pub struct Derived {
     /// nm × 4: the muscles' parameters in the order of `topology::MUSCLE_PARAMETERS`,
     /// zero where the file gives none.
     pub muscle_parameters: Vec<ExprId>,
+    /// τ = M̄ q̈ + h − Q_g by the RNEA ([`crate::recursive`]), in q, q̇, q̈.
+    pub inverse_dynamics: Vec<ExprId>,
+    /// M̄ by the RNEA at unit accelerations, nq × nq.
+    pub recursive_mass_matrix: Vec<ExprId>,
+    /// h − Q_g by the RNEA at q̈ = 0: the bias of the equations of motion.
+    pub bias: Vec<ExprId>,
+    /// −Q_g by the RNEA at q̇ = q̈ = 0.
+    pub gravity_torque: Vec<ExprId>,
+    /// q̈ = M̄⁻¹ (τ − h + Q_g), by the sparse Lᵀ D L factorisation of M̄, in q, q̇, τ.
+    pub forward_dynamics: Vec<ExprId>,
+    /// The frame Jacobians of every body, world (Pinocchio's `WORLD`), NB × 6 × nq.
+    pub frame_jacobians_world: Vec<ExprId>,
+    /// The frame Jacobians of every body, local (Pinocchio's `LOCAL`), NB × 6 × nq.
+    pub frame_jacobians_local: Vec<ExprId>,
 }
 
 struct Lowering {
@@ -170,13 +188,13 @@ impl Lowering {
     }
 }
 
-fn identity(a: &Arena) -> Mat3 {
+pub(crate) fn identity(a: &Arena) -> Mat3 {
     let (z, o) = (a.zero(), a.one());
     [[o, z, z], [z, o, z], [z, z, o]]
 }
 
 /// The elementary rotation about `axis` by the angle with sine `s` and cosine `c` (thesis eq. 1).
-fn elementary(a: &mut Arena, axis: Axis, s: ExprId, c: ExprId) -> Mat3 {
+pub(crate) fn elementary(a: &mut Arena, axis: Axis, s: ExprId, c: ExprId) -> Mat3 {
     let (z, o) = (a.zero(), a.one());
     let ms = a.neg(s);
     match axis {
@@ -190,7 +208,7 @@ fn elementary(a: &mut Arena, axis: Axis, s: ExprId, c: ExprId) -> Mat3 {
 /// `c`: elementary about an axis of the frame (a unit vector along minus an
 /// axis is the elementary rotation by −q), otherwise Rodrigues' formula
 /// R = c I + s \[a\]× + (1 − c) a aᵀ (Murray, Li & Sastry 1994, eq. 2.14).
-fn step_rotation(a: &mut Arena, dir: Direction, s: ExprId, c: ExprId) -> Mat3 {
+pub(crate) fn step_rotation(a: &mut Arena, dir: Direction, s: ExprId, c: ExprId) -> Mat3 {
     let v = match dir {
         Direction::Axis(axis) => return elementary(a, axis, s, c),
         Direction::Unit(v) => v,
@@ -224,7 +242,7 @@ fn step_rotation(a: &mut Arena, dir: Direction, s: ExprId, c: ExprId) -> Mat3 {
 
 /// The fixed rotation of roll, pitch and yaw about the fixed axes x, y, z:
 /// R = R_z(yaw) R_y(pitch) R_x(roll) (the URDF convention, ROS REP 103).
-fn roll_pitch_yaw(a: &mut Arena, rpy: &[ExprId; 3]) -> Mat3 {
+pub(crate) fn roll_pitch_yaw(a: &mut Arena, rpy: &[ExprId; 3]) -> Mat3 {
     let mut r = identity(a);
     for (axis, angle) in [(Axis::Z, rpy[2]), (Axis::Y, rpy[1]), (Axis::X, rpy[0])] {
         if a.as_const(angle) == Some(0.0) {
@@ -263,7 +281,7 @@ fn transposed_times(a: &mut Arena, s: &Mat3, dir: Direction) -> [ExprId; 3] {
     }
 }
 
-fn matmul(a: &mut Arena, x: &Mat3, y: &Mat3) -> Mat3 {
+pub(crate) fn matmul(a: &mut Arena, x: &Mat3, y: &Mat3) -> Mat3 {
     let mut r = identity(a);
     for (i, row) in r.iter_mut().enumerate() {
         for (j, e) in row.iter_mut().enumerate() {
@@ -274,7 +292,7 @@ fn matmul(a: &mut Arena, x: &Mat3, y: &Mat3) -> Mat3 {
     r
 }
 
-fn matvec(a: &mut Arena, m: &Mat3, v: &[ExprId; 3]) -> [ExprId; 3] {
+pub(crate) fn matvec(a: &mut Arena, m: &Mat3, v: &[ExprId; 3]) -> [ExprId; 3] {
     let mut out = [a.zero(); 3];
     for (i, o) in out.iter_mut().enumerate() {
         *o = a.dot(&m[i], v);
@@ -282,11 +300,11 @@ fn matvec(a: &mut Arena, m: &Mat3, v: &[ExprId; 3]) -> [ExprId; 3] {
     out
 }
 
-fn add3(a: &mut Arena, x: &[ExprId; 3], y: &[ExprId; 3]) -> [ExprId; 3] {
+pub(crate) fn add3(a: &mut Arena, x: &[ExprId; 3], y: &[ExprId; 3]) -> [ExprId; 3] {
     [a.add2(x[0], y[0]), a.add2(x[1], y[1]), a.add2(x[2], y[2])]
 }
 
-fn cross(a: &mut Arena, x: &[ExprId; 3], y: &[ExprId; 3]) -> [ExprId; 3] {
+pub(crate) fn cross(a: &mut Arena, x: &[ExprId; 3], y: &[ExprId; 3]) -> [ExprId; 3] {
     let mut out = [a.zero(); 3];
     for (i, o) in out.iter_mut().enumerate() {
         let (j, k) = ((i + 1) % 3, (i + 2) % 3);
@@ -334,11 +352,13 @@ pub fn derive(topo: &Topology) -> Derived {
     let mut fixed: Vec<Option<Mat3>> = vec![None; nb];
     // partial[b][k]: the frame and origin of body b after its first k steps (k = 0: the joint frame).
     let mut partial: Vec<Vec<(Mat3, [ExprId; 3])>> = vec![Vec::new(); nb];
+    let mut joints: Vec<[ExprId; 3]> = vec![zero3; nb];
     for &b in &topo.order {
         let body = &topo.bodies[b];
         let parent = body.parent.map(|p| (rotations[p], origins[p], omega[p], alpha[p], origin_acc[p]));
         let (r_parent, o_parent, w_parent, al_parent, acc_parent) = parent.unwrap_or((ident, zero3, zero3, zero3, zero3));
         let joint = low.lower3(&body.joint);
+        joints[b] = joint;
         let orientation = body.orientation.as_ref().map(|rpy| low.lower3(rpy));
         let a = &mut low.arena;
         let offset = matvec(a, &r_parent, &joint);
@@ -427,6 +447,7 @@ pub fn derive(topo: &Topology) -> Derived {
         point_convective.extend_from_slice(&acc);
     }
     let masses: Vec<ExprId> = topo.bodies.iter().map(|b| low.lower(&b.mass)).collect();
+    let coms: Vec<[ExprId; 3]> = topo.bodies.iter().map(|b| low.lower3(&b.com)).collect();
 
     // Muscle paths: l = Σ_k |p_{k+1} − p_k| over the path points in the world
     // frame; two consecutive points of one body are a segment of fixed length,
@@ -536,6 +557,30 @@ pub fn derive(topo: &Topology) -> Derived {
         .collect();
 
     let mut a = low.arena;
+    let q_e: Vec<ExprId> = syms.q.iter().map(|&s| a.sym(s)).collect();
+    let tree = crate::recursive::Tree {
+        topo,
+        joints,
+        fixed: fixed.clone(),
+        elem: elem.clone(),
+        q: q_e,
+        coms,
+        masses: masses.clone(),
+        inertias: inertias.clone(),
+        gravity: gravity_vec,
+    };
+    let qdd_e: Vec<ExprId> = syms.qdd.iter().map(|&s| a.sym(s)).collect();
+    let tau_e: Vec<ExprId> = syms.tau.iter().map(|&s| a.sym(s)).collect();
+    let zeros = vec![a.zero(); nq];
+    let inverse_dynamics = tree.rnea(&mut a, &qd_e, &qdd_e, true);
+    let bias = tree.rnea(&mut a, &qd_e, &zeros, true);
+    let gravity_torque = tree.rnea(&mut a, &zeros, &zeros, true);
+    let recursive_mass_matrix = tree.mass_matrix(&mut a);
+    let rhs: Vec<ExprId> = tau_e.iter().zip(&bias).map(|(&t, &b)| a.sub(t, b)).collect();
+    let forward_dynamics = crate::recursive::solve_ltdl(&mut a, &recursive_mass_matrix, &tree.coordinate_parents(), &rhs);
+    // A point on every coordinate's axis: its body's joint point (rotations come before translations).
+    let axis_points: Vec<[ExprId; 3]> = topo.coordinates.iter().map(|c| partial[c.body][0].1).collect();
+    let frame_jacobians = crate::recursive::frame_jacobians(&mut a, topo, &rotations, &origins, &axes, &axis_points);
     let com_jacobian = jacobian(&mut a, &com, &syms.q);
     let point_jacobian = jacobian(&mut a, &points, &syms.q);
     let constraint_jacobian = jacobian(&mut a, &constraints, &syms.q);
@@ -711,6 +756,13 @@ pub fn derive(topo: &Topology) -> Derived {
         muscle_moment_arms,
         muscle_moment_arm_derivatives,
         muscle_parameters,
+        inverse_dynamics,
+        recursive_mass_matrix,
+        bias,
+        gravity_torque,
+        forward_dynamics,
+        frame_jacobians_world: frame_jacobians.world,
+        frame_jacobians_local: frame_jacobians.local,
     }
 }
 
@@ -729,6 +781,12 @@ fn declare_symbols(topo: &Topology, low: &mut Lowering) -> Symbols {
     }
     for (i, c) in topo.coordinates.iter().enumerate() {
         syms.qd.push(low.arena.symbol(&format!("{}_dot", c.name), SymbolKind::Rate(i)));
+    }
+    for (i, c) in topo.coordinates.iter().enumerate() {
+        syms.qdd.push(low.arena.symbol(&format!("{}_ddot", c.name), SymbolKind::Acceleration(i)));
+    }
+    for (i, c) in topo.coordinates.iter().enumerate() {
+        syms.tau.push(low.arena.symbol(&format!("tau_{}", c.name), SymbolKind::Effort(i)));
     }
     for (i, u) in topo.inputs.iter().enumerate() {
         let s = low.arena.symbol(&u.name, SymbolKind::Input(i));
@@ -749,7 +807,7 @@ fn declare_symbols(topo: &Topology, low: &mut Lowering) -> Symbols {
 
 /// The convective acceleration of a point at r from a frame origin with
 /// convective acceleration `origin`: ä_O + α × r + ω × (ω × r).
-fn point_acceleration(a: &mut Arena, origin: &[ExprId; 3], w: &[ExprId; 3], al: &[ExprId; 3], r: &[ExprId; 3]) -> [ExprId; 3] {
+pub(crate) fn point_acceleration(a: &mut Arena, origin: &[ExprId; 3], w: &[ExprId; 3], al: &[ExprId; 3], r: &[ExprId; 3]) -> [ExprId; 3] {
     let tangential = cross(a, al, r);
     let wr = cross(a, w, r);
     let centripetal = cross(a, w, &wr);
@@ -757,10 +815,10 @@ fn point_acceleration(a: &mut Arena, origin: &[ExprId; 3], w: &[ExprId; 3], al: 
     add3(a, origin, &sum)
 }
 
-fn scale3(a: &mut Arena, v: &[ExprId; 3], k: ExprId) -> [ExprId; 3] {
+pub(crate) fn scale3(a: &mut Arena, v: &[ExprId; 3], k: ExprId) -> [ExprId; 3] {
     [a.mul2(v[0], k), a.mul2(v[1], k), a.mul2(v[2], k)]
 }
 
-fn transpose(m: &Mat3) -> Mat3 {
+pub(crate) fn transpose(m: &Mat3) -> Mat3 {
     [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
 }

@@ -10,6 +10,7 @@ pub mod formula;
 pub mod hash;
 pub mod kernels;
 pub mod kinematics;
+pub mod recursive;
 pub mod schedule;
 pub mod simplify;
 pub mod topology;

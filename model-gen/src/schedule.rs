@@ -137,6 +137,8 @@ fn kind_rank(k: SymbolKind) -> u8 {
         SymbolKind::InputRate(_) => 2,
         SymbolKind::Coordinate(_) => 3,
         SymbolKind::Rate(_) => 4,
-        SymbolKind::Free => 5,
+        SymbolKind::Acceleration(_) => 5,
+        SymbolKind::Effort(_) => 6,
+        SymbolKind::Free => 7,
     }
 }

@@ -48,7 +48,7 @@ fn relative(got: &[f64], want: &[f64]) -> f64 {
 }
 
 struct Worst {
-    by: [(f64, String); 5],
+    by: [(f64, String); 11],
 }
 
 impl Worst {
@@ -60,7 +60,19 @@ impl Worst {
     }
 }
 
-const QUANTITIES: [&str; 5] = ["frames", "mass_matrix", "inverse_dynamics", "gravity", "forward_dynamics"];
+const QUANTITIES: [&str; 11] = [
+    "frames",
+    "mass_matrix",
+    "inverse_dynamics",
+    "gravity",
+    "forward_dynamics",
+    "rnea: mass_matrix",
+    "rnea: inverse_dynamics",
+    "rnea: gravity",
+    "ltdl: forward_dynamics",
+    "jacobians: world",
+    "jacobians: local",
+];
 
 fn check_robot(fixture: &Value, worst: &mut Worst) {
     let robot = fixture["urdf"].as_str().unwrap_or_default().to_owned();
@@ -92,6 +104,25 @@ fn check_robot(fixture: &Value, worst: &mut Worst) {
         worst.see(1, relative(&mass, &numbers(&s["mass_matrix"])), &robot);
         worst.see(2, relative(&e.inverse_dynamics, &numbers(&s["inverse_dynamics"])), &robot);
         worst.see(3, relative(&e.gravity, &numbers(&s["gravity"])), &robot);
+        let r = &e.recursive;
+        let mass: Vec<f64> = r.mass_matrix.iter().flatten().copied().collect();
+        worst.see(5, relative(&mass, &numbers(&s["mass_matrix"])), &robot);
+        worst.see(6, relative(&r.inverse_dynamics, &numbers(&s["inverse_dynamics"])), &robot);
+        worst.see(7, relative(&r.gravity, &numbers(&s["gravity"])), &robot);
+        // Pinocchio's Jacobians of the leaf links.
+        let jac = s["jacobians"].as_object().unwrap();
+        let (mut gw, mut ww, mut gl, mut wl) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (name, world, local) in &r.jacobians {
+            if let Some(j) = jac.get(name) {
+                gw.extend(world.iter().flatten());
+                ww.extend(numbers(&j["world"]));
+                gl.extend(local.iter().flatten());
+                wl.extend(numbers(&j["local"]));
+            }
+        }
+        assert_eq!(gw.len(), jac.len() * 6 * coordinates.len(), "{robot}: every leaf link's Jacobian");
+        worst.see(9, relative(&gw, &ww), &robot);
+        worst.see(10, relative(&gl, &wl), &robot);
         // Forward dynamics: τ at Pinocchio's aba(q, q̇, τ) is τ again (none
         // where massless moving links make M̄ singular: the fixture says why).
         if s["forward_dynamics"].is_null() {
@@ -99,8 +130,11 @@ fn check_robot(fixture: &Value, worst: &mut Worst) {
             continue;
         }
         let back: Evaluation =
-            evaluator.at(&State { qddot: numbers(&s["forward_dynamics"]), ..state }).unwrap_or_else(|e| panic!("{robot}: {e}"));
+            evaluator.at(&State { qddot: numbers(&s["forward_dynamics"]), ..state.clone() }).unwrap_or_else(|e| panic!("{robot}: {e}"));
         worst.see(4, relative(&back.inverse_dynamics, &numbers(&s["tau"])), &robot);
+        // The generated forward dynamics at Pinocchio's τ, against aba.
+        let fd = evaluator.at(&State { tau: numbers(&s["tau"]), ..state.clone() }).unwrap_or_else(|e| panic!("{robot}: {e}"));
+        worst.see(8, relative(&fd.recursive.forward_dynamics, &numbers(&s["forward_dynamics"])), &robot);
     }
 }
 

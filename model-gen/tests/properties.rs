@@ -268,6 +268,7 @@ impl<'a> Interpreter<'a> {
                     SymbolKind::Rate(i) => at.qd[i],
                     SymbolKind::Input(i) => at.u[i],
                     SymbolKind::InputRate(i) => at.ud[i],
+                    SymbolKind::Acceleration(_) | SymbolKind::Effort(_) => panic!("the properties cover the kernels in q, q̇, u and u̇"),
                     SymbolKind::Free => panic!("a free symbol in a derived expression"),
                 },
                 Node::Add(t) => t.iter().map(|c| v[c.index()]).sum(),

@@ -65,6 +65,9 @@ struct EvalCli {
     /// The accelerations q̈ (default zeros).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     qddot: Vec<f64>,
+    /// The generalized forces τ of the forward dynamics (default zeros).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    tau: Vec<f64>,
     /// The inputs u (default zeros).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     u: Vec<f64>,
@@ -100,7 +103,7 @@ fn eval(cli: EvalCli) -> ExitCode {
             }
         }
     }
-    let state = model_gen::eval::State { q: cli.q, qdot: cli.qdot, qddot: cli.qddot, inputs: cli.u, params };
+    let state = model_gen::eval::State { q: cli.q, qdot: cli.qdot, qddot: cli.qddot, tau: cli.tau, inputs: cli.u, params };
     match model_gen::eval::evaluate(&topo, &state) {
         Ok(e) => {
             use std::io::Write;

@@ -32,7 +32,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
     let mut body: Vec<Stmt> = Vec::new();
 
     // Arguments actually read.
-    let mut used_args = [false; 4];
+    let mut used_args = [false; 6];
     let mut model_used = false;
     for &s in &plan.symbols {
         let info = arena.symbol_info(s);
@@ -46,6 +46,8 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
             }
             SymbolKind::Coordinate(i) => (Arg::Q, i),
             SymbolKind::Rate(i) => (Arg::Qd, i),
+            SymbolKind::Acceleration(i) => (Arg::Qdd, i),
+            SymbolKind::Effort(i) => (Arg::Tau, i),
             SymbolKind::Input(i) => (Arg::U, i),
             SymbolKind::InputRate(i) => (Arg::Ud, i),
             SymbolKind::Free => unreachable!("models have no free symbols"),
@@ -148,7 +150,7 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
     let args = || -> Vec<FnArg> {
         let mut args = vec![ast::arg(m, ast::reference(false, ast::type_path(ast::path(false, ["Model"]))))];
         for (a, n) in kernel.args.iter().zip(&arg_names[1..]) {
-            let size = if matches!(a, Arg::Q | Arg::Qd) { "NQ" } else { "NU" };
+            let size = if matches!(a, Arg::Q | Arg::Qd | Arg::Qdd | Arg::Tau) { "NQ" } else { "NU" };
             args.push(ast::arg(n, ast::reference(false, ast::array_type(ast::type_path(ast::path(false, ["f64"])), ast::name(size)))));
         }
         match kernel.data {
