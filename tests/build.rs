@@ -6,8 +6,14 @@ fn main() -> Result<(), model_gen::Error> {
     for model in ["pendulum", "double_pendulum", "four_bar", "muscle_hinge", "muscle_swivel", "general_joints"] {
         config.compile(format!("models/{model}.toml"))?;
     }
+    // Robots nobody here wrote, from their URDF as a user would (the files of
+    // example-robot-data 6.0.0 beside the Pinocchio fixtures).
+    for robot in ROBOTS {
+        config.compile(format!("../model-gen/tests/fixtures/pinocchio/urdf/{robot}.urdf"))?;
+    }
     println!("cargo:rerun-if-changed=models/chain.toml.in");
     println!("cargo:rerun-if-changed=build_chain.rs");
+    println!("cargo:rerun-if-changed=robots.rs");
     let template = std::fs::read_to_string("models/chain.toml.in").map_err(|source| model_gen::Error::Io {
         action: "cannot read",
         path: "models/chain.toml.in".into(),
@@ -20,3 +26,4 @@ fn main() -> Result<(), model_gen::Error> {
 }
 
 include!("build_chain.rs");
+include!("robots.rs");

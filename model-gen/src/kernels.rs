@@ -27,11 +27,13 @@ pub enum Trait {
     StaticsKernel,
     /// `MusclePaths<NQ, NM>`: muscle lengths, moment arms and the muscles' parameters.
     MusclePaths,
+    /// `RobotDynamics<NQ, NB>`: inverse and forward dynamics, frame Jacobians.
+    RobotDynamics,
 }
 
 impl Trait {
     /// Every trait, in the order the implementations are emitted.
-    pub const ALL: [Trait; 10] = [
+    pub const ALL: [Trait; 11] = [
         Trait::Kinematics,
         Trait::PointKinematics,
         Trait::Frames,
@@ -42,6 +44,7 @@ impl Trait {
         Trait::Combined,
         Trait::StaticsKernel,
         Trait::MusclePaths,
+        Trait::RobotDynamics,
     ];
 
     /// Its name in the runtime crate.
@@ -57,6 +60,7 @@ impl Trait {
             Trait::Combined => "Combined",
             Trait::StaticsKernel => "StaticsKernel",
             Trait::MusclePaths => "MusclePaths",
+            Trait::RobotDynamics => "RobotDynamics",
         }
     }
 
@@ -88,7 +92,7 @@ const fn entry(name: &'static str, implements: Trait, sparsity: bool) -> KernelE
 /// selection of [`crate::Options::kernels`], the sparsity patterns and the
 /// trait implementations of `emit` follow (and that the trait table of the
 /// `emit` docs and the traits of `model_runtime::model` are tested against).
-pub const KERNELS: [KernelEntry; 32] = [
+pub const KERNELS: [KernelEntry; 35] = [
     entry("com_positions", Trait::Kinematics, false),
     entry("com_jacobian", Trait::Kinematics, true),
     entry("com_positions_and_jacobian", Trait::Kinematics, false),
@@ -121,6 +125,9 @@ pub const KERNELS: [KernelEntry; 32] = [
     entry("muscle_moment_arm_derivatives", Trait::MusclePaths, false),
     entry("muscle_paths", Trait::MusclePaths, false),
     entry("muscle_parameters", Trait::MusclePaths, false),
+    entry("inverse_dynamics", Trait::RobotDynamics, false),
+    entry("forward_dynamics", Trait::RobotDynamics, false),
+    entry("frame_jacobians", Trait::RobotDynamics, false),
 ];
 
 /// The row of [`KERNELS`] of the kernel `name`.
@@ -456,6 +463,31 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
          (`MusclePaths::HAS_MUSCLE_PARAMETERS` is then false). Their signs are not checked here: the consumer validates them.",
         &[],
         vec![out("out", &[nm, ("4", 4)], &d.muscle_parameters)],
+    ));
+    list.push(k(
+        "inverse_dynamics",
+        "τ = M̄ q̈ + h − Q_g: the joint forces that give the accelerations q̈ at (q, q̇), gravity included.\n\n\
+         The recursive Newton–Euler algorithm unrolled over the tree (`model_gen::recursive`; Featherstone 2008, §5.3): \
+         its cost grows with the bodies, not with the cube of the coordinates. Pinocchio's `rnea`.",
+        &[Q, Qd, Qdd],
+        vec![out("tau", &[nq], &d.inverse_dynamics)],
+    ));
+    list.push(k(
+        "forward_dynamics",
+        "q̈ = M̄⁻¹ (τ − h + Q_g): the accelerations that the joint forces τ give at (q, q̇).\n\n\
+         M̄ factorised as Lᵀ D L over the tree's sparsity, with no fill-in (Featherstone 2008, §6.5), unrolled; \
+         the bias h − Q_g by the recursive Newton–Euler algorithm. Pinocchio's `aba` (to rounding). A massless \
+         moving link makes M̄ singular and the result infinite or NaN.",
+        &[Q, Qd, Tau],
+        vec![out("qdd", &[nq], &d.forward_dynamics)],
+    ));
+    list.push(k(
+        "frame_jacobians",
+        "The frame Jacobian of every body at its origin, 6 rows (linear, then angular) by NQ.\n\n\
+         `world`: the spatial velocity at the world's origin in world axes, v_O = v_p − ω × p (Pinocchio's `WORLD`); \
+         `local`: the body's twist at its origin in its own axes (Pinocchio's `LOCAL`).",
+        &[Q],
+        vec![out("world", &[nb, ("6", 6), nq], &d.frame_jacobians_world), out("local", &[nb, ("6", 6), nq], &d.frame_jacobians_local)],
     ));
     list
 }

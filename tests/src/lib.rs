@@ -33,6 +33,18 @@ pub mod models {
     pub mod general_joints {
         include!(concat!(env!("OUT_DIR"), "/general_joints.rs"));
     }
+    /// The UR5, from `ur_description/urdf/ur5_robot.urdf`.
+    pub mod ur5 {
+        include!(concat!(env!("OUT_DIR"), "/ur5.rs"));
+    }
+    /// The Panda, from `panda_description/urdf/panda.urdf` with its mimic finger fixed.
+    pub mod panda {
+        include!(concat!(env!("OUT_DIR"), "/panda.rs"));
+    }
+    /// The Solo-12 quadruped on a fixed base, from `solo_description/robots/solo12.urdf`.
+    pub mod solo {
+        include!(concat!(env!("OUT_DIR"), "/solo.rs"));
+    }
     macro_rules! chains {
         ($($name:ident),*) => {$(
             pub mod $name {
@@ -66,6 +78,21 @@ pub fn chain_topology(n: usize) -> model_gen::Topology {
 }
 
 include!("../build_chain.rs");
+include!("../robots.rs");
+
+/// The Pinocchio fixture of a robot of [`ROBOTS`] (`model-gen/tests/fixtures/pinocchio/<file>.json`).
+pub fn robot_fixture(file: &str) -> serde_json::Value {
+    let path = format!("{}/../model-gen/tests/fixtures/pinocchio/{file}.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The topology of a robot of [`ROBOTS`], read from its URDF.
+pub fn robot_topology(file: &str) -> model_gen::Topology {
+    let path = format!("{}/../model-gen/tests/fixtures/pinocchio/urdf/{file}.urdf", env!("CARGO_MANIFEST_DIR"));
+    let source = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"));
+    model_gen::Topology::parse(&format!("{file}.urdf"), &source).unwrap_or_else(|e| panic!("{e}"))
+}
 
 /// The topology of a redundant variant of the driver arm,
 /// `arm-dynamics/models/variants/<file>` (`driver_arm_wrist.toml`, …).

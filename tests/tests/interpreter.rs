@@ -8,8 +8,8 @@
 use model_check::check::{self, assert_close, flat};
 use model_check::conformance::EXACT_TOL;
 use model_gen::eval::{State, evaluate};
-use solver::model::{Frames, MassProperties};
-use tests::models::{double_pendulum, four_bar, muscle_hinge, muscle_swivel, pendulum};
+use solver::model::{Frames, MassProperties, RobotDynamics};
+use tests::models::{double_pendulum, four_bar, general_joints, muscle_hinge, muscle_swivel, pendulum};
 
 macro_rules! agree {
     ($name:ident) => {{
@@ -39,6 +39,22 @@ macro_rules! agree {
                 assert_close(concat!(stringify!($name), " O_b"), o, &org[b], EXACT_TOL);
                 assert_close(concat!(stringify!($name), " R_b"), &flat(r), &flat(&rot[b]), EXACT_TOL);
             }
+            // The recursive kernels, and the interpreter's TMT τ against the RNEA's;
+            // the forward dynamics gives back the accelerations it is given the forces of.
+            let mut a = [0.0; N];
+            m.forward_dynamics(&q, &qd, &tau.clone().try_into().unwrap(), &mut a);
+            assert_close(concat!(stringify!($name), " q̈(τ(q̈))"), &a, &qdd, 1e-9);
+            let mut rnea = [0.0; N];
+            m.inverse_dynamics(&q, &qd, &qdd, &mut rnea);
+            assert_close(concat!(stringify!($name), " RNEA τ"), &rnea, &e.recursive.inverse_dynamics, EXACT_TOL);
+            assert_close(concat!(stringify!($name), " RNEA τ against TMT τ"), &rnea, &tau, EXACT_TOL);
+            let (mut world, mut local) = ([[[0.0; N]; 6]; $name::NB], [[[0.0; N]; 6]; $name::NB]);
+            m.frame_jacobians(&q, &mut world, &mut local);
+            for (b, (_, w, l)) in e.recursive.jacobians.iter().enumerate() {
+                let (w, l): (Vec<f64>, Vec<f64>) = (w.iter().flatten().copied().collect(), l.iter().flatten().copied().collect());
+                assert_close(concat!(stringify!($name), " world Jacobian"), &flat(&world[b]), &w, EXACT_TOL);
+                assert_close(concat!(stringify!($name), " local Jacobian"), &flat(&local[b]), &l, EXACT_TOL);
+            }
         }
     }};
 }
@@ -50,4 +66,5 @@ fn the_interpreter_agrees_with_the_emitted_kernels() {
     agree!(four_bar);
     agree!(muscle_hinge);
     agree!(muscle_swivel);
+    agree!(general_joints);
 }

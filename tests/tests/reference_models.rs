@@ -6,7 +6,7 @@
 use std::f64::consts::PI;
 
 use model_check::check::{self, assert_close, assert_close_floor, flat};
-use model_check::conformance::{EXACT_TOL, check_model};
+use model_check::conformance::{EXACT_TOL, FD_TOL, check_model};
 use model_check::reference::Reference;
 use solver::model::{Constraints, Described, Kinematics, MassProperties, MusclePaths, PointKinematics, Potential};
 use tests::models::{double_pendulum, four_bar, general_joints, muscle_hinge, muscle_swivel, pendulum};
@@ -264,4 +264,34 @@ fn general_joints_conformance() {
     assert_close("slider column of T", &column, frames.axis[S3].as_slice(), EXACT_TOL);
     let length: f64 = column.iter().map(|x| x * x).sum::<f64>().sqrt();
     assert_close("a unit slide", &[length], &[1.0], EXACT_TOL);
+    // The frame Jacobians against differences of the reference's frames: the
+    // local linear rows are R_bᵀ ∂O_b/∂q, the world ones ∂O_b/∂q − ω × O_b;
+    // the angular rows R_bᵀ J_ω and J_ω, J_ω from the reference's axes.
+    use solver::model::RobotDynamics;
+    const NQ: usize = general_joints::NQ;
+    const NB: usize = general_joints::NB;
+    for (q, _) in check::states::<NQ>(23, 10) {
+        let (mut world, mut local) = ([[[0.0; NQ]; 6]; NB], [[[0.0; NQ]; 6]; NB]);
+        m.frame_jacobians(&q, &mut world, &mut local);
+        let f = reference.frames(&q);
+        for b in 0..NB {
+            let origin = |v: &[f64]| reference.frames(v).origin[b].as_slice().to_vec();
+            let d = check::jacobian(&origin, &q);
+            for i in 0..NQ {
+                let mut qd = [0.0; NQ];
+                qd[i] = 1.0;
+                let w = reference.angular_velocity(&q, &qd, b);
+                let v = nalgebra::Vector3::new(d[0][i], d[1][i], d[2][i]);
+                let rt = f.rotation[b].transpose();
+                let (lin, ang) = (rt * v, rt * w);
+                let world_lin = v - w.cross(&f.origin[b]);
+                // Against unit-scale vectors: lengths of a metre and unit axes.
+                let column = |j: &[[f64; NQ]; 6], r: usize| -> Vec<f64> { (r..r + 3).map(|k| j[k][i]).collect() };
+                assert_close_floor("local linear", &column(&local[b], 0), lin.as_slice(), FD_TOL, 1.0);
+                assert_close_floor("local angular", &column(&local[b], 3), ang.as_slice(), EXACT_TOL, 1.0);
+                assert_close_floor("world linear", &column(&world[b], 0), world_lin.as_slice(), FD_TOL, 1.0);
+                assert_close_floor("world angular", &column(&world[b], 3), w.as_slice(), EXACT_TOL, 1.0);
+            }
+        }
+    }
 }

@@ -303,7 +303,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
-    let impls: [(Option<Trait>, TokenStream); 11] = [
+    let impls: [(Option<Trait>, TokenStream); 12] = [
         (
             Some(Trait::Kinematics),
             quote! {
@@ -442,6 +442,19 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
                     fn muscle_paths(&self, q: &[f64; NQ], data: &mut #rt::model::MuscleData<NQ, NM>) { muscle_paths(self, q, data) }
                     #[inline]
                     fn muscle_parameters(&self, p: &mut [[f64; 4]; NM]) { muscle_parameters(self, p) }
+                }
+            },
+        ),
+        (
+            Some(Trait::RobotDynamics),
+            quote! {
+                impl #rt::model::RobotDynamics<NQ, NB> for Model {
+                    #[inline]
+                    fn inverse_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], qdd: &[f64; NQ], tau: &mut [f64; NQ]) { inverse_dynamics(self, q, qd, qdd, tau) }
+                    #[inline]
+                    fn forward_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ], qdd: &mut [f64; NQ]) { forward_dynamics(self, q, qd, tau, qdd) }
+                    #[inline]
+                    fn frame_jacobians(&self, q: &[f64; NQ], world: &mut [[[f64; NQ]; 6]; NB], local: &mut [[[f64; NQ]; 6]; NB]) { frame_jacobians(self, q, world, local) }
                 }
             },
         ),
