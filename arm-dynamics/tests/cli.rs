@@ -22,7 +22,7 @@ fn summary_lists_the_generated_model() {
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(text.contains("coordinates q (8): alpha1, alpha4, beta1, beta2, beta3, beta4, gamma2, gamma3"), "{text}");
-    assert!(text.contains("bodies (5):") && text.contains("constraint hand_r") && text.contains("kernels (32):"), "{text}");
+    assert!(text.contains("bodies (5):") && text.contains("constraint hand_r") && text.contains("kernels (35):"), "{text}");
     for kernel in ["com_jacobian", "constraints_and_jacobian", "mass_matrix", "statics", "evaluate"] {
         assert!(text.contains(kernel), "{kernel} missing from\n{text}");
     }

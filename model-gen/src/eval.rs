@@ -65,8 +65,9 @@ pub struct Recursive {
     pub inverse_dynamics: Vec<f64>,
     /// −Q_g by the RNEA.
     pub gravity: Vec<f64>,
-    /// q̈ = M̄⁻¹ (τ − h + Q_g) at the state's τ, by Lᵀ D L.
-    pub forward_dynamics: Vec<f64>,
+    /// q̈ = M̄⁻¹ (τ − h + Q_g) at the state's τ, by Lᵀ D L; `None` where M̄ is
+    /// singular (a coordinate that moves no mass, or a result not finite).
+    pub forward_dynamics: Option<Vec<f64>>,
     /// Per body (file order): its name and its frame Jacobians, world then
     /// local, 6 rows (linear, angular) of NQ.
     pub jacobians: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)>,
@@ -218,7 +219,12 @@ fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalErr
         mass_matrix: rows(&d.recursive_mass_matrix, nq),
         inverse_dynamics: d.inverse_dynamics.iter().map(|&e| at(e)).collect(),
         gravity: d.gravity_torque.iter().map(|&e| at(e)).collect(),
-        forward_dynamics: d.forward_dynamics.iter().map(|&e| at(e)).collect(),
+        forward_dynamics: d
+            .forward_dynamics
+            .as_ref()
+            .ok()
+            .map(|fd| fd.iter().map(|&e| at(e)).collect::<Vec<f64>>())
+            .filter(|fd| fd.iter().all(|v| v.is_finite())),
         jacobians,
     };
     let out = Evaluation {
@@ -251,12 +257,27 @@ impl Evaluation {
                 bad(format!("the frame of `{name}`"), *v)?;
             }
         }
+        let r = &self.recursive;
+        for (what, v) in
+            [("the recursive mass_matrix", r.mass_matrix.concat()), ("the RNEA's inverse_dynamics", r.inverse_dynamics.clone())]
+        {
+            for x in v {
+                bad(what.to_owned(), x)?;
+            }
+        }
+        for (name, w, l) in &r.jacobians {
+            for v in w.iter().chain(l).flatten() {
+                bad(format!("the Jacobian of `{name}`"), *v)?;
+            }
+        }
         Ok(())
     }
 
     /// The JSON of the contract: `coordinates`, `mass_matrix` (rows),
     /// `inverse_dynamics`, `gravity`, `frames` (per body name `translation`
-    /// and `rotation` rows). Numbers in Rust's shortest round-trip form.
+    /// and `rotation` rows); and beside it `forward_dynamics` (q̈ at `--tau`,
+    /// `null` where M̄ is singular) and `jacobians` (per body name `world` and
+    /// `local`, 6 rows each). Numbers in Rust's shortest round-trip form.
     pub fn to_json(&self) -> String {
         let num = |v: f64| format!("{v:?}");
         let list = |v: &[f64]| format!("[{}]", v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", "));
@@ -270,13 +291,23 @@ impl Evaluation {
                 format!("    {}: {{\"translation\": {}, \"rotation\": [{}]}}", json_string(name), list(o), rot.join(", "))
             })
             .collect();
+        let block = |m: &[Vec<f64>]| format!("[{}]", m.iter().map(|r| list(r)).collect::<Vec<_>>().join(", "));
+        let jacobians: Vec<String> = self
+            .recursive
+            .jacobians
+            .iter()
+            .map(|(name, w, l)| format!("    {}: {{\"world\": {}, \"local\": {}}}", json_string(name), block(w), block(l)))
+            .collect();
+        let forward = self.recursive.forward_dynamics.as_ref().map_or_else(|| "null".to_owned(), |v| list(v));
         format!(
-            "{{\n  \"coordinates\": [{}],\n  \"mass_matrix\": [\n{}\n  ],\n  \"inverse_dynamics\": {},\n  \"gravity\": {},\n  \"frames\": {{\n{}\n  }}\n}}\n",
+            "{{\n  \"coordinates\": [{}],\n  \"mass_matrix\": [\n{}\n  ],\n  \"inverse_dynamics\": {},\n  \"gravity\": {},\n  \"frames\": {{\n{}\n  }},\n  \"forward_dynamics\": {},\n  \"jacobians\": {{\n{}\n  }}\n}}\n",
             names.join(", "),
             rows.join(",\n"),
             list(&self.inverse_dynamics),
             list(&self.gravity),
-            frames.join(",\n")
+            frames.join(",\n"),
+            forward,
+            jacobians.join(",\n")
         )
     }
 }

@@ -336,6 +336,33 @@ impl Arena {
         v
     }
 
+    /// The floating-point operations of computing all of `roots` with every
+    /// shared node computed once: an n-ary sum or product of k terms is k − 1
+    /// operations, a power |n| − 1 multiplications (and a division when n < 0),
+    /// a sine, cosine or root one. The emitted kernels share exactly the
+    /// nodes the arena shares, so this is their count before the emitter's
+    /// last rewrites (a negation folded into a subtraction, a product by −1);
+    /// the generator's cost model compares kernels by it.
+    pub fn op_count(&self, roots: &[ExprId]) -> usize {
+        let mut seen = vec![false; self.len()];
+        let mut stack = roots.to_vec();
+        let mut ops = 0;
+        while let Some(e) = stack.pop() {
+            if std::mem::replace(&mut seen[e.index()], true) {
+                continue;
+            }
+            let node = self.node(e);
+            ops += match node {
+                Node::Const(_) | Node::Sym(_) => 0,
+                Node::Add(c) | Node::Mul(c) => c.len().saturating_sub(1),
+                Node::Pow(_, n) => (n.unsigned_abs() as usize).saturating_sub(1) + usize::from(*n < 0),
+                Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => 1,
+            };
+            stack.extend_from_slice(node.children());
+        }
+        ops
+    }
+
     /// Whether the expression mentions symbol `s`.
     pub fn depends_on(&self, id: ExprId, s: SymbolId) -> bool {
         let mut seen = vec![false; id.index() + 1];

@@ -27,13 +27,15 @@ pub enum Trait {
     StaticsKernel,
     /// `MusclePaths<NQ, NM>`: muscle lengths, moment arms and the muscles' parameters.
     MusclePaths,
-    /// `RobotDynamics<NQ, NB>`: inverse and forward dynamics, frame Jacobians.
+    /// `RobotDynamics<NQ, NB>`: inverse dynamics and frame Jacobians.
     RobotDynamics,
+    /// `ForwardDynamics<NQ>`: q̈ from τ (absent when a coordinate moves no mass).
+    ForwardDynamics,
 }
 
 impl Trait {
     /// Every trait, in the order the implementations are emitted.
-    pub const ALL: [Trait; 11] = [
+    pub const ALL: [Trait; 12] = [
         Trait::Kinematics,
         Trait::PointKinematics,
         Trait::Frames,
@@ -45,6 +47,7 @@ impl Trait {
         Trait::StaticsKernel,
         Trait::MusclePaths,
         Trait::RobotDynamics,
+        Trait::ForwardDynamics,
     ];
 
     /// Its name in the runtime crate.
@@ -61,6 +64,7 @@ impl Trait {
             Trait::StaticsKernel => "StaticsKernel",
             Trait::MusclePaths => "MusclePaths",
             Trait::RobotDynamics => "RobotDynamics",
+            Trait::ForwardDynamics => "ForwardDynamics",
         }
     }
 
@@ -126,8 +130,8 @@ pub const KERNELS: [KernelEntry; 35] = [
     entry("muscle_paths", Trait::MusclePaths, false),
     entry("muscle_parameters", Trait::MusclePaths, false),
     entry("inverse_dynamics", Trait::RobotDynamics, false),
-    entry("forward_dynamics", Trait::RobotDynamics, false),
     entry("frame_jacobians", Trait::RobotDynamics, false),
+    entry("forward_dynamics", Trait::ForwardDynamics, false),
 ];
 
 /// The row of [`KERNELS`] of the kernel `name`.
@@ -467,19 +471,10 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
     list.push(k(
         "inverse_dynamics",
         "τ = M̄ q̈ + h − Q_g: the joint forces that give the accelerations q̈ at (q, q̇), gravity included.\n\n\
-         The recursive Newton–Euler algorithm unrolled over the tree (`model_gen::recursive`; Featherstone 2008, §5.3): \
+         The recursive Newton–Euler algorithm unrolled over the tree (`model_gen::recursive`; Featherstone 2008, sec. 5.3): \
          its cost grows with the bodies, not with the cube of the coordinates. Pinocchio's `rnea`.",
         &[Q, Qd, Qdd],
         vec![out("tau", &[nq], &d.inverse_dynamics)],
-    ));
-    list.push(k(
-        "forward_dynamics",
-        "q̈ = M̄⁻¹ (τ − h + Q_g): the accelerations that the joint forces τ give at (q, q̇).\n\n\
-         M̄ factorised as Lᵀ D L over the tree's sparsity, with no fill-in (Featherstone 2008, §6.5), unrolled; \
-         the bias h − Q_g by the recursive Newton–Euler algorithm. Pinocchio's `aba` (to rounding). A massless \
-         moving link makes M̄ singular and the result infinite or NaN.",
-        &[Q, Qd, Tau],
-        vec![out("qdd", &[nq], &d.forward_dynamics)],
     ));
     list.push(k(
         "frame_jacobians",
@@ -489,6 +484,17 @@ pub fn kernels(topo: &Topology, d: &Derived) -> Vec<Kernel> {
         &[Q],
         vec![out("world", &[nb, ("6", 6), nq], &d.frame_jacobians_world), out("local", &[nb, ("6", 6), nq], &d.frame_jacobians_local)],
     ));
+    if let Ok(forward_dynamics) = &d.forward_dynamics {
+        list.push(k(
+            "forward_dynamics",
+            "q̈ = M̄⁻¹ (τ − h + Q_g): the accelerations that the joint forces τ give at (q, q̇).\n\n\
+         M̄ factorised as Lᵀ D L over the tree's sparsity, with no fill-in (Featherstone 2008, sec. 6.5), unrolled; \
+         the bias h − Q_g by the recursive Newton–Euler algorithm. Pinocchio's `aba` (to rounding). A massless \
+         moving link makes M̄ singular and the result infinite or NaN.",
+            &[Q, Qd, Tau],
+            vec![out("qdd", &[nq], forward_dynamics)],
+        ));
+    }
     list
 }
 

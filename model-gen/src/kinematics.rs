@@ -128,6 +128,8 @@ pub struct Derived {
     /// nm × 4: the muscles' parameters in the order of `topology::MUSCLE_PARAMETERS`,
     /// zero where the file gives none.
     pub muscle_parameters: Vec<ExprId>,
+    /// Which expressions the mass properties were taken from, and why.
+    pub choices: Vec<Choice>,
     /// τ = M̄ q̈ + h − Q_g by the RNEA ([`crate::recursive`]), in q, q̇, q̈.
     pub inverse_dynamics: Vec<ExprId>,
     /// M̄ by the RNEA at unit accelerations, nq × nq.
@@ -136,12 +138,34 @@ pub struct Derived {
     pub bias: Vec<ExprId>,
     /// −Q_g by the RNEA at q̇ = q̈ = 0.
     pub gravity_torque: Vec<ExprId>,
-    /// q̈ = M̄⁻¹ (τ − h + Q_g), by the sparse Lᵀ D L factorisation of M̄, in q, q̇, τ.
-    pub forward_dynamics: Vec<ExprId>,
+    /// q̈ = M̄⁻¹ (τ − h + Q_g), by the sparse Lᵀ D L factorisation of M̄, in q, q̇, τ;
+    /// `Err(i)` when coordinate i moves no mass or inertia (M̄ singular at every q).
+    pub forward_dynamics: Result<Vec<ExprId>, usize>,
     /// The frame Jacobians of every body, world (Pinocchio's `WORLD`), NB × 6 × nq.
     pub frame_jacobians_world: Vec<ExprId>,
     /// The frame Jacobians of every body, local (Pinocchio's `LOCAL`), NB × 6 × nq.
     pub frame_jacobians_local: Vec<ExprId>,
+}
+
+/// Above this many coordinates the TMT method's M̄, h and Q_g are not
+/// derived at all: their expressions grow as the cube of the coordinates and
+/// the recursive ones (`crate::recursive`) as their square or slower, and of
+/// the models measured (model-gen/README.md, "Which algorithm") the TMT ones
+/// were the cheaper only for the smallest (the pendulums); at 16 coordinates
+/// the chain's TMT M̄ costs 2.4 times the recursive one.
+pub const TMT_LIMIT: usize = 16;
+
+/// The choice between the TMT and the recursive expressions of one quantity.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Choice {
+    /// `mass_matrix`, `inertial_bias` or `generalized_gravity`.
+    pub quantity: &'static str,
+    /// The operations of the TMT expressions (`None`: not derived, above [`TMT_LIMIT`]).
+    pub tmt_ops: Option<usize>,
+    /// The operations of the recursive ones.
+    pub recursive_ops: usize,
+    /// Whether the TMT expressions were taken (the cheaper, or as cheap).
+    pub tmt: bool,
 }
 
 struct Lowering {
@@ -242,7 +266,37 @@ pub(crate) fn step_rotation(a: &mut Arena, dir: Direction, s: ExprId, c: ExprId)
 
 /// The fixed rotation of roll, pitch and yaw about the fixed axes x, y, z:
 /// R = R_z(yaw) R_y(pitch) R_x(roll) (the URDF convention, ROS REP 103).
+///
+/// Of angles that are numbers, the entries within 2⁻⁵³ of 0 or ±1 are taken
+/// as 0 or ±1: π/2 is not exactly π/2 in floating point, and cos(π/2) =
+/// 6.1e-17 would make every product by the matrix dense, for a difference
+/// below the rounding of the sums it enters (half an ulp of 1 is 2⁻⁵³).
 pub(crate) fn roll_pitch_yaw(a: &mut Arena, rpy: &[ExprId; 3]) -> Mat3 {
+    if let [Some(roll), Some(pitch), Some(yaw)] = rpy.map(|e| a.as_const(e)) {
+        let e = |axis: usize, t: f64| -> [[f64; 3]; 3] {
+            let (s, c) = t.sin_cos();
+            match axis {
+                0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+                1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+                _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            }
+        };
+        let mul = |x: [[f64; 3]; 3], y: [[f64; 3]; 3]| -> [[f64; 3]; 3] {
+            std::array::from_fn(|i| std::array::from_fn(|j| x[i][0] * y[0][j] + x[i][1] * y[1][j] + x[i][2] * y[2][j]))
+        };
+        let r = mul(mul(e(2, yaw), e(1, pitch)), e(0, roll));
+        let snap = |v: f64| -> f64 {
+            const HALF_ULP: f64 = f64::EPSILON / 2.0;
+            if v.abs() <= HALF_ULP {
+                0.0
+            } else if (v.abs() - 1.0).abs() <= HALF_ULP {
+                v.signum()
+            } else {
+                v
+            }
+        };
+        return r.map(|row| row.map(|v| a.num(snap(v))));
+    }
     let mut r = identity(a);
     for (axis, angle) in [(Axis::Z, rpy[2]), (Axis::Y, rpy[1]), (Axis::X, rpy[0])] {
         if a.as_const(angle) == Some(0.0) {
@@ -576,8 +630,6 @@ pub fn derive(topo: &Topology) -> Derived {
     let bias = tree.rnea(&mut a, &qd_e, &zeros, true);
     let gravity_torque = tree.rnea(&mut a, &zeros, &zeros, true);
     let recursive_mass_matrix = tree.mass_matrix(&mut a);
-    let rhs: Vec<ExprId> = tau_e.iter().zip(&bias).map(|(&t, &b)| a.sub(t, b)).collect();
-    let forward_dynamics = crate::recursive::solve_ltdl(&mut a, &recursive_mass_matrix, &tree.coordinate_parents(), &rhs);
     // A point on every coordinate's axis: its body's joint point (rotations come before translations).
     let axis_points: Vec<[ExprId; 3]> = topo.coordinates.iter().map(|c| partial[c.body][0].1).collect();
     let frame_jacobians = crate::recursive::frame_jacobians(&mut a, topo, &rotations, &origins, &axes, &axis_points);
@@ -627,64 +679,93 @@ pub fn derive(topo: &Topology) -> Derived {
         body_jacobians.push(jb);
     }
 
-    // M̄ = Tᵀ M T + Σ J_bᵀ I J_b, symmetric: computed for i ≤ j.
-    let mut mass_matrix = vec![a.zero(); nq * nq];
-    for i in 0..nq {
-        for j in i..nq {
-            let mut terms = Vec::new();
-            for b in 0..nb {
-                let col = |k: usize, c: usize| com_jacobian[(3 * b + k) * nq + c];
-                let s: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k, i), col(k, j))).collect();
-                let dot = a.add(&s);
-                terms.push(a.mul2(masses[b], dot));
+    // The TMT terms, where they may be the cheaper (see `TMT_LIMIT`).
+    let tmt = (nq <= TMT_LIMIT).then(|| {
+        // M̄ = Tᵀ M T + Σ J_bᵀ I J_b, symmetric: computed for i ≤ j.
+        let mut mass_matrix = vec![a.zero(); nq * nq];
+        for i in 0..nq {
+            for j in i..nq {
+                let mut terms = Vec::new();
+                for b in 0..nb {
+                    let col = |k: usize, c: usize| com_jacobian[(3 * b + k) * nq + c];
+                    let s: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k, i), col(k, j))).collect();
+                    let dot = a.add(&s);
+                    terms.push(a.mul2(masses[b], dot));
+                }
+                for (n, &b) in inertial_bodies.iter().enumerate() {
+                    let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
+                    let (ji, jj) = (body_jacobians[n][i], body_jacobians[n][j]);
+                    let ij = matvec(&mut a, &inertia, &jj);
+                    terms.push(a.dot(&ji, &ij));
+                }
+                let e = a.add(&terms);
+                mass_matrix[i * nq + j] = e;
+                mass_matrix[j * nq + i] = e;
             }
-            for (n, &b) in inertial_bodies.iter().enumerate() {
-                let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
-                let (ji, jj) = (body_jacobians[n][i], body_jacobians[n][j]);
-                let ij = matvec(&mut a, &inertia, &jj);
-                terms.push(a.dot(&ji, &ij));
-            }
-            let e = a.add(&terms);
-            mass_matrix[i * nq + j] = e;
-            mass_matrix[j * nq + i] = e;
         }
-    }
 
-    // Q_g = Σ_b T_bᵀ m_b gravity and h = Σ_b T_bᵀ m_b g_b + Σ J_bᵀ (I α̃ + ω̃ × I ω̃),
-    // with ω̃ = J_b q̇ and α̃ = R_bᵀ α_b in the body frame.
-    let mut rot_terms: Vec<[ExprId; 3]> = Vec::new();
-    for (n, &b) in inertial_bodies.iter().enumerate() {
-        let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
-        let mut w = zero3;
-        for (r, wr) in w.iter_mut().enumerate() {
-            let terms: Vec<ExprId> = (0..nq).map(|i| a.mul2(body_jacobians[n][i][r], qd_e[i])).collect();
-            *wr = a.add(&terms);
+        // Q_g = Σ_b T_bᵀ m_b gravity and h = Σ_b T_bᵀ m_b g_b + Σ J_bᵀ (I α̃ + ω̃ × I ω̃),
+        // with ω̃ = J_b q̇ and α̃ = R_bᵀ α_b in the body frame.
+        let mut rot_terms: Vec<[ExprId; 3]> = Vec::new();
+        for (n, &b) in inertial_bodies.iter().enumerate() {
+            let inertia = inertias[b].unwrap_or_else(|| unreachable!("inertial body"));
+            let mut w = zero3;
+            for (r, wr) in w.iter_mut().enumerate() {
+                let terms: Vec<ExprId> = (0..nq).map(|i| a.mul2(body_jacobians[n][i][r], qd_e[i])).collect();
+                *wr = a.add(&terms);
+            }
+            let rt = transpose(&rotations[b]);
+            let wdot = matvec(&mut a, &rt, &alpha[b]);
+            let iw = matvec(&mut a, &inertia, &w);
+            let iwdot = matvec(&mut a, &inertia, &wdot);
+            let gyro = cross(&mut a, &w, &iw);
+            rot_terms.push(add3(&mut a, &iwdot, &gyro));
         }
-        let rt = transpose(&rotations[b]);
-        let wdot = matvec(&mut a, &rt, &alpha[b]);
-        let iw = matvec(&mut a, &inertia, &w);
-        let iwdot = matvec(&mut a, &inertia, &wdot);
-        let gyro = cross(&mut a, &w, &iw);
-        rot_terms.push(add3(&mut a, &iwdot, &gyro));
-    }
-    let mut gravity = Vec::with_capacity(nq);
-    let mut inertial_bias = Vec::with_capacity(nq);
-    for i in 0..nq {
-        let (mut gterms, mut hterms) = (Vec::new(), Vec::new());
-        for b in 0..nb {
-            let col = |k: usize| com_jacobian[(3 * b + k) * nq + i];
-            let gs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), gravity_vec[k])).collect();
-            let hs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), com_convective[3 * b + k])).collect();
-            let (gd, hd) = (a.add(&gs), a.add(&hs));
-            gterms.push(a.mul2(masses[b], gd));
-            hterms.push(a.mul2(masses[b], hd));
+        let mut gravity = Vec::with_capacity(nq);
+        let mut inertial_bias = Vec::with_capacity(nq);
+        for i in 0..nq {
+            let (mut gterms, mut hterms) = (Vec::new(), Vec::new());
+            for b in 0..nb {
+                let col = |k: usize| com_jacobian[(3 * b + k) * nq + i];
+                let gs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), gravity_vec[k])).collect();
+                let hs: Vec<ExprId> = (0..3).map(|k| a.mul2(col(k), com_convective[3 * b + k])).collect();
+                let (gd, hd) = (a.add(&gs), a.add(&hs));
+                gterms.push(a.mul2(masses[b], gd));
+                hterms.push(a.mul2(masses[b], hd));
+            }
+            for (n, t) in rot_terms.iter().enumerate() {
+                hterms.push(a.dot(&body_jacobians[n][i], t));
+            }
+            gravity.push(a.add(&gterms));
+            inertial_bias.push(a.add(&hterms));
         }
-        for (n, t) in rot_terms.iter().enumerate() {
-            hterms.push(a.dot(&body_jacobians[n][i], t));
+        (mass_matrix, inertial_bias, gravity)
+    });
+    // Per quantity, the TMT expressions or the recursive ones, whichever costs
+    // fewer operations (`Arena::op_count`); both are exact, and agree to rounding.
+    let recursive_bias = tree.rnea(&mut a, &qd_e, &zeros, false);
+    let recursive_gravity: Vec<ExprId> = gravity_torque.iter().map(|&g| a.neg(g)).collect();
+    let mut choices = Vec::new();
+    let mut choose = |a: &Arena, quantity: &'static str, tmt: Option<Vec<ExprId>>, recursive: Vec<ExprId>| -> Vec<ExprId> {
+        let rec_ops = a.op_count(&recursive);
+        let tmt_ops = tmt.as_ref().map(|t| a.op_count(t));
+        let use_tmt = tmt_ops.is_some_and(|t| t <= rec_ops);
+        choices.push(Choice { quantity, tmt_ops, recursive_ops: rec_ops, tmt: use_tmt });
+        match tmt {
+            Some(t) if use_tmt => t,
+            _ => recursive,
         }
-        gravity.push(a.add(&gterms));
-        inertial_bias.push(a.add(&hterms));
-    }
+    };
+    let (tmt_mass, tmt_bias, tmt_gravity) = match tmt {
+        Some((m, h, g)) => (Some(m), Some(h), Some(g)),
+        None => (None, None, None),
+    };
+    let mass_matrix = choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone());
+    let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias);
+    let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity);
+    // Forward dynamics from the cheaper M̄ and the RNEA's bias h − Q_g.
+    let rhs: Vec<ExprId> = tau_e.iter().zip(&bias).map(|(&t, &b)| a.sub(t, b)).collect();
+    let forward_dynamics = crate::recursive::solve_ltdl(&mut a, &mass_matrix, &tree.coordinate_parents(), &rhs);
 
     // V = −Σ_b m_b gravity · x_b, and K_g = ∂Q_g/∂q: the Hessian −∂²V/∂q² is
     // symmetric, so ∂Q_g,i/∂q_j is differentiated for i ≤ j and mirrored (the
@@ -756,6 +837,7 @@ pub fn derive(topo: &Topology) -> Derived {
         muscle_moment_arms,
         muscle_moment_arm_derivatives,
         muscle_parameters,
+        choices,
         inverse_dynamics,
         recursive_mass_matrix,
         bias,

@@ -84,6 +84,14 @@ pub fn generate(name: &str, source: &str, options: &Options) -> Result<Generated
 /// Derives and emits the code of a validated topology.
 pub fn generate_topology(topo: &Topology, options: &Options) -> Result<GeneratedFile, Error> {
     let derived = kinematics::derive(topo);
+    if let (Err(i), Some(names)) = (&derived.forward_dynamics, &options.kernels) {
+        if names.iter().any(|n| n == "forward_dynamics") {
+            return Err(Error::Config(format!(
+                "error: `{}` has no forward dynamics: its coordinate `{}` moves no mass and no inertia, so M̄ is singular at every q\n  = help: give the bodies it moves a mass away from its axis or an inertia, or leave `forward_dynamics` out",
+                topo.source_name, topo.coordinates[*i].label
+            )));
+        }
+    }
     let kernels = select(kernels::kernels(topo, &derived), options.kernels.as_deref())?;
     check_finite(topo, &derived, &kernels)?;
     let (content, emitted) = emit::emit_file(topo, &derived, &kernels, &emit::EmitOptions { runtime: options.runtime.clone() })?;

@@ -279,19 +279,36 @@ pub(crate) fn tree_order(parents: &[Option<usize>]) -> (Vec<usize>, Vec<Option<u
 
 /// q̈ = M̄⁻¹ r by M̄ = Lᵀ D L (Featherstone 2008, table 6.3), unrolled over the
 /// tree: `m` row-major in the coordinates' order, `parents` the tree's.
-pub(crate) fn solve_ltdl(a: &mut Arena, m: &[ExprId], parents: &[Option<usize>], r: &[ExprId]) -> Vec<ExprId> {
+///
+/// `Err(i)` when the pivot of coordinate i is the number 0: a coordinate that
+/// moves no mass and no inertia, whose M̄ is singular at every q, so that
+/// there is no forward dynamics to generate.
+pub(crate) fn solve_ltdl(a: &mut Arena, m: &[ExprId], parents: &[Option<usize>], r: &[ExprId]) -> Result<Vec<ExprId>, usize> {
     let n = parents.len();
     let (order, lambda) = tree_order(parents);
-    // H in the tree order: H[k][i] = M̄[order k][order i].
-    let mut h: Vec<Vec<ExprId>> = (0..n).map(|k| (0..n).map(|i| m[order[k] * n + order[i]]).collect()).collect();
+    // H in the tree order, H[k][i] = M̄[order k][order i], kept as the terms
+    // of each entry's sum until the entry is final: row k is final when the
+    // rows below it have been eliminated, and one sum of all its terms is
+    // cheaper to build than a sum rebuilt at every update.
+    let mut terms: Vec<Vec<Vec<ExprId>>> = (0..n).map(|k| (0..n).map(|i| vec![m[order[k] * n + order[i]]]).collect()).collect();
+    let mut h: Vec<Vec<ExprId>> = vec![vec![a.zero(); n]; n];
     for k in (0..n).rev() {
+        let mut j = Some(k);
+        while let Some(jj) = j {
+            h[k][jj] = a.add(&terms[k][jj]);
+            j = lambda[jj];
+        }
+        if a.as_const(h[k][k]) == Some(0.0) {
+            return Err(order[k]);
+        }
         let mut i = lambda[k];
         while let Some(ii) = i {
             let ratio = a.div(h[k][ii], h[k][k]);
             let mut j = Some(ii);
             while let Some(jj) = j {
                 let p = a.mul2(h[k][jj], ratio);
-                h[ii][jj] = a.sub(h[ii][jj], p);
+                let minus = a.neg(p);
+                terms[ii][jj].push(minus);
                 j = lambda[jj];
             }
             h[k][ii] = ratio;
@@ -324,7 +341,7 @@ pub(crate) fn solve_ltdl(a: &mut Arena, m: &[ExprId], parents: &[Option<usize>],
     for (k, &i) in order.iter().enumerate() {
         out[i] = x[k];
     }
-    out
+    Ok(out)
 }
 
 /// The frame Jacobians of every body at its origin, 6 rows (linear, then

@@ -134,7 +134,8 @@ fn check_robot(fixture: &Value, worst: &mut Worst) {
         worst.see(4, relative(&back.inverse_dynamics, &numbers(&s["tau"])), &robot);
         // The generated forward dynamics at Pinocchio's τ, against aba.
         let fd = evaluator.at(&State { tau: numbers(&s["tau"]), ..state.clone() }).unwrap_or_else(|e| panic!("{robot}: {e}"));
-        worst.see(8, relative(&fd.recursive.forward_dynamics, &numbers(&s["forward_dynamics"])), &robot);
+        let q_ddot = fd.recursive.forward_dynamics.as_ref().unwrap_or_else(|| panic!("{robot}: no forward dynamics"));
+        worst.see(8, relative(q_ddot, &numbers(&s["forward_dynamics"])), &robot);
     }
 }
 

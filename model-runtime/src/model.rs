@@ -124,18 +124,24 @@ pub trait MassProperties<const NQ: usize> {
 }
 
 /// The dynamics of a tree by the recursive algorithms (`model_gen::recursive`):
-/// inverse and forward dynamics and the frame Jacobians of every body, as a
-/// robotics library gives them (Pinocchio's `rnea`, `aba`, `getFrameJacobian`).
+/// inverse dynamics and the frame Jacobians of every body, as a robotics
+/// library gives them (Pinocchio's `rnea`, `getFrameJacobian`).
 pub trait RobotDynamics<const NQ: usize, const NB: usize> {
     /// τ = M̄ q̈ + h − Q_g: the joint forces that give the accelerations q̈ at (q, q̇), gravity included.
     fn inverse_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], qdd: &[f64; NQ], tau: &mut [f64; NQ]);
-    /// q̈ = M̄⁻¹ (τ − h + Q_g): the accelerations the joint forces τ give at (q, q̇).
-    fn forward_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ], qdd: &mut [f64; NQ]);
     /// The frame Jacobian of every body at its origin, 6 rows (linear, then
     /// angular) by NQ: `world` the spatial velocity at the world's origin in
     /// world axes (Pinocchio's `WORLD`), `local` the twist at the body's
     /// origin in its axes (`LOCAL`).
     fn frame_jacobians(&self, q: &[f64; NQ], world: &mut [[[f64; NQ]; 6]; NB], local: &mut [[[f64; NQ]; 6]; NB]);
+}
+
+/// Forward dynamics (Pinocchio's `aba`, to rounding). Not implemented for a
+/// model with a coordinate that moves no mass and no inertia, whose M̄ is
+/// singular at every configuration.
+pub trait ForwardDynamics<const NQ: usize> {
+    /// q̈ = M̄⁻¹ (τ − h + Q_g): the accelerations the joint forces τ give at (q, q̇).
+    fn forward_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ], qdd: &mut [f64; NQ]);
 }
 
 /// Gravity as a potential: its energy and its stiffness (thesis eq. 14; Q_g = −∂V/∂q as in eq. 18).

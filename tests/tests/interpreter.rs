@@ -8,7 +8,7 @@
 use model_check::check::{self, assert_close, flat};
 use model_check::conformance::EXACT_TOL;
 use model_gen::eval::{State, evaluate};
-use solver::model::{Frames, MassProperties, RobotDynamics};
+use solver::model::{ForwardDynamics, Frames, MassProperties, RobotDynamics};
 use tests::models::{double_pendulum, four_bar, general_joints, muscle_hinge, muscle_swivel, pendulum};
 
 macro_rules! agree {

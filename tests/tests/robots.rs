@@ -12,7 +12,7 @@ use model_check::conformance::{EXACT_TOL, check_model};
 use model_check::reference::Reference;
 use model_gen::eval::{Evaluator, State};
 use serde_json::Value;
-use solver::model::{Frames, MassProperties, RobotDynamics};
+use solver::model::{ForwardDynamics, Frames, MassProperties, RobotDynamics};
 use tests::models::{panda, solo, ur5};
 
 /// The bound, relative to the largest entry of each quantity.
@@ -89,7 +89,7 @@ macro_rules! robot {
             assert_close(concat!(stringify!($name), " τ"), &tau, &e.recursive.inverse_dynamics, EXACT_TOL);
             let mut a = [0.0; NQ];
             m.forward_dynamics(&q, &qd, &qd, &mut a);
-            assert_close(concat!(stringify!($name), " q̈"), &a, &e.recursive.forward_dynamics, EXACT_TOL);
+            assert_close(concat!(stringify!($name), " q̈"), &a, e.recursive.forward_dynamics.as_ref().unwrap(), EXACT_TOL);
             // And τ(q, q̇, q̈(τ)) = τ: the two recursive kernels invert each other.
             let mut back = [0.0; NQ];
             m.inverse_dynamics(&q, &qd, &a, &mut back);

@@ -16,6 +16,8 @@
 //! | `Combined` | `tmt_terms`, `evaluate` |
 //! | `StaticsKernel` | `statics` |
 //! | `MusclePaths` | `muscle_lengths`, `muscle_moment_arms`, `muscle_moment_arm_derivatives`, `muscle_paths`, `muscle_parameters` |
+//! | `RobotDynamics` | `inverse_dynamics`, `frame_jacobians` |
+//! | `ForwardDynamics` | `forward_dynamics` |
 //!
 //! This table is [`crate::kernels::KERNELS`] written out (a test holds the two
 //! together, and the implementations emitted against both); `Described`, the
@@ -303,7 +305,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
-    let impls: [(Option<Trait>, TokenStream); 12] = [
+    let impls: [(Option<Trait>, TokenStream); 13] = [
         (
             Some(Trait::Kinematics),
             quote! {
@@ -452,9 +454,16 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
                     #[inline]
                     fn inverse_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], qdd: &[f64; NQ], tau: &mut [f64; NQ]) { inverse_dynamics(self, q, qd, qdd, tau) }
                     #[inline]
-                    fn forward_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ], qdd: &mut [f64; NQ]) { forward_dynamics(self, q, qd, tau, qdd) }
-                    #[inline]
                     fn frame_jacobians(&self, q: &[f64; NQ], world: &mut [[[f64; NQ]; 6]; NB], local: &mut [[[f64; NQ]; 6]; NB]) { frame_jacobians(self, q, world, local) }
+                }
+            },
+        ),
+        (
+            Some(Trait::ForwardDynamics),
+            quote! {
+                impl #rt::model::ForwardDynamics<NQ> for Model {
+                    #[inline]
+                    fn forward_dynamics(&self, q: &[f64; NQ], qd: &[f64; NQ], tau: &[f64; NQ], qdd: &mut [f64; NQ]) { forward_dynamics(self, q, qd, tau, qdd) }
                 }
             },
         ),

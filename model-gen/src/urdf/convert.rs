@@ -16,7 +16,9 @@
 //!   `<inertial>` is a massless frame.
 //!
 //! So every length and mass of the URDF is a named parameter whose default is
-//! the URDF's value, changeable at run time through the generated `Model`;
+//! the URDF's value, changeable at run time through the generated `Model`
+//! (a zero stays the number 0: the structure of the robot, which the kernels
+//! fold away);
 //! the orientations and axes, which fix the structure of the kernels, are
 //! numbers. Gravity is (0, 0, −g) with the parameter `g` = 9.81 m/s² (a URDF
 //! has none; Pinocchio's default). The coordinates are the moving joints in
@@ -143,8 +145,14 @@ struct Writer {
 }
 
 impl Writer {
-    /// Declares a parameter with its URDF value as the default; its unique name.
+    /// Declares a parameter with its URDF value as the default; its unique
+    /// name. A zero is no parameter but the number 0: a structural zero of
+    /// the robot (an axis-aligned offset, a principal inertia frame), which
+    /// the kernels then do not compute with.
     fn param(&mut self, name: String, doc: String, unit: &str, v: f64) -> String {
+        if v == 0.0 {
+            return "0".to_owned();
+        }
         let name = self.names.unique(&name);
         let _ = writeln!(self.params, "{name} = {{ doc = {}, unit = \"{unit}\", default = {} }}", quote(&doc), num(v));
         name
