@@ -70,8 +70,11 @@ pub struct Recursive {
     pub forward_dynamics: Option<Vec<f64>>,
     /// Per body (file order): its name and its frame Jacobians, world then
     /// local, 6 rows (linear, angular) of NQ.
-    pub jacobians: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)>,
+    pub jacobians: Vec<(String, Rows, Rows)>,
 }
+
+/// A matrix as its rows.
+pub type Rows = Vec<Vec<f64>>;
 
 /// Why a state cannot be evaluated.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -261,10 +261,13 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         pub const COORDINATES: [&str; NQ] = #coord_names;
         /// The lower and upper limits of every coordinate \[rad or m\] (a URDF
         /// `<limit>`), infinite where the file gives none.
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
         pub const POSITION_LIMITS: [[f64; 2]; NQ] = #position_limits;
         /// The largest effort of every coordinate \[N·m or N\], infinite where none is given.
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
         pub const EFFORT_LIMITS: [f64; NQ] = #effort_limits;
         /// The largest speed of every coordinate \[rad/s or m/s\], infinite where none is given.
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
         pub const VELOCITY_LIMITS: [f64; NQ] = #velocity_limits;
         /// The inputs, in the order of u.
         pub const INPUTS: [&str; NU] = #input_names;
