@@ -4,6 +4,7 @@ pub mod blocks;
 pub mod cholesky;
 pub mod dynamics;
 pub mod equilibrium;
+pub mod factor;
 pub mod inverse;
 pub mod linearize;
 pub mod lu;
