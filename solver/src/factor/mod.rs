@@ -24,8 +24,15 @@
 //!
 //! The fixed-size code (`Cholesky<N>`, `accelerations::<N, M>`) is unchanged
 //! and still what the arm runs: at its sizes (N ≤ 16) it is the fastest of
-//! all (see [`CHOLESKY_CROSSOVER`]), and keeping it keeps the arm's results
-//! bit for bit.
+//! all, 1.5–14× faster than the run-time paths (`solver/README.md` has the
+//! figures), and keeping it keeps the arm's results bit for bit.
+//!
+//! The sparse paths are not dispatched to: whether they pay depends on the
+//! pattern. Measured (same README): [`sparse::SparseKkt`] beats dense faer
+//! from n ≈ 100 on for a chain of bodies (block-tridiagonal M̄, two rows per
+//! joint; 3.5× at n = 192, 45× at n = 768) and for independent arms (block
+//! diagonal; 1.6× at n = 128, 6.7× at 256), and loses below (3× slower at
+//! n = 32).
 //!
 //! Every path reports rank loss as the fixed-size code does, through the
 //! pivot ratio (smallest over largest Cholesky pivot) against
@@ -44,21 +51,22 @@ use crate::dynamics::DynamicsError;
 /// From this size n on, [`Spd::new`] factorises with faer; below it with the
 /// hand-written Cholesky.
 ///
-/// Measured by `cargo bench -p bench --bench factor -- --quick cholesky`
-/// (factor and one solve of a random SPD matrix, seeded; 2-core VM, one run,
-/// 2026-12-18): hand-written against faer 0.38 / 0.51 µs at n = 16,
-/// 0.98 / 1.06 µs at 24, 2.1 / 1.7 µs at 32, 6.8 / 3.9 µs at 48 (the
-/// figures for every n are in `solver/README.md`). Equal between 24 and 32.
-pub const CHOLESKY_CROSSOVER: usize = 32;
+/// Measured by `cargo bench -p bench --bench factor -- --quick --warm-up-time 1`
+/// (group `cholesky`: factor and one solve of a random SPD matrix, seeded),
+/// one run on the shared 2-core VM at load 4 (2026-12-17): hand-written
+/// against faer 1.57 / 2.15 µs at n = 16, 2.37 / 2.52 µs at 20, 3.77 / 3.35 µs
+/// at 24, 8.1 / 5.5 µs at 32, 58 / 20 µs at 64 (every n in `solver/README.md`).
+/// An earlier run without n = 20 put it between 16 and 24 as well.
+pub const CHOLESKY_CROSSOVER: usize = 24;
 
 /// From this number of coordinates n on, [`saddle_point`] solves with faer;
 /// below it with the hand-written Schur complement.
 ///
-/// Measured by `cargo bench -p bench --bench factor -- --quick saddle`
-/// (m = n/2 constraint rows, random dense Φ_z; one run, 2026-12-18):
-/// hand-written against faer 1.1 / 1.5 µs at n = 16, 3.2 / 3.0 µs at 24,
-/// 7.1 / 5.2 µs at 32. Equal between 16 and 24.
-pub const SADDLE_CROSSOVER: usize = 24;
+/// Measured by the same command (group `saddle`: m = n/2 dense constraint
+/// rows), the same run: hand-written against faer 4.6 / 6.1 µs at n = 16,
+/// 8.3 / 6.4 µs at 20, 11.9 / 9.7 µs at 24, 42 / 20 µs at 32, 300 / 40 µs at 64.
+/// The earlier run: 3.1 / 3.0 µs at 16, 8.2 / 5.2 µs at 24.
+pub const SADDLE_CROSSOVER: usize = 20;
 
 /// Why a factorisation or solve failed.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]

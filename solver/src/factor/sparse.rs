@@ -20,7 +20,7 @@
 //!   al. 2004), never forming the dense Schur complement Φ_z M⁻¹ Φ_zᵀ.
 //! - [`schur`]: the Schur-complement method of the dense paths with the
 //!   sparse Cholesky of M: X = M⁻¹ Φ_zᵀ (m solves), S = Φ_z X dense m × m
-//!   through [`Spd`](super::Spd), λ = S⁻¹ (Φ_z M⁻¹ f − γ), z̈ = M⁻¹ f − X λ.
+//!   through [`Spd`], λ = S⁻¹ (Φ_z M⁻¹ f − γ), z̈ = M⁻¹ f − X λ.
 //!
 //! Rank loss: the Cholesky factorisations report their pivot ratio (the
 //! smallest L_jj² over the largest, after the ordering), so [`schur`] fails as
@@ -31,6 +31,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::LuError;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
     supernodal::SupernodalLltRef,
@@ -207,9 +208,10 @@ impl SparseKkt {
     pub fn refactor(&mut self, kkt: SparseColMatRef<'_, usize, f64>) -> Result<(), FactorError> {
         let params = Default::default();
         let mut mem = MemBuffer::new(self.symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, params));
-        self.symbolic
-            .factorize_numeric_lu(&mut self.numeric, kkt, Par::Seq, MemStack::new(&mut mem), params)
-            .map_err(|_| FactorError::Singular { pivot_ratio: 0.0 })?;
+        self.symbolic.factorize_numeric_lu(&mut self.numeric, kkt, Par::Seq, MemStack::new(&mut mem), params).map_err(|e| match e {
+            LuError::SymbolicSingular { .. } => FactorError::Singular { pivot_ratio: 0.0 },
+            LuError::Generic(_) => FactorError::Shape("sparse LU failed (out of memory or index overflow)"),
+        })?;
         Ok(())
     }
 

@@ -296,6 +296,22 @@ fn dependent_constraint_rows_are_singular() {
 }
 
 #[test]
+fn a_zero_constraint_row_is_singular() {
+    // Φ_z's second row all zeros: K has an empty row and column, S a zero pivot.
+    let (a, j) = ([2.0, 0.5, 0.5, 1.0], [1.0, 1.0, 0.0, 0.0]);
+    let p = Saddle { n: 2, m: 2, mass: &a, jac: &j, force: &[1.0, 0.0], gamma: &[0.0, 0.0] };
+    for r in [hand::saddle(&p), dense::saddle(&p)] {
+        assert!(matches!(r, Err(FactorError::Singular { pivot_ratio }) if pivot_ratio == 0.0), "{r:?}");
+    }
+    let (mass, jac) = (from_row_major(&a, 2, 2), from_row_major(&j, 2, 2));
+    let r = sparse::schur(&SparseCholesky::new(mass.as_ref()).expect("positive definite"), jac.as_ref(), p.force, p.gamma);
+    assert!(matches!(r, Err(FactorError::Singular { .. })), "{r:?}");
+    let kkt = kkt_matrix(mass.as_ref(), jac.as_ref()).expect("shapes");
+    let r = SparseKkt::new(kkt.as_ref(), 2).and_then(|k| k.solve(p.force, p.gamma));
+    assert!(matches!(r, Err(FactorError::Singular { .. })), "{r:?}");
+}
+
+#[test]
 fn wrong_shapes_are_errors() {
     let p = Saddle { n: 2, m: 1, mass: &[1.0, 0.0, 0.0, 1.0], jac: &[1.0], force: &[1.0, 1.0], gamma: &[0.0] };
     assert!(matches!(saddle_point(&p), Err(FactorError::Shape(_))));
