@@ -198,7 +198,18 @@ impl<const N: usize, const M: usize> Factored<N, M> {
 }
 
 /// Solves the index-1 equations of motion for z̈ and λ.
+///
+/// From [`crate::factor::SADDLE_CROSSOVER`] coordinates on, by faer
+/// ([`crate::factor::saddle_point`], the same range-space method), which is
+/// the faster there; below it by the fixed-size code on the stack.
 pub fn accelerations<const N: usize, const M: usize>(t: f64, terms: &Terms<N, M>) -> Result<Motion<N, M>, DynamicsError> {
+    if N >= crate::factor::SADDLE_CROSSOVER {
+        let mass: Vec<f64> = terms.mass.iter().flatten().copied().collect();
+        let jac: Vec<f64> = terms.jac.iter().flatten().copied().collect();
+        let p = crate::factor::Saddle { n: N, m: M, mass: &mass, jac: &jac, force: &terms.force, gamma: &terms.gamma };
+        let s = crate::factor::saddle_point(&p).map_err(|e| e.at(t))?;
+        return Ok(Motion { zdd: std::array::from_fn(|k| s.zdd[k]), lambda: std::array::from_fn(|r| s.lambda[r]) });
+    }
     let f = factor(t, terms)?;
     Ok(solve_factored(&f, terms))
 }

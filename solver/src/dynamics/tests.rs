@@ -195,3 +195,49 @@ fn a_stepper_takes_the_steps_simulate_takes() {
     assert!((s.t - 0.5).abs() < 1e-15 && stepper.report().steps == 500);
     assert!(Stepper::new(&sys, 0.0, z0, zd0, &RunOptions::new(Integrator::Dopri5 { rtol: 1e-6, atol: 1e-9, h_max: 0.1 })).is_err());
 }
+
+/// From the crossover on, `accelerations` solves by faer: against the
+/// fixed-size range-space code on the same 24-coordinate system with 6 rows,
+/// to rounding (both solve an SPD system of condition ≈ 10, so 1e-12 of the
+/// largest entry is hundreds of ulps of room), and it satisfies the
+/// constraint rows and the equations of motion.
+#[test]
+fn above_the_crossover_faer_solves_what_the_fixed_size_code_solves() {
+    const N: usize = 24;
+    const M: usize = 6;
+    assert!(N >= crate::factor::SADDLE_CROSSOVER && M < crate::factor::SADDLE_CROSSOVER);
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let a: Vec<[f64; N]> = (0..N).map(|_| std::array::from_fn(|_| next())).collect();
+    let mut terms = Terms::<N, M>::default();
+    for i in 0..N {
+        for j in 0..N {
+            terms.mass[i][j] = (0..N).map(|k| a[k][i] * a[k][j]).sum::<f64>() + if i == j { N as f64 / 4.0 } else { 0.0 };
+        }
+        terms.force[i] = next();
+    }
+    for r in 0..M {
+        terms.jac[r] = std::array::from_fn(|_| next());
+        terms.gamma[r] = next();
+    }
+    let faer = accelerations(0.0, &terms).unwrap();
+    let fixed = solve_factored(&factor(0.0, &terms).unwrap(), &terms);
+    let scale = fixed.zdd.iter().chain(&fixed.lambda).fold(0.0f64, |m, v| m.max(v.abs()));
+    for (x, y) in faer.zdd.iter().chain(&faer.lambda).zip(fixed.zdd.iter().chain(&fixed.lambda)) {
+        assert!((x - y).abs() <= 1e-12 * scale, "{x} against {y}");
+    }
+    for r in 0..M {
+        let row: f64 = (0..N).map(|k| terms.jac[r][k] * faer.zdd[k]).sum();
+        assert!((row - terms.gamma[r]).abs() <= 1e-12 * scale, "Φ_z z̈ = γ, row {r}");
+    }
+    for i in 0..N {
+        let lhs: f64 =
+            (0..N).map(|k| terms.mass[i][k] * faer.zdd[k]).sum::<f64>() + (0..M).map(|r| terms.jac[r][i] * faer.lambda[r]).sum::<f64>();
+        assert!((lhs - terms.force[i]).abs() <= 1e-11 * scale.max(1.0), "M z̈ + Φ_zᵀ λ = f, row {i}");
+    }
+}
