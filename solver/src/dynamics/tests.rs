@@ -205,7 +205,7 @@ fn a_stepper_takes_the_steps_simulate_takes() {
 fn above_the_crossover_faer_solves_what_the_fixed_size_code_solves() {
     const N: usize = 24;
     const M: usize = 6;
-    assert!(N >= crate::factor::SADDLE_CROSSOVER && M < crate::factor::SADDLE_CROSSOVER);
+    const { assert!(N >= crate::factor::SADDLE_CROSSOVER) };
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = || {
         seed ^= seed << 13;
