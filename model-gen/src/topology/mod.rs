@@ -8,6 +8,11 @@
 //! coordinates = [                   # the generalized coordinates q, in this order:
 //!     { name = "phi", doc = "the rod's angle from the vertical" },   # with a doc,
 //! ]                                 # or a bare name, coordinates = ["phi"]
+//! # A coordinate's table may also give `label` (its name in the source it came
+//! # from, a URDF joint's: COORDINATES and `model-gen eval` give it) and limits
+//! # `lower`, `upper` (rad or m), `effort`, `velocity` (the generated
+//! # POSITION_LIMITS, EFFORT_LIMITS, VELOCITY_LIMITS; infinite when left out).
+//! # A body may give `label` likewise (BODIES and eval's frames).
 //! gravity = [0, 0, "-g"]            # world gravity vector (default: none)
 //!
 //! [parameters]                      # run-time constants: fields of the generated `Model`
