@@ -7,7 +7,7 @@
 //! Their expressions grow linearly with the bodies (RNEA) or with the
 //! entries of the result (CRBA, the Jacobians), where the TMT expressions of
 //! [`crate::kinematics`] grow with the cube of the coordinates; the kernels
-//! are built from whichever costs fewer operations ([`crate::kernels`]).
+//! are built from whichever costs fewer operations ([`crate::kinematics::Choice`]).
 //!
 //! # RNEA (Featherstone 2008, *Rigid Body Dynamics Algorithms*, §5.3; Luh, Walker & Paul 1980)
 //!
