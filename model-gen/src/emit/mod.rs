@@ -685,7 +685,10 @@ components = "y"
     #[test]
     fn the_kernels_share_one_allow_in_a_module_of_their_own() {
         let code = generate("links.toml", LINKS, &Options::default()).unwrap().content;
-        assert_eq!(code.matches("#[allow(").count(), 1, "{code}");
+        // One for the kernels' module, and one on each of the three limits'
+        // constants, whose numbers are a URDF's (6.28318530718 is clippy's τ).
+        assert_eq!(code.matches("#[allow(").count(), 4, "{code}");
+        assert_eq!(code.matches("#[allow(clippy::approx_constant, clippy::unreadable_literal)]\npub const").count(), 3, "{code}");
         let file = syn::parse_file(&code).unwrap();
         // No function at the top: the kernels are in `mod kernels`, re-exported.
         assert!(!file.items.iter().any(|i| matches!(i, syn::Item::Fn(_))));
