@@ -13,6 +13,7 @@
 
 #[cfg(feature = "peers")]
 pub mod peers;
+pub mod report;
 
 use arm_dynamics::model::generated::Model;
 // The indices of q are the generated model's (the spec's order): the

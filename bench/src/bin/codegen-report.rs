@@ -9,29 +9,10 @@
 //! Usage: `cargo run --release -p bench --bin codegen-report [-- RUNS]`
 //! (RUNS: generations timed per model, 5 by default).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
+use bench::report::{read, time_generation};
 use model_gen::{GeneratedFile, Options};
-
-fn read(relative: &str) -> String {
-    let path = format!("{}/../{relative}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
-}
-
-/// Generates `source` `runs` times; returns the last file and the median time.
-fn measure(name: &str, source: &str, runs: usize) -> (GeneratedFile, Duration) {
-    let options = Options::default();
-    let mut times = Vec::with_capacity(runs);
-    let mut file = None;
-    for _ in 0..runs {
-        let start = Instant::now();
-        let generated = model_gen::generate(name, source, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-        times.push(start.elapsed());
-        file = Some(generated);
-    }
-    times.sort();
-    (file.expect("at least one run"), times[times.len() / 2])
-}
 
 fn row(label: &str, file: &GeneratedFile, time: Duration) {
     let evaluate = file.kernels.iter().find(|k| k.name == "evaluate").unwrap_or_else(|| panic!("{label}: no `evaluate` kernel"));
@@ -70,11 +51,11 @@ fn main() {
     println!();
     println!("| model | generation (ms) | nodes | bytes | lines | evaluate lets | add | mul | div | trig | sqrt |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    let (file, time) = measure("models/driver_arm.toml", &arm, runs);
+    let (file, time) = time_generation("models/driver_arm.toml", &arm, &Options::default(), runs);
     row("driver arm (8 q)", &file, time);
     for n in 2..=32 {
         let source = tests::chain_source(&template, n);
-        let (file, time) = measure(&format!("models/chain.toml.in (n = {n})"), &source, runs);
+        let (file, time) = time_generation(&format!("models/chain.toml.in (n = {n})"), &source, &Options::default(), runs);
         row(&format!("chain N = {n}"), &file, time);
     }
 }

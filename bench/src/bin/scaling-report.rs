@@ -15,20 +15,14 @@
 //! Usage: `cargo run --release -p bench --bin scaling-report [-- RUNS]`
 //! (RUNS: generations timed per model, 3 by default).
 
-use std::time::{Duration, Instant};
-
-use model_gen::{GeneratedFile, Options};
+use bench::report::{read, time_generation};
+use model_gen::Options;
 
 /// The kernels a robotics user calls.
 const ROBOT_KERNELS: [&str; 5] = ["body_frames", "frame_jacobians", "mass_matrix", "inverse_dynamics", "forward_dynamics"];
 
 /// The body counts measured.
 const SIZES: [usize; 6] = [2, 4, 8, 16, 32, 64];
-
-fn read(relative: &str) -> String {
-    let path = format!("{}/../{relative}", env!("CARGO_MANIFEST_DIR"));
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {path}: {e}"))
-}
 
 /// The chain template with link k hanging from link ⌊k/2⌋ instead of k − 1.
 fn tree_source(chain: &str, n: usize) -> String {
@@ -39,20 +33,6 @@ fn tree_source(chain: &str, n: usize) -> String {
         out = out.replacen(&from, &to, 1);
     }
     out.replace(&format!("name = \"chain_{n}\""), &format!("name = \"tree_{n}\""))
-}
-
-fn measure(name: &str, source: &str, runs: usize) -> (GeneratedFile, Duration) {
-    let options = Options { kernels: Some(ROBOT_KERNELS.map(str::to_owned).to_vec()), ..Options::default() };
-    let mut times = Vec::with_capacity(runs);
-    let mut file = None;
-    for _ in 0..runs {
-        let start = Instant::now();
-        let generated = model_gen::generate(name, source, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-        times.push(start.elapsed());
-        file = Some(generated);
-    }
-    times.sort();
-    (file.expect("at least one run"), times[times.len() / 2])
 }
 
 fn main() {
@@ -69,7 +49,8 @@ fn main() {
             let derived = model_gen::kinematics::derive(&topo);
             let from =
                 derived.choices.iter().find(|c| c.quantity == "mass_matrix").map_or("?", |c| if c.tmt { "TMT" } else { "recursive" });
-            let (file, time) = measure(&name, &source, runs);
+            let robot = Options { kernels: Some(ROBOT_KERNELS.map(str::to_owned).to_vec()), ..Options::default() };
+            let (file, time) = time_generation(&name, &source, &robot, runs);
             let ops = |k: &str| file.kernels.iter().find(|s| s.name == k).map_or(0, |s| s.ops.total());
             println!(
                 "| {shape} | {n} | {:.3} | {} | {} | {} | {from} | {} | {} |",
