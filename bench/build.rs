@@ -5,11 +5,148 @@
 //! `peers/generate.sh`) with the `cc` crate at `-O3 -march=native`, into a
 //! static library linked into the crate, and passes the compiler command to
 //! the crate as `PEERS_CC` (and the flags rustc builds with as `PEERS_RUSTFLAGS`).
+//!
+//! With the `pinocchio` feature: compiles `peers/pinocchio/harness.cpp` (the C
+//! API of `harness.h` over Pinocchio 4.1.0) with the `cc` crate as C++17 at
+//! `-O3 -march=native -DNDEBUG` against the headers of the cmeel prefix of the
+//! wheel (`PINOCCHIO_PREFIX`, by default the one in
+//! `peers/pinocchio/.venv`, which `peers/pinocchio/bench.sh` makes), links
+//! `libpinocchio_parsers`, `libpinocchio_default` and `liburdfdom_model` from
+//! its `lib` with that directory as the rpath, and passes the compiler command
+//! to the crate as `PINOCCHIO_CXX` and the prefix as `PINOCCHIO_PREFIX`.
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     #[cfg(feature = "peers")]
     peers();
+    #[cfg(feature = "pinocchio")]
+    pinocchio();
+}
+
+/// The first line of `compiler --version`.
+#[cfg(any(feature = "peers", feature = "pinocchio"))]
+fn compiler_version(compiler: &cc::Tool) -> String {
+    std::process::Command::new(compiler.path())
+        .arg("--version")
+        .output()
+        .ok()
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .and_then(|s| s.lines().next().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+/// The compiler command with its arguments and version, for the reports.
+#[cfg(any(feature = "peers", feature = "pinocchio"))]
+fn compiler_command(build: &cc::Build) -> String {
+    let compiler = build.get_compiler();
+    let version = compiler_version(&compiler);
+    let command = compiler.to_command();
+    let args: Vec<String> = command.get_args().map(|a| a.to_string_lossy().into_owned()).collect();
+    format!("{} {} ({version})", compiler.path().display(), args.join(" "))
+}
+
+#[cfg(feature = "pinocchio")]
+fn pinocchio() {
+    use std::path::{Path, PathBuf};
+
+    const SCRIPT: &str = "bench/peers/pinocchio/bench.sh";
+    println!("cargo:rerun-if-env-changed=PINOCCHIO_PREFIX");
+    println!("cargo:rerun-if-changed=peers/pinocchio/harness.cpp");
+    println!("cargo:rerun-if-changed=peers/pinocchio/harness.h");
+    let prefix = match std::env::var_os("PINOCCHIO_PREFIX") {
+        Some(p) => PathBuf::from(p),
+        None => {
+            // bench/peers/pinocchio/.venv/lib/python3.*/site-packages/cmeel.prefix
+            let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("peers/pinocchio/.venv/lib");
+            let found = std::fs::read_dir(&lib).ok().and_then(|dir| {
+                let mut c: Vec<PathBuf> = dir
+                    .filter_map(|e| e.ok())
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("python3"))
+                    .map(|e| e.path().join("site-packages/cmeel.prefix"))
+                    .filter(|p| p.is_dir())
+                    .collect();
+                c.sort();
+                c.pop()
+            });
+            found.unwrap_or_else(|| {
+                panic!(
+                    "the `pinocchio` feature needs the Pinocchio 4.1.0 wheel: no cmeel prefix under {} \
+                     (run {SCRIPT} to make the venv, or set PINOCCHIO_PREFIX to a prefix with include/pinocchio and lib/libpinocchio_default.so)",
+                    lib.display()
+                )
+            })
+        }
+    };
+    let include = prefix.join("include");
+    let lib = prefix.join("lib");
+    // What the harness needs from the prefix: Pinocchio's headers and libraries, and the headers
+    // the wheel was built against but does not ship (Eigen, urdfdom_headers), which bench.sh adds.
+    let needed = [
+        include.join("pinocchio/config.hpp"),
+        include.join("eigen3/Eigen/Core"),
+        include.join("boost/version.hpp"),
+        include.join("urdfdom_headers/urdf_model/model.h"),
+        include.join("urdfdom/urdf_parser/urdf_parser.h"),
+        lib.join("libpinocchio_default.so"),
+        lib.join("libpinocchio_parsers.so"),
+        lib.join("liburdfdom_model.so"),
+    ];
+    for f in &needed {
+        if !f.exists() {
+            panic!(
+                "the `pinocchio` feature: {} is missing from the prefix {} (run {SCRIPT}, which installs pin==4.1.0 \
+                 with cmeel-eigen and cmeel-urdfdom-headers into bench/peers/pinocchio/.venv)",
+                f.display(),
+                prefix.display()
+            );
+        }
+    }
+    let config = std::fs::read_to_string(include.join("pinocchio/config.hpp")).unwrap_or_default();
+    let version = config
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("# define PINOCCHIO_VERSION \"").or_else(|| l.trim().strip_prefix("#define PINOCCHIO_VERSION \"")))
+        .map(|v| v.trim_end_matches('"').to_owned())
+        .unwrap_or_else(|| "unknown".to_owned());
+
+    let mut build = cc::Build::new();
+    build
+        .cpp(true)
+        .file("peers/pinocchio/harness.cpp")
+        .include("peers/pinocchio")
+        .include(&include)
+        .include(include.join("eigen3"))
+        .include(include.join("urdfdom_headers"))
+        .include(include.join("urdfdom"))
+        // The definitions the wheel's CMake config gives pinocchio::pinocchio_headers and
+        // pinocchio_parsers (lib/cmake/pinocchio/pinocchioTargets.cmake), except
+        // PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION: the algorithms are instantiated here.
+        .define("BOOST_MPL_LIMIT_LIST_SIZE", "30")
+        .define("BOOST_MPL_LIMIT_VECTOR_SIZE", "30")
+        .define("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None)
+        .define("BOOST_FUSION_INVOKE_MAX_ARITY", "12")
+        .define("PINOCCHIO_WITH_URDFDOM", None)
+        .define("PINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION", "3")
+        .define("PINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION", "0")
+        .define("PINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION", "0")
+        .define("NDEBUG", None)
+        .std("c++17")
+        .opt_level(3)
+        .flag("-march=native")
+        // Pinocchio's and Boost's headers warn under -Wall -Wextra; the harness is small.
+        .warnings(false)
+        .extra_warnings(false)
+        .debug(false);
+    println!("cargo:rustc-env=PINOCCHIO_CXX={}", compiler_command(&build));
+    println!("cargo:rustc-env=PINOCCHIO_VERSION={version}");
+    println!("cargo:rustc-env=PINOCCHIO_PREFIX={}", prefix.display());
+    build.compile("bench_pinocchio");
+    println!("cargo:rustc-link-search=native={}", lib.display());
+    for l in ["pinocchio_parsers", "pinocchio_default", "urdfdom_model"] {
+        println!("cargo:rustc-link-lib=dylib={l}");
+    }
+    // So the benches and tests find the wheel's libraries without LD_LIBRARY_PATH (their own
+    // dependencies are found through the libraries' RUNPATH, $ORIGIN).
+    println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
 }
 
 #[cfg(feature = "peers")]
@@ -30,17 +167,7 @@ fn peers() {
         // CasADi's generated code leaves its iw, w and mem arguments unused.
         .warnings(false)
         .debug(false);
-    let compiler = build.get_compiler();
-    let version = std::process::Command::new(compiler.path())
-        .arg("--version")
-        .output()
-        .ok()
-        .and_then(|o| String::from_utf8(o.stdout).ok())
-        .and_then(|s| s.lines().next().map(str::to_owned))
-        .unwrap_or_default();
-    let command = compiler.to_command();
-    let args: Vec<String> = command.get_args().map(|a| a.to_string_lossy().into_owned()).collect();
-    println!("cargo:rustc-env=PEERS_CC={} {} ({version})", compiler.path().display(), args.join(" "));
+    println!("cargo:rustc-env=PEERS_CC={}", compiler_command(&build));
     // The flags rustc builds the crates with (RUSTFLAGS or a config's rustflags), for the report.
     let rustflags = std::env::var("CARGO_ENCODED_RUSTFLAGS").unwrap_or_default().replace('\x1f', " ");
     println!("cargo:rustc-env=PEERS_RUSTFLAGS={rustflags}");

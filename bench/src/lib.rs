@@ -13,6 +13,8 @@
 
 #[cfg(feature = "peers")]
 pub mod peers;
+#[cfg(feature = "pinocchio")]
+pub mod pinocchio;
 
 use arm_dynamics::model::generated::Model;
 // The indices of q are the generated model's (the spec's order): the

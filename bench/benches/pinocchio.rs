@@ -1,0 +1,164 @@
+//! Pinocchio 4.1.0's C++ on robots of example-robot-data (issue 17), the peer
+//! of the kernels model-gen generates from the same URDFs:
+//! `cargo bench -p bench --features pinocchio --bench pinocchio`.
+//!
+//! One criterion group per robot and algorithm, `pinocchio/<robot>/<algorithm>`
+//! (robots: `bench::pinocchio::ROBOTS`, the UR5, the Panda, Solo-12 and TALOS;
+//! algorithms: `crba`, `rnea`, `aba`, `gravity`, `jacobian`), with the function
+//! `pinocchio` (the C++ harness, `bench/peers/pinocchio/harness.cpp`) and, when
+//! a robot has them, `rust` (the generated kernel for the same quantity, given
+//! to `Peer::bench` as a `Rust`), so that both are timed in the same run and reported side
+//! by side.
+//!
+//! What a `pinocchio` iteration is: one FFI call into the harness, which runs
+//! exactly one Pinocchio call on the robot's preallocated `Data`, with the
+//! inputs as `Eigen::Map` views (no copy in) and the result left in `Data`
+//! (no copy out):
+//!
+//! | algorithm | Pinocchio call |
+//! |---|---|
+//! | `crba` | `crba(model, data, q)` (LOCAL convention, the default; the upper triangle of M) |
+//! | `rnea` | `rnea(model, data, q, v, a)` |
+//! | `aba` | `aba(model, data, q, v, tau)` (LOCAL convention, the default) |
+//! | `gravity` | `computeGeneralizedGravity(model, data, q)` |
+//! | `jacobian` | `computeFrameJacobian(model, data, q, frame, LOCAL, J)`: from q alone, the placements of the frame's supporting joints and their columns (the frame of `Robot::frame`) |
+//!
+//! Inputs: 256 seeded states per robot (`bench::pinocchio::states`, seed
+//! 0x9170), cycled, each passed through `black_box`; the continuous-joint
+//! conversion to Pinocchio's q is done before timing (none of these robots has
+//! one).
+
+use std::hint::black_box;
+
+use bench::pinocchio::{self, Frame, Pinocchio, ROBOTS, Robot, State};
+use criterion::Criterion;
+
+/// States per robot (a power of two: the index wraps with a mask).
+const STATES: usize = 256;
+const SEED: u64 = 0x9170;
+
+/// One group: `pinocchio/<robot>/<algorithm>` with `pinocchio` and, if given, `rust`.
+/// Each closure computes the quantity at state `i` (the bench cycles i over the states).
+fn group<P: FnMut(usize), R: FnMut(usize)>(c: &mut Criterion, robot: &Robot, algorithm: &str, mut pin: P, rust: Option<R>) {
+    let mut g = c.benchmark_group(format!("pinocchio/{}/{algorithm}", robot.name));
+    let mut i = 0;
+    g.bench_function("pinocchio", |b| {
+        b.iter(|| {
+            pin(i);
+            i = (i + 1) & (STATES - 1);
+        })
+    });
+    if let Some(mut rust) = rust {
+        let mut i = 0;
+        g.bench_function("rust", |b| {
+            b.iter(|| {
+                rust(i);
+                i = (i + 1) & (STATES - 1);
+            })
+        });
+    }
+    g.finish();
+}
+
+/// The generated Rust side of one robot: a closure per algorithm computing the same
+/// quantity as Pinocchio at state `i` of the robot's states ([`State::angles`], v, a,
+/// tau, in the order of the URDF's moving joints as the fixtures list them), into its
+/// own output buffers, inputs and outputs through `black_box`. `None`: the group has
+/// only the `pinocchio` function.
+struct Rust<C, R, A, G, J> {
+    crba: Option<C>,
+    rnea: Option<R>,
+    aba: Option<A>,
+    gravity: Option<G>,
+    jacobian: Option<J>,
+}
+
+/// No Rust side.
+type Absent = fn(usize);
+
+impl Rust<Absent, Absent, Absent, Absent, Absent> {
+    fn none() -> Self {
+        Rust { crba: None, rnea: None, aba: None, gravity: None, jacobian: None }
+    }
+}
+
+/// A robot's Pinocchio side: the model and the timed frame.
+struct Peer {
+    robot: Robot,
+    pin: Pinocchio,
+    frame: Frame,
+}
+
+impl Peer {
+    fn load(robot: &Robot) -> Self {
+        let pin = Pinocchio::load(robot.urdf()).unwrap_or_else(|e| panic!("{}: {e}", robot.name));
+        let frame = pin.frame(robot.frame).unwrap_or_else(|| panic!("{}: no frame {}", robot.name, robot.frame));
+        println!(
+            "pinocchio/{}: nq = {}, nv = {}, {} frames; the Jacobian of {} (frame {})",
+            robot.name,
+            pin.nq(),
+            pin.nv(),
+            pin.nframes(),
+            robot.frame,
+            frame.index()
+        );
+        Peer { robot: *robot, pin, frame }
+    }
+
+    /// The states both sides are timed at.
+    fn states(&self) -> Vec<State> {
+        pinocchio::states(&self.pin, SEED, STATES)
+    }
+
+    /// The robot's five groups, with `rust`'s closures beside Pinocchio's.
+    fn bench<C, R, A, G, J>(&mut self, c: &mut Criterion, states: &[State], rust: Rust<C, R, A, G, J>)
+    where
+        C: FnMut(usize),
+        R: FnMut(usize),
+        A: FnMut(usize),
+        G: FnMut(usize),
+        J: FnMut(usize),
+    {
+        let Peer { robot, pin, frame } = self;
+        let frame = *frame;
+        // The harness reports a C++ exception as an error; there is none with these sizes.
+        let ok = |r: Result<(), pinocchio::Error>| r.expect("Pinocchio");
+        group(c, robot, "crba", |i| ok(pin.crba(black_box(&states[i].q))), rust.crba);
+        group(
+            c,
+            robot,
+            "rnea",
+            |i| {
+                let s = &states[i];
+                ok(pin.rnea(black_box(&s.q), black_box(&s.v), black_box(&s.a)))
+            },
+            rust.rnea,
+        );
+        group(
+            c,
+            robot,
+            "aba",
+            |i| {
+                let s = &states[i];
+                ok(pin.aba(black_box(&s.q), black_box(&s.v), black_box(&s.tau)))
+            },
+            rust.aba,
+        );
+        group(c, robot, "gravity", |i| ok(pin.gravity(black_box(&states[i].q))), rust.gravity);
+        group(c, robot, "jacobian", |i| ok(pin.frame_jacobian(black_box(&states[i].q), frame)), rust.jacobian);
+    }
+}
+
+fn main() {
+    println!("Pinocchio {} (C++), {}", pinocchio::VERSION, pinocchio::PREFIX);
+    println!("harness compiled with: {}", pinocchio::CXX);
+    let mut c = Criterion::default().configure_from_args();
+    for r in &ROBOTS {
+        let mut peer = Peer::load(r);
+        let states = peer.states();
+        // A robot's generated kernels join here, e.g.
+        // `peer.bench(&mut c, &states, Rust { crba: Some(|i| …states[i]…), …, jacobian: None::<Absent> })`.
+        peer.bench(&mut c, &states, Rust::none());
+    }
+    c.final_summary();
+}

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Makes (or reuses) the venv of generate.sh, bench/peers/pinocchio/.venv, with the
+# pinned Pinocchio and example-robot-data from PyPI, and prints where the wheel's
+# C++ lives: the cmeel prefix (what PINOCCHIO_PREFIX means to bench/build.rs),
+# its include and lib directories and Pinocchio's shared libraries. Then the
+# bench's `pinocchio` feature builds against it:
+#
+#   bench/peers/pinocchio/bench.sh
+#   cargo bench -p bench --features pinocchio --bench pinocchio
+#
+# A prefix elsewhere (another venv, a conda or source install with the same
+# layout: include/pinocchio, include/eigen3, include/boost, lib/libpinocchio_*.so):
+#
+#   PINOCCHIO_PREFIX=/path/to/prefix cargo bench -p bench --features pinocchio --bench pinocchio
+set -euo pipefail
+
+PIN_VERSION=4.1.0
+ROBOTS_VERSION=6.0.0
+# Headers the wheel was built against but does not ship (its "build" extras):
+# Eigen (Pinocchio's headers include it) and urdfdom_headers (its URDF parser's).
+EIGEN_VERSION=3.4.1
+URDFDOM_HEADERS_VERSION=3.0.0
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+venv="$here/.venv"
+python="${PYTHON:-python3}"
+
+if [ ! -x "$venv/bin/python" ]; then
+    "$python" -m venv "$venv"
+fi
+want="pin==$PIN_VERSION example-robot-data==$ROBOTS_VERSION cmeel-eigen==$EIGEN_VERSION cmeel-urdfdom-headers==$URDFDOM_HEADERS_VERSION"
+have="$("$venv/bin/python" -c '
+import importlib.metadata as m
+print(*(p + "==" + m.version(p) for p in ("pin", "example-robot-data", "cmeel-eigen", "cmeel-urdfdom-headers")))' 2>/dev/null || true)"
+if [ "$have" != "$want" ]; then
+    # shellcheck disable=SC2086
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check $want
+fi
+
+prefix="$(ls -d "$venv"/lib/python3.*/site-packages/cmeel.prefix | sort | tail -n 1)"
+[ -d "$prefix/include/pinocchio" ] || { echo "no include/pinocchio under $prefix" >&2; exit 1; }
+
+echo "PINOCCHIO_PREFIX=$prefix"
+echo "include: $prefix/include $prefix/include/eigen3 $prefix/include/urdfdom_headers $prefix/include/urdfdom"
+echo "lib:     $prefix/lib"
+echo "libs:    $(cd "$prefix/lib" && ls libpinocchio_*.so* 2>/dev/null | tr '\n' ' ')"

@@ -1,0 +1,120 @@
+//! The C++ harness of the `pinocchio` bench computes what Pinocchio's Python
+//! bindings computed for the fixtures (`bench/peers/pinocchio/generate.py`):
+//! at both states of every fixture in `model-gen/tests/fixtures/pinocchio/`
+//! (every URDF of example-robot-data that passed, 66), crba (made symmetric),
+//! rnea, the generalised gravity, aba and the LOCAL frame Jacobian of every
+//! leaf link, each to 1e-12 relative (`model_check::check::assert_close`: entry
+//! by entry, to 1e-12 of the entry plus the largest entry of the output).
+//!
+//! `cargo test -p bench --features pinocchio --test pinocchio` (needs the
+//! wheel; `bench/peers/pinocchio/bench.sh`).
+
+use bench::pinocchio::{self, Pinocchio, ROBOTS};
+use model_check::check::assert_close;
+use serde_json::Value;
+
+const TOL: f64 = 1e-12;
+
+fn numbers(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(numbers).collect(),
+        Value::Number(n) => vec![n.as_f64().expect("a number")],
+        other => panic!("not a number or an array: {other}"),
+    }
+}
+
+/// The fixtures of index.json's `passed` list.
+fn fixtures() -> Vec<String> {
+    let index = std::fs::read_to_string(pinocchio::fixtures().join("index.json")).expect("index.json");
+    let index: Value = serde_json::from_str(&index).expect("index.json is JSON");
+    index["passed"]
+        .as_array()
+        .expect("passed")
+        .iter()
+        .map(|p| p["fixture"].as_str().expect("fixture").trim_end_matches(".json").to_owned())
+        .collect()
+}
+
+/// Checks one fixture; returns the number of leaf Jacobians compared.
+fn check(stem: &str) -> usize {
+    let dir = pinocchio::fixtures();
+    let json: Value = serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{stem}.json"))).unwrap()).unwrap();
+    let mut pin = Pinocchio::load(dir.join("urdf").join(format!("{stem}.urdf"))).unwrap_or_else(|e| panic!("{stem}: {e}"));
+    let nv = pin.nv();
+    assert_eq!(json["coordinates"].as_array().unwrap().len(), nv, "{stem}: coordinates");
+    let mut jacobians = 0;
+    for (k, s) in json["states"].as_array().unwrap().iter().enumerate() {
+        let at = |what: &str| format!("{stem} state {k} {what}");
+        let q = pin.q_from_angles(&numbers(&s["q"]));
+        let (v, a, tau) = (numbers(&s["qdot"]), numbers(&s["qddot"]), numbers(&s["tau"]));
+
+        let mut m = vec![0.0; nv * nv];
+        pin.crba_into(&q, &mut m).unwrap();
+        assert_close(&at("crba"), &m, &numbers(&s["mass_matrix"]), TOL);
+
+        let mut out = vec![0.0; nv];
+        pin.rnea_into(&q, &v, &a, &mut out).unwrap();
+        assert_close(&at("rnea"), &out, &numbers(&s["inverse_dynamics"]), TOL);
+        pin.gravity_into(&q, &mut out).unwrap();
+        assert_close(&at("gravity"), &out, &numbers(&s["gravity"]), TOL);
+        pin.aba_into(&q, &v, &tau, &mut out).unwrap();
+        assert_close(&at("aba"), &out, &numbers(&s["forward_dynamics"]), TOL);
+
+        let mut j = vec![0.0; 6 * nv];
+        for (link, want) in s["jacobians"].as_object().unwrap() {
+            let frame = pin.frame(link).unwrap_or_else(|| panic!("{stem}: no frame {link}"));
+            pin.frame_jacobian_into(&q, frame, &mut j).unwrap();
+            assert_close(&at(&format!("J {link} local")), &j, &numbers(&want["local"]), TOL);
+            jacobians += 1;
+        }
+    }
+    jacobians
+}
+
+#[test]
+fn every_fixture_agrees_with_pythons_pinocchio() {
+    let stems = fixtures();
+    assert_eq!(stems.len(), 66, "index.json's passed fixtures");
+    let mut jacobians = 0;
+    for stem in &stems {
+        jacobians += check(stem);
+    }
+    assert!(jacobians > 300, "{jacobians} leaf Jacobians");
+}
+
+#[test]
+fn the_bench_robots_and_frames_are_there() {
+    for r in ROBOTS {
+        let pin = Pinocchio::load(r.urdf()).unwrap();
+        let frame = pin.frame(r.frame).unwrap_or_else(|| panic!("{}: no frame {}", r.name, r.frame));
+        assert!(frame.index() < pin.nframes());
+        let json: Value = serde_json::from_str(&std::fs::read_to_string(r.json()).unwrap()).unwrap();
+        assert!(json["states"][0]["jacobians"].get(r.frame).is_some(), "{}: {} is a leaf of the fixture", r.name, r.frame);
+        assert_eq!(pin.nq(), pin.nv(), "{}: no continuous joint", r.name);
+    }
+    let talos = Pinocchio::load(ROBOTS[3].urdf()).unwrap();
+    assert!(talos.nv() >= 12);
+}
+
+#[test]
+fn a_continuous_joint_is_cos_sin() {
+    let pin = Pinocchio::load(pinocchio::fixtures().join("urdf/double_pendulum_description__double_pendulum_continuous.urdf")).unwrap();
+    assert_eq!((pin.nq(), pin.nv()), (4, 2));
+    let q = pin.q_from_angles(&[0.5, -2.0]);
+    assert_eq!(q, vec![0.5f64.cos(), 0.5f64.sin(), (-2.0f64).cos(), (-2.0f64).sin()]);
+}
+
+#[test]
+fn an_unreadable_urdf_is_an_error() {
+    let missing = Pinocchio::load("/nonexistent/robot.urdf").unwrap_err();
+    assert!(missing.0.contains("/nonexistent/robot.urdf"), "{missing}");
+    let dir = std::env::temp_dir().join(format!("pinocchio-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, "<robot name=\"r\"><link name=\"a\"/><joint").unwrap();
+    let err = Pinocchio::load(&bad).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(!err.0.is_empty(), "{err}");
+    let pin = Pinocchio::load(ROBOTS[0].urdf()).unwrap();
+    assert!(pin.frame("no such link").is_none());
+}
