@@ -104,7 +104,9 @@ fn pinocchio() {
     let config = std::fs::read_to_string(include.join("pinocchio/config.hpp")).unwrap_or_default();
     let version = config
         .lines()
-        .find_map(|l| l.trim().strip_prefix("# define PINOCCHIO_VERSION \"").or_else(|| l.trim().strip_prefix("#define PINOCCHIO_VERSION \"")))
+        .find_map(|l| {
+            l.trim().strip_prefix("# define PINOCCHIO_VERSION \"").or_else(|| l.trim().strip_prefix("#define PINOCCHIO_VERSION \""))
+        })
         .map(|v| v.trim_end_matches('"').to_owned())
         .unwrap_or_else(|| "unknown".to_owned());
 
@@ -129,6 +131,15 @@ fn pinocchio() {
         .define("PINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION", "0")
         .define("PINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION", "0")
         .define("NDEBUG", None)
+        // The wheel's libraries are built for generic x86-64 (SSE2, so Eigen aligns to 16
+        // bytes and allocates with plain malloc), and the Model crosses between them and this
+        // file (libpinocchio_parsers fills it through inline code of its own, and frees what
+        // it replaces). With AVX (-march=native) Eigen would align fixed-size members to 32
+        // bytes (another layout of Data) and allocate its arrays with its own aligned malloc,
+        // whose blocks plain free() cannot take (a crash freeing the parser's vectors). Both
+        // are kept as the libraries have them; the instructions stay AVX2 and FMA.
+        .define("EIGEN_MAX_ALIGN_BYTES", "16")
+        .define("EIGEN_MALLOC_ALREADY_ALIGNED", "1")
         .std("c++17")
         .opt_level(3)
         .flag("-march=native")

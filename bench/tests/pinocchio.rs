@@ -6,6 +6,11 @@
 //! leaf link, each to 1e-12 relative (`model_check::check::assert_close`: entry
 //! by entry, to 1e-12 of the entry plus the largest entry of the output).
 //!
+//! Two fixtures hold NaN (JSON `NaN`, as Python's json writes it): the forward
+//! dynamics of `romeo_description__romeo__no_mimic` and `__romeo_laas_small`,
+//! 21 of 33 entries at both states, where Python's aba gave NaN. There the
+//! harness must give NaN at the same entries, and the others to 1e-12.
+//!
 //! `cargo test -p bench --features pinocchio --test pinocchio` (needs the
 //! wheel; `bench/peers/pinocchio/bench.sh`).
 
@@ -19,8 +24,40 @@ fn numbers(v: &Value) -> Vec<f64> {
     match v {
         Value::Array(a) => a.iter().flat_map(numbers).collect(),
         Value::Number(n) => vec![n.as_f64().expect("a number")],
+        // A NaN of the fixture (see `read`).
+        Value::Null => vec![f64::NAN],
         other => panic!("not a number or an array: {other}"),
     }
+}
+
+/// A fixture, with Python's `NaN` (not JSON) read as null.
+fn read(path: &std::path::Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(!text.contains("Infinity"), "{}: an infinity", path.display());
+    serde_json::from_str(&text.replace("NaN", "null")).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `assert_close`, with NaN wanted where the fixture has NaN; returns the worst
+/// |got − want| / (|want| + ‖want‖∞).
+fn close(what: &str, got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g.is_nan(), w.is_nan(), "{what}[{i}]: got {g:e}, want {w:e}");
+    }
+    let (g, w): (Vec<f64>, Vec<f64>) = got.iter().zip(want).filter(|(_, w)| !w.is_nan()).map(|(g, w)| (*g, *w)).unzip();
+    assert_close(what, &g, &w, TOL);
+    let scale = w.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
+    g.iter().zip(&w).map(|(g, w)| (g - w).abs() / (w.abs() + scale)).fold(0.0, f64::max)
+}
+
+/// The worst relative difference of each quantity over the fixtures checked.
+#[derive(Default)]
+struct Worst {
+    crba: f64,
+    rnea: f64,
+    gravity: f64,
+    aba: f64,
+    jacobian: f64,
 }
 
 /// The fixtures of index.json's `passed` list.
@@ -36,9 +73,9 @@ fn fixtures() -> Vec<String> {
 }
 
 /// Checks one fixture; returns the number of leaf Jacobians compared.
-fn check(stem: &str) -> usize {
+fn check(stem: &str, worst: &mut Worst) -> usize {
     let dir = pinocchio::fixtures();
-    let json: Value = serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{stem}.json"))).unwrap()).unwrap();
+    let json = read(&dir.join(format!("{stem}.json")));
     let mut pin = Pinocchio::load(dir.join("urdf").join(format!("{stem}.urdf"))).unwrap_or_else(|e| panic!("{stem}: {e}"));
     let nv = pin.nv();
     assert_eq!(json["coordinates"].as_array().unwrap().len(), nv, "{stem}: coordinates");
@@ -50,21 +87,22 @@ fn check(stem: &str) -> usize {
 
         let mut m = vec![0.0; nv * nv];
         pin.crba_into(&q, &mut m).unwrap();
-        assert_close(&at("crba"), &m, &numbers(&s["mass_matrix"]), TOL);
+        worst.crba = worst.crba.max(close(&at("crba"), &m, &numbers(&s["mass_matrix"])));
 
         let mut out = vec![0.0; nv];
         pin.rnea_into(&q, &v, &a, &mut out).unwrap();
-        assert_close(&at("rnea"), &out, &numbers(&s["inverse_dynamics"]), TOL);
+        worst.rnea = worst.rnea.max(close(&at("rnea"), &out, &numbers(&s["inverse_dynamics"])));
         pin.gravity_into(&q, &mut out).unwrap();
-        assert_close(&at("gravity"), &out, &numbers(&s["gravity"]), TOL);
+        worst.gravity = worst.gravity.max(close(&at("gravity"), &out, &numbers(&s["gravity"])));
         pin.aba_into(&q, &v, &tau, &mut out).unwrap();
-        assert_close(&at("aba"), &out, &numbers(&s["forward_dynamics"]), TOL);
+        worst.aba = worst.aba.max(close(&at("aba"), &out, &numbers(&s["forward_dynamics"])));
 
         let mut j = vec![0.0; 6 * nv];
         for (link, want) in s["jacobians"].as_object().unwrap() {
             let frame = pin.frame(link).unwrap_or_else(|| panic!("{stem}: no frame {link}"));
             pin.frame_jacobian_into(&q, frame, &mut j).unwrap();
-            assert_close(&at(&format!("J {link} local")), &j, &numbers(&want["local"]), TOL);
+            let d = close(&at(&format!("J {link} local")), &j, &numbers(&want["local"]));
+            worst.jacobian = worst.jacobian.max(d);
             jacobians += 1;
         }
     }
@@ -75,11 +113,20 @@ fn check(stem: &str) -> usize {
 fn every_fixture_agrees_with_pythons_pinocchio() {
     let stems = fixtures();
     assert_eq!(stems.len(), 66, "index.json's passed fixtures");
-    let mut jacobians = 0;
+    let (mut jacobians, mut worst) = (0, Worst::default());
     for stem in &stems {
-        jacobians += check(stem);
+        jacobians += check(stem, &mut worst);
     }
     assert!(jacobians > 300, "{jacobians} leaf Jacobians");
+    println!(
+        "{} fixtures, {jacobians} leaf Jacobians; worst relative differences: crba {:.1e}, rnea {:.1e}, gravity {:.1e}, aba {:.1e}, J local {:.1e}",
+        stems.len(),
+        worst.crba,
+        worst.rnea,
+        worst.gravity,
+        worst.aba,
+        worst.jacobian
+    );
 }
 
 #[test]
@@ -88,7 +135,7 @@ fn the_bench_robots_and_frames_are_there() {
         let pin = Pinocchio::load(r.urdf()).unwrap();
         let frame = pin.frame(r.frame).unwrap_or_else(|| panic!("{}: no frame {}", r.name, r.frame));
         assert!(frame.index() < pin.nframes());
-        let json: Value = serde_json::from_str(&std::fs::read_to_string(r.json()).unwrap()).unwrap();
+        let json = read(&r.json());
         assert!(json["states"][0]["jacobians"].get(r.frame).is_some(), "{}: {} is a leaf of the fixture", r.name, r.frame);
         assert_eq!(pin.nq(), pin.nv(), "{}: no continuous joint", r.name);
     }
