@@ -5,10 +5,12 @@
 //! One criterion group per robot and algorithm, `pinocchio/<robot>/<algorithm>`
 //! (robots: `bench::pinocchio::ROBOTS`, the UR5, the Panda, Solo-12 and TALOS;
 //! algorithms: `crba`, `rnea`, `aba`, `gravity`, `jacobian`), with the function
-//! `pinocchio` (the C++ harness, `bench/peers/pinocchio/harness.cpp`) and, when
-//! a robot has them, `rust` (the generated kernel for the same quantity, given
-//! to `Peer::bench` as a `Rust`), so that both are timed in the same run and reported side
-//! by side.
+//! `pinocchio` (the C++ harness, `bench/peers/pinocchio/harness.cpp`, as
+//! Pinocchio's users call it), `pinocchio-world` for crba and aba (the same in
+//! Pinocchio's WORLD convention, in case it is the faster), and, when a robot
+//! has them, `rust` (the generated kernel for the same quantity, given to
+//! `Peer::bench` as a `Rust`), so that all are timed in the same run and
+//! reported side by side.
 //!
 //! What a `pinocchio` iteration is: one FFI call into the harness, which runs
 //! exactly one Pinocchio call on the robot's preallocated `Data`, with the
@@ -17,9 +19,9 @@
 //!
 //! | algorithm | Pinocchio call |
 //! |---|---|
-//! | `crba` | `crba(model, data, q)` (LOCAL convention, the default; the upper triangle of M) |
+//! | `crba` | `crba(model, data, q)` (LOCAL convention, the default; the upper triangle of M); `pinocchio-world`: `crba(model, data, q, Convention::WORLD)` |
 //! | `rnea` | `rnea(model, data, q, v, a)` |
-//! | `aba` | `aba(model, data, q, v, tau)` (LOCAL convention, the default) |
+//! | `aba` | `aba(model, data, q, v, tau)` (LOCAL convention, the default); `pinocchio-world`: `aba(model, data, q, v, tau, Convention::WORLD)` |
 //! | `gravity` | `computeGeneralizedGravity(model, data, q)` |
 //! | `jacobian` | `computeFrameJacobian(model, data, q, frame, LOCAL, J)`: from q alone, the placements of the frame's supporting joints and their columns (the frame of `Robot::frame`) |
 //!
@@ -30,24 +32,36 @@
 
 use std::hint::black_box;
 
-use bench::pinocchio::{self, Frame, Pinocchio, ROBOTS, Robot, State};
+use bench::pinocchio::{self, Convention, Frame, Pinocchio, ROBOTS, Robot, State};
 use criterion::Criterion;
 
 /// States per robot (a power of two: the index wraps with a mask).
 const STATES: usize = 256;
 const SEED: u64 = 0x9170;
 
-/// One group: `pinocchio/<robot>/<algorithm>` with `pinocchio` and, if given, `rust`.
-/// Each closure computes the quantity at state `i` (the bench cycles i over the states).
-fn group<P: FnMut(usize), R: FnMut(usize)>(c: &mut Criterion, robot: &Robot, algorithm: &str, mut pin: P, rust: Option<R>) {
+/// One group: `pinocchio/<robot>/<algorithm>` with a function per Pinocchio convention
+/// given (`pinocchio` for LOCAL, Pinocchio's default; `pinocchio-world` for WORLD) and,
+/// if given, `rust`. Each closure computes the quantity at state `i` (the bench cycles i
+/// over the states); Pinocchio's also takes the convention.
+fn group<P, R>(c: &mut Criterion, robot: &Robot, algorithm: &str, conventions: &[Convention], mut pin: P, rust: Option<R>)
+where
+    P: FnMut(Convention, usize),
+    R: FnMut(usize),
+{
     let mut g = c.benchmark_group(format!("pinocchio/{}/{algorithm}", robot.name));
-    let mut i = 0;
-    g.bench_function("pinocchio", |b| {
-        b.iter(|| {
-            pin(i);
-            i = (i + 1) & (STATES - 1);
-        })
-    });
+    for &convention in conventions {
+        let name = match convention {
+            Convention::Local => "pinocchio",
+            Convention::World => "pinocchio-world",
+        };
+        let mut i = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pin(convention, i);
+                i = (i + 1) & (STATES - 1);
+            })
+        });
+    }
     if let Some(mut rust) = rust {
         let mut i = 0;
         g.bench_function("rust", |b| {
@@ -123,12 +137,15 @@ impl Peer {
         let frame = *frame;
         // The harness reports a C++ exception as an error; there is none with these sizes.
         let ok = |r: Result<(), pinocchio::Error>| r.expect("Pinocchio");
-        group(c, robot, "crba", |i| ok(pin.crba(black_box(&states[i].q))), rust.crba);
+        const BOTH: &[Convention] = &[Convention::Local, Convention::World];
+        const LOCAL: &[Convention] = &[Convention::Local];
+        group(c, robot, "crba", BOTH, |cv, i| ok(pin.crba_as(cv, black_box(&states[i].q), None)), rust.crba);
         group(
             c,
             robot,
             "rnea",
-            |i| {
+            LOCAL,
+            |_, i| {
                 let s = &states[i];
                 ok(pin.rnea(black_box(&s.q), black_box(&s.v), black_box(&s.a)))
             },
@@ -138,14 +155,15 @@ impl Peer {
             c,
             robot,
             "aba",
-            |i| {
+            BOTH,
+            |cv, i| {
                 let s = &states[i];
-                ok(pin.aba(black_box(&s.q), black_box(&s.v), black_box(&s.tau)))
+                ok(pin.aba_as(cv, black_box(&s.q), black_box(&s.v), black_box(&s.tau), None))
             },
             rust.aba,
         );
-        group(c, robot, "gravity", |i| ok(pin.gravity(black_box(&states[i].q))), rust.gravity);
-        group(c, robot, "jacobian", |i| ok(pin.frame_jacobian(black_box(&states[i].q), frame)), rust.jacobian);
+        group(c, robot, "gravity", LOCAL, |_, i| ok(pin.gravity(black_box(&states[i].q))), rust.gravity);
+        group(c, robot, "jacobian", LOCAL, |_, i| ok(pin.frame_jacobian(black_box(&states[i].q), frame)), rust.jacobian);
     }
 }
 

@@ -20,7 +20,8 @@
 //! Each algorithm comes twice: `crba(q)` runs only Pinocchio's call on the
 //! handle's Data and leaves the result there (what the bench times), and
 //! `crba_into(q, out)` runs it and copies the result out, row-major (what the
-//! tests compare). One FFI call either way; Pinocchio's inputs are
+//! tests compare); crba and aba also with Pinocchio's WORLD convention
+//! (`crba_as`, `aba_as`). One FFI call either way; Pinocchio's inputs are
 //! `Eigen::Map` views of the slices, so nothing is copied in.
 
 use std::ffi::{CStr, CString, c_char, c_int, c_long, c_ulong};
@@ -56,8 +57,10 @@ mod ffi {
         pub fn pin_last_error(h: *const Handle) -> *const c_char;
         pub fn pin_q_from_angles(h: *const Handle, angles: *const f64, q_out: *mut f64) -> c_int;
         pub fn pin_crba(h: *mut Handle, q: *const f64, m_out: *mut f64) -> c_int;
+        pub fn pin_crba_world(h: *mut Handle, q: *const f64, m_out: *mut f64) -> c_int;
         pub fn pin_rnea(h: *mut Handle, q: *const f64, v: *const f64, a: *const f64, tau_out: *mut f64) -> c_int;
         pub fn pin_aba(h: *mut Handle, q: *const f64, v: *const f64, tau: *const f64, a_out: *mut f64) -> c_int;
+        pub fn pin_aba_world(h: *mut Handle, q: *const f64, v: *const f64, tau: *const f64, a_out: *mut f64) -> c_int;
         pub fn pin_gravity(h: *mut Handle, q: *const f64, g_out: *mut f64) -> c_int;
         pub fn pin_frame_jacobian(h: *mut Handle, q: *const f64, frame_id: c_long, j_out: *mut f64) -> c_int;
     }
@@ -74,6 +77,16 @@ impl std::fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// Pinocchio's `Convention` of crba and aba: in which frames the recursion works
+/// (the results are the same to rounding).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Convention {
+    /// `Convention::LOCAL`, Pinocchio's default: each body's quantities in its own frame.
+    Local,
+    /// `Convention::WORLD`: in the world frame.
+    World,
+}
 
 /// A frame of the model, by its index in `model.frames` (from [`Pinocchio::frame`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -197,19 +210,24 @@ impl Pinocchio {
     /// `pinocchio::crba(model, data, q)` (the LOCAL convention, Pinocchio's default):
     /// the upper triangle of M, left in Data.
     pub fn crba(&mut self, q: &[f64]) -> Result<(), Error> {
-        self.crba_opt(q, None)
+        self.crba_as(Convention::Local, q, None)
     }
 
     /// [`Self::crba`] and M (nv × nv, row-major, made symmetric) into `m`.
     pub fn crba_into(&mut self, q: &[f64], m: &mut [f64]) -> Result<(), Error> {
-        self.crba_opt(q, Some(m))
+        self.crba_as(Convention::Local, q, Some(m))
     }
 
-    fn crba_opt(&mut self, q: &[f64], m: Option<&mut [f64]>) -> Result<(), Error> {
+    /// `pinocchio::crba(model, data, q, convention)`, and M into `m` if given.
+    pub fn crba_as(&mut self, convention: Convention, q: &[f64], m: Option<&mut [f64]>) -> Result<(), Error> {
         self.sizes(q, &[]);
         let m = Self::out(m, self.nv * self.nv);
+        let f = match convention {
+            Convention::Local => ffi::pin_crba,
+            Convention::World => ffi::pin_crba_world,
+        };
         // SAFETY: sizes checked; m is null or nv × nv.
-        let r = unsafe { ffi::pin_crba(self.handle.as_ptr(), q.as_ptr(), m) };
+        let r = unsafe { f(self.handle.as_ptr(), q.as_ptr(), m) };
         self.check(r)
     }
 
@@ -234,19 +252,24 @@ impl Pinocchio {
     /// `pinocchio::aba(model, data, q, v, tau)` (the LOCAL convention, the default):
     /// the forward dynamics, left in Data.
     pub fn aba(&mut self, q: &[f64], v: &[f64], tau: &[f64]) -> Result<(), Error> {
-        self.aba_opt(q, v, tau, None)
+        self.aba_as(Convention::Local, q, v, tau, None)
     }
 
     /// [`Self::aba`] and the accelerations into `a`.
     pub fn aba_into(&mut self, q: &[f64], v: &[f64], tau: &[f64], a: &mut [f64]) -> Result<(), Error> {
-        self.aba_opt(q, v, tau, Some(a))
+        self.aba_as(Convention::Local, q, v, tau, Some(a))
     }
 
-    fn aba_opt(&mut self, q: &[f64], v: &[f64], tau: &[f64], a: Option<&mut [f64]>) -> Result<(), Error> {
+    /// `pinocchio::aba(model, data, q, v, tau, convention)`, and the accelerations into `a` if given.
+    pub fn aba_as(&mut self, convention: Convention, q: &[f64], v: &[f64], tau: &[f64], a: Option<&mut [f64]>) -> Result<(), Error> {
         self.sizes(q, &[v, tau]);
         let a = Self::out(a, self.nv);
+        let f = match convention {
+            Convention::Local => ffi::pin_aba,
+            Convention::World => ffi::pin_aba_world,
+        };
         // SAFETY: sizes checked.
-        let r = unsafe { ffi::pin_aba(self.handle.as_ptr(), q.as_ptr(), v.as_ptr(), tau.as_ptr(), a) };
+        let r = unsafe { f(self.handle.as_ptr(), q.as_ptr(), v.as_ptr(), tau.as_ptr(), a) };
         self.check(r)
     }
 

@@ -4,7 +4,9 @@
 //! (every URDF of example-robot-data that passed, 66), crba (made symmetric),
 //! rnea, the generalised gravity, aba and the LOCAL frame Jacobian of every
 //! leaf link, each to 1e-12 relative (`model_check::check::assert_close`: entry
-//! by entry, to 1e-12 of the entry plus the largest entry of the output).
+//! by entry, to 1e-12 of the entry plus the largest entry of the output); and
+//! crba and aba in Pinocchio's WORLD convention (the bench's `pinocchio-world`,
+//! another recursion than the fixtures' LOCAL) to 1e-10.
 //!
 //! Two fixtures hold NaN (JSON `NaN`, as Python's json writes it): the forward
 //! dynamics of `romeo_description__romeo__no_mimic` and `__romeo_laas_small`,
@@ -14,11 +16,14 @@
 //! `cargo test -p bench --features pinocchio --test pinocchio` (needs the
 //! wheel; `bench/peers/pinocchio/bench.sh`).
 
-use bench::pinocchio::{self, Pinocchio, ROBOTS};
+use bench::pinocchio::{self, Convention, Pinocchio, ROBOTS};
 use model_check::check::assert_close;
 use serde_json::Value;
 
 const TOL: f64 = 1e-12;
+/// For the WORLD convention of crba and aba, another recursion than the fixtures'
+/// (LOCAL, Pinocchio's default): the same quantities with other rounding.
+const TOL_WORLD: f64 = 1e-10;
 
 fn numbers(v: &Value) -> Vec<f64> {
     match v {
@@ -39,13 +44,13 @@ fn read(path: &std::path::Path) -> Value {
 
 /// `assert_close`, with NaN wanted where the fixture has NaN; returns the worst
 /// |got − want| / (|want| + ‖want‖∞).
-fn close(what: &str, got: &[f64], want: &[f64]) -> f64 {
+fn close(what: &str, got: &[f64], want: &[f64], tol: f64) -> f64 {
     assert_eq!(got.len(), want.len(), "{what}: length");
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         assert_eq!(g.is_nan(), w.is_nan(), "{what}[{i}]: got {g:e}, want {w:e}");
     }
     let (g, w): (Vec<f64>, Vec<f64>) = got.iter().zip(want).filter(|(_, w)| !w.is_nan()).map(|(g, w)| (*g, *w)).unzip();
-    assert_close(what, &g, &w, TOL);
+    assert_close(what, &g, &w, tol);
     let scale = w.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
     g.iter().zip(&w).map(|(g, w)| (g - w).abs() / (w.abs() + scale)).fold(0.0, f64::max)
 }
@@ -58,6 +63,8 @@ struct Worst {
     gravity: f64,
     aba: f64,
     jacobian: f64,
+    crba_world: f64,
+    aba_world: f64,
 }
 
 /// The fixtures of index.json's `passed` list.
@@ -87,21 +94,25 @@ fn check(stem: &str, worst: &mut Worst) -> usize {
 
         let mut m = vec![0.0; nv * nv];
         pin.crba_into(&q, &mut m).unwrap();
-        worst.crba = worst.crba.max(close(&at("crba"), &m, &numbers(&s["mass_matrix"])));
+        worst.crba = worst.crba.max(close(&at("crba"), &m, &numbers(&s["mass_matrix"]), TOL));
+        pin.crba_as(Convention::World, &q, Some(&mut m)).unwrap();
+        worst.crba_world = worst.crba_world.max(close(&at("crba WORLD"), &m, &numbers(&s["mass_matrix"]), TOL_WORLD));
 
         let mut out = vec![0.0; nv];
         pin.rnea_into(&q, &v, &a, &mut out).unwrap();
-        worst.rnea = worst.rnea.max(close(&at("rnea"), &out, &numbers(&s["inverse_dynamics"])));
+        worst.rnea = worst.rnea.max(close(&at("rnea"), &out, &numbers(&s["inverse_dynamics"]), TOL));
         pin.gravity_into(&q, &mut out).unwrap();
-        worst.gravity = worst.gravity.max(close(&at("gravity"), &out, &numbers(&s["gravity"])));
+        worst.gravity = worst.gravity.max(close(&at("gravity"), &out, &numbers(&s["gravity"]), TOL));
         pin.aba_into(&q, &v, &tau, &mut out).unwrap();
-        worst.aba = worst.aba.max(close(&at("aba"), &out, &numbers(&s["forward_dynamics"])));
+        worst.aba = worst.aba.max(close(&at("aba"), &out, &numbers(&s["forward_dynamics"]), TOL));
+        pin.aba_as(Convention::World, &q, &v, &tau, Some(&mut out)).unwrap();
+        worst.aba_world = worst.aba_world.max(close(&at("aba WORLD"), &out, &numbers(&s["forward_dynamics"]), TOL_WORLD));
 
         let mut j = vec![0.0; 6 * nv];
         for (link, want) in s["jacobians"].as_object().unwrap() {
             let frame = pin.frame(link).unwrap_or_else(|| panic!("{stem}: no frame {link}"));
             pin.frame_jacobian_into(&q, frame, &mut j).unwrap();
-            let d = close(&at(&format!("J {link} local")), &j, &numbers(&want["local"]));
+            let d = close(&at(&format!("J {link} local")), &j, &numbers(&want["local"]), TOL);
             worst.jacobian = worst.jacobian.max(d);
             jacobians += 1;
         }
@@ -119,13 +130,16 @@ fn every_fixture_agrees_with_pythons_pinocchio() {
     }
     assert!(jacobians > 300, "{jacobians} leaf Jacobians");
     println!(
-        "{} fixtures, {jacobians} leaf Jacobians; worst relative differences: crba {:.1e}, rnea {:.1e}, gravity {:.1e}, aba {:.1e}, J local {:.1e}",
+        "{} fixtures, {jacobians} leaf Jacobians; worst relative differences: crba {:.1e}, rnea {:.1e}, gravity {:.1e}, \
+         aba {:.1e}, J local {:.1e}; WORLD convention: crba {:.1e}, aba {:.1e}",
         stems.len(),
         worst.crba,
         worst.rnea,
         worst.gravity,
         worst.aba,
-        worst.jacobian
+        worst.jacobian,
+        worst.crba_world,
+        worst.aba_world
     );
 }
 

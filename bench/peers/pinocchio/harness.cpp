@@ -167,10 +167,10 @@ int pin_q_from_angles(const pin_handle * h, const double * angles, double * q_ou
   return 0;
 }
 
-int pin_crba(pin_handle * h, const double * q, double * M_out)
+static int crba(pin_handle * h, const double * q, pinocchio::Convention convention, double * M_out)
 {
   return guarded(h, [&] {
-    pinocchio::crba(h->model, h->data, Vec(q, h->model.nq));
+    pinocchio::crba(h->model, h->data, Vec(q, h->model.nq), convention);
     if (M_out != nullptr)
     {
       Eigen::MatrixXd & M = h->data.M;
@@ -178,6 +178,16 @@ int pin_crba(pin_handle * h, const double * q, double * M_out)
       copy_out(M, M_out);
     }
   });
+}
+
+int pin_crba(pin_handle * h, const double * q, double * M_out)
+{
+  return crba(h, q, pinocchio::Convention::LOCAL, M_out);
+}
+
+int pin_crba_world(pin_handle * h, const double * q, double * M_out)
+{
+  return crba(h, q, pinocchio::Convention::WORLD, M_out);
 }
 
 int pin_rnea(pin_handle * h, const double * q, const double * v, const double * a, double * tau_out)
@@ -190,14 +200,30 @@ int pin_rnea(pin_handle * h, const double * q, const double * v, const double * 
   });
 }
 
-int pin_aba(pin_handle * h, const double * q, const double * v, const double * tau, double * a_out)
+static int aba(
+  pin_handle * h,
+  const double * q,
+  const double * v,
+  const double * tau,
+  pinocchio::Convention convention,
+  double * a_out)
 {
   return guarded(h, [&] {
     const int nq = h->model.nq, nv = h->model.nv;
-    pinocchio::aba(h->model, h->data, Vec(q, nq), Vec(v, nv), Vec(tau, nv));
+    pinocchio::aba(h->model, h->data, Vec(q, nq), Vec(v, nv), Vec(tau, nv), convention);
     if (a_out != nullptr)
       copy_out_vec(h->data.ddq, a_out);
   });
+}
+
+int pin_aba(pin_handle * h, const double * q, const double * v, const double * tau, double * a_out)
+{
+  return aba(h, q, v, tau, pinocchio::Convention::LOCAL, a_out);
+}
+
+int pin_aba_world(pin_handle * h, const double * q, const double * v, const double * tau, double * a_out)
+{
+  return aba(h, q, v, tau, pinocchio::Convention::WORLD, a_out);
 }
 
 int pin_gravity(pin_handle * h, const double * q, double * g_out)

@@ -48,12 +48,16 @@ const char *pin_last_error(const pin_handle *h);
 int pin_q_from_angles(const pin_handle *h, const double *angles, double *q_out);
 
 /* pinocchio::crba(model, data, q) (Convention::LOCAL, the default): the
- * upper triangle of M in data.M. M_out (nv × nv) gets M made symmetric. */
+ * upper triangle of M in data.M. M_out (nv × nv) gets M made symmetric.
+ * pin_crba_world: crba(model, data, q, Convention::WORLD). */
 int pin_crba(pin_handle *h, const double *q, double *M_out);
+int pin_crba_world(pin_handle *h, const double *q, double *M_out);
 /* pinocchio::rnea(model, data, q, v, a): τ = M a + C v + g in data.tau. */
 int pin_rnea(pin_handle *h, const double *q, const double *v, const double *a, double *tau_out);
-/* pinocchio::aba(model, data, q, v, tau) (Convention::LOCAL, the default): data.ddq. */
+/* pinocchio::aba(model, data, q, v, tau) (Convention::LOCAL, the default): data.ddq.
+ * pin_aba_world: aba(model, data, q, v, tau, Convention::WORLD). */
 int pin_aba(pin_handle *h, const double *q, const double *v, const double *tau, double *a_out);
+int pin_aba_world(pin_handle *h, const double *q, const double *v, const double *tau, double *a_out);
 /* pinocchio::computeGeneralizedGravity(model, data, q): data.g. */
 int pin_gravity(pin_handle *h, const double *q, double *g_out);
 /* pinocchio::computeFrameJacobian(model, data, q, frame_id, LOCAL, J): from q
