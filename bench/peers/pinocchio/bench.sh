@@ -12,6 +12,11 @@
 # layout: include/pinocchio, include/eigen3, include/boost, lib/libpinocchio_*.so):
 #
 #   PINOCCHIO_PREFIX=/path/to/prefix cargo bench -p bench --features pinocchio --bench pinocchio
+#
+# With --builds, also compiles builds.cpp three ways (the wheel's own compiled
+# instantiations, the harness's -march=native build, the header templates without
+# -march) and times crba, rnea and aba with each on the UR5, the Panda and TALOS
+# (about 10 minutes of compiling).
 set -euo pipefail
 
 PIN_VERSION=4.1.0
@@ -44,3 +49,26 @@ echo "PINOCCHIO_PREFIX=$prefix"
 echo "include: $prefix/include $prefix/include/eigen3 $prefix/include/urdfdom_headers $prefix/include/urdfdom"
 echo "lib:     $prefix/lib"
 echo "libs:    $(cd "$prefix/lib" && ls libpinocchio_*.so* 2>/dev/null | tr '\n' ' ')"
+
+if [ "${1:-}" = "--builds" ]; then
+    root="$(cd "$here/../../.." && pwd)"
+    urdf="$root/model-gen/tests/fixtures/pinocchio/urdf"
+    out="$(mktemp -d)"
+    common=(-std=c++17 -O3 -DNDEBUG -I"$prefix/include" -I"$prefix/include/eigen3"
+        -I"$prefix/include/urdfdom_headers" -I"$prefix/include/urdfdom"
+        -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
+        -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12
+        -DPINOCCHIO_WITH_URDFDOM -DPINOCCHIO_URDFDOM_HEADERS_MAJOR_VERSION=3
+        -DPINOCCHIO_URDFDOM_HEADERS_MINOR_VERSION=0 -DPINOCCHIO_URDFDOM_HEADERS_PATCH_VERSION=0)
+    libs=(-L"$prefix/lib" -lpinocchio_parsers -lpinocchio_default -lurdfdom_model -Wl,-rpath,"$prefix/lib")
+    cxx="${CXX:-c++}"
+    "$cxx" "${common[@]}" -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION "$here/builds.cpp" -o "$out/lib" "${libs[@]}"
+    "$cxx" "${common[@]}" -march=native -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 "$here/builds.cpp" -o "$out/native" "${libs[@]}"
+    "$cxx" "${common[@]}" "$here/builds.cpp" -o "$out/generic" "${libs[@]}"
+    for b in lib native generic lib native generic; do
+        echo "== $b"
+        "$out/$b" "$urdf/ur_description__ur5_robot.urdf" "$urdf/panda_description__panda__no_mimic.urdf" \
+            "$urdf/talos_data__talos_reduced__no_mimic.urdf" 2>/dev/null
+    done
+    rm -rf "$out"
+fi
