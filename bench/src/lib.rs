@@ -13,6 +13,8 @@
 
 #[cfg(feature = "peers")]
 pub mod peers;
+#[cfg(feature = "pinocchio")]
+pub mod pinocchio;
 pub mod report;
 
 use arm_dynamics::model::generated::Model;

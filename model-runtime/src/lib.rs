@@ -2,3 +2,5 @@
 
 pub mod model;
 pub mod trig;
+#[cfg(feature = "nalgebra")]
+pub mod views;

@@ -112,3 +112,33 @@ fn the_panda_agrees_with_pinocchio() {
 fn the_solo_agrees_with_pinocchio() {
     robot!(solo, "solo_description__solo12");
 }
+
+/// The nalgebra views (model-runtime's feature `nalgebra`) over the UR5's kernel
+/// outputs: M̄ seen through its view and factored by nalgebra's Cholesky solves
+/// M̄ q̈ = τ − h for the same q̈ as the generated forward dynamics, and the last
+/// body's world Jacobian times q̇ through the view is the J q̇ written out by hand.
+#[test]
+fn nalgebra_views_of_the_ur5_outputs_do_dynamics() {
+    use model_runtime::views::{AsMatrix, AsVector};
+    use ur5::{NB, NQ};
+    let m = ur5::Model::default();
+    for (q, qd) in check::states::<NQ>(51, 4) {
+        let tau = qd.map(|x| 3.0 * x - 1.0);
+        let mut mm = [[0.0; NQ]; NQ];
+        m.mass_matrix(&q, &mut mm);
+        let mut h = [0.0; NQ];
+        m.inverse_dynamics(&q, &qd, &[0.0; NQ], &mut h);
+        let rhs = tau.as_vector() - h.as_vector();
+        let qdd = mm.as_transpose().clone_owned().cholesky().expect("M̄ is positive definite").solve(&rhs);
+        let mut want = [0.0; NQ];
+        m.forward_dynamics(&q, &qd, &tau, &mut want);
+        assert_close("q̈ through the views", qdd.as_slice(), &want, 1e-12);
+
+        let (mut world, mut local) = ([[[0.0; NQ]; 6]; NB], [[[0.0; NQ]; 6]; NB]);
+        m.frame_jacobians(&q, &mut world, &mut local);
+        let end = &world[NB - 1];
+        let v = end.as_transpose().tr_mul(&qd.as_vector());
+        let by_hand: Vec<f64> = end.iter().map(|row| row.iter().zip(&qd).map(|(j, x)| j * x).sum()).collect();
+        assert_close("J q̇ through the view", v.as_slice(), &by_hand, 1e-15);
+    }
+}

@@ -239,7 +239,7 @@ pub fn parse(text: &str, file: &str) -> Result<Robot, UrdfError> {
         [one] => one,
         [] => return Err(r.error(robot, "every link is some joint's child: the joints make a loop, and a URDF is a tree".into())),
         _ => {
-            let names: Vec<&str> = roots.iter().map(|&k| links[k].name.as_str()).collect();
+            let names: Vec<String> = roots.iter().map(|&k| format!("`{}`", links[k].name)).collect();
             return Err(r.error(
                 robot,
                 format!("the links {} have no parent: a URDF has one root; join the others with a joint", names.join(", ")),
@@ -369,7 +369,7 @@ mod tests {
             (r#"<mass value="2.0"/>"#, r#"<mass value="heavy"/>"#, "two.urdf:7:7: `value` of <mass> holds `heavy`"),
             (r#"<child link="lower"/>"#, r#"<child link="lowr"/>"#, "the child link `lowr`, which is not defined"),
             (r#"<child link="lower"/>"#, r#"<child link="upper"/>"#, "the link `upper` is the child of `shoulder` and of `elbow`"),
-            (r#"<link name="lower"/>"#, r#"<link name="lower"/><link name="spare"/>"#, "the links base, spare have no parent"),
+            (r#"<link name="lower"/>"#, r#"<link name="lower"/><link name="spare"/>"#, "the links `base`, `spare` have no parent"),
             (r#"rpy="0 0 1.5707963267948966""#, r#"rpy="0 0""#, "give 3 numbers"),
         ] {
             assert!(TWO_LINK.contains(from), "{from}");
