@@ -59,8 +59,13 @@ pub struct Evaluation {
 /// The quantities of [`crate::recursive`] at the state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recursive {
+    /// M̄ by the cheaper recursive algorithm (the one the kernels use when the
+    /// recursive M̄ is chosen), rows.
+    pub mass_matrix: Rows,
+    /// M̄ by the CRBA, rows.
+    pub crba_mass_matrix: Rows,
     /// M̄ by the RNEA at unit accelerations, rows.
-    pub mass_matrix: Vec<Vec<f64>>,
+    pub unit_mass_matrix: Rows,
     /// τ = M̄ q̈ + h − Q_g by the RNEA.
     pub inverse_dynamics: Vec<f64>,
     /// −Q_g by the RNEA.
@@ -220,6 +225,8 @@ fn at(topo: &Topology, d: &Derived, state: &State) -> Result<Evaluation, EvalErr
         .collect();
     let recursive = Recursive {
         mass_matrix: rows(&d.recursive_mass_matrix, nq),
+        crba_mass_matrix: rows(&d.crba_mass_matrix, nq),
+        unit_mass_matrix: rows(&d.unit_mass_matrix, nq),
         inverse_dynamics: d.inverse_dynamics.iter().map(|&e| at(e)).collect(),
         gravity: d.gravity_torque.iter().map(|&e| at(e)).collect(),
         forward_dynamics: d

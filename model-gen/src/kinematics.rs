@@ -132,8 +132,12 @@ pub struct Derived {
     pub choices: Vec<Choice>,
     /// τ = M̄ q̈ + h − Q_g by the RNEA ([`crate::recursive`]), in q, q̇, q̈.
     pub inverse_dynamics: Vec<ExprId>,
-    /// M̄ by the RNEA at unit accelerations, nq × nq.
+    /// M̄ by the cheaper of the CRBA and the RNEA at unit accelerations, nq × nq.
     pub recursive_mass_matrix: Vec<ExprId>,
+    /// M̄ by the CRBA ([`crate::recursive`]), nq × nq, whether taken or not.
+    pub crba_mass_matrix: Vec<ExprId>,
+    /// M̄ by the RNEA at unit accelerations, nq × nq, whether taken or not.
+    pub unit_mass_matrix: Vec<ExprId>,
     /// h − Q_g by the RNEA at q̈ = 0: the bias of the equations of motion.
     pub bias: Vec<ExprId>,
     /// −Q_g by the RNEA at q̇ = q̈ = 0.
@@ -164,6 +168,11 @@ pub struct Choice {
     pub tmt_ops: Option<usize>,
     /// The operations of the recursive ones.
     pub recursive_ops: usize,
+    /// Which recursive algorithm gave them: `RNEA` (h and Q_g), and for M̄ the
+    /// cheaper of `CRBA` and `unit-vector RNEA` ([`crate::recursive`]).
+    pub recursive: &'static str,
+    /// Every recursive algorithm weighed, with its operations (the taken one among them).
+    pub candidates: Vec<(&'static str, usize)>,
     /// Whether the TMT expressions were taken (the cheaper, or as cheap).
     pub tmt: bool,
 }
@@ -629,7 +638,15 @@ pub fn derive(topo: &Topology) -> Derived {
     let inverse_dynamics = tree.rnea(&mut a, &qd_e, &qdd_e, true);
     let bias = tree.rnea(&mut a, &qd_e, &zeros, true);
     let gravity_torque = tree.rnea(&mut a, &zeros, &zeros, true);
-    let recursive_mass_matrix = tree.mass_matrix(&mut a);
+    // M̄ two recursive ways, the cheaper kept: the unit accelerations pay on short
+    // branches (Solo-12: 844 operations against the CRBA's 908), the CRBA on long
+    // chains (the Panda: 1414 against 3615).
+    let unit_mass_matrix = tree.mass_matrix(&mut a);
+    let crba_mass_matrix = tree.crba(&mut a);
+    let (unit_ops, crba_ops) = (a.op_count(&unit_mass_matrix), a.op_count(&crba_mass_matrix));
+    let (recursive_mass_matrix, mass_matrix_algorithm) =
+        if crba_ops <= unit_ops { (crba_mass_matrix.clone(), "CRBA") } else { (unit_mass_matrix.clone(), "unit-vector RNEA") };
+    let mass_matrix_candidates = vec![("CRBA", crba_ops), ("unit-vector RNEA", unit_ops)];
     // A point on every coordinate's axis: its body's joint point (rotations come before translations).
     let axis_points: Vec<[ExprId; 3]> = topo.coordinates.iter().map(|c| partial[c.body][0].1).collect();
     let frame_jacobians = crate::recursive::frame_jacobians(&mut a, topo, &rotations, &origins, &axes, &axis_points);
@@ -746,11 +763,18 @@ pub fn derive(topo: &Topology) -> Derived {
     let recursive_bias = tree.rnea(&mut a, &qd_e, &zeros, false);
     let recursive_gravity: Vec<ExprId> = gravity_torque.iter().map(|&g| a.neg(g)).collect();
     let mut choices = Vec::new();
-    let mut choose = |a: &Arena, quantity: &'static str, tmt: Option<Vec<ExprId>>, recursive: Vec<ExprId>| -> Vec<ExprId> {
+    let mut choose = |a: &Arena,
+                      quantity: &'static str,
+                      tmt: Option<Vec<ExprId>>,
+                      recursive: Vec<ExprId>,
+                      algorithm: &'static str,
+                      candidates: Option<Vec<(&'static str, usize)>>|
+     -> Vec<ExprId> {
         let rec_ops = a.op_count(&recursive);
+        let candidates = candidates.unwrap_or_else(|| vec![(algorithm, rec_ops)]);
         let tmt_ops = tmt.as_ref().map(|t| a.op_count(t));
         let use_tmt = tmt_ops.is_some_and(|t| t <= rec_ops);
-        choices.push(Choice { quantity, tmt_ops, recursive_ops: rec_ops, tmt: use_tmt });
+        choices.push(Choice { quantity, tmt_ops, recursive_ops: rec_ops, recursive: algorithm, candidates, tmt: use_tmt });
         match tmt {
             Some(t) if use_tmt => t,
             _ => recursive,
@@ -760,9 +784,9 @@ pub fn derive(topo: &Topology) -> Derived {
         Some((m, h, g)) => (Some(m), Some(h), Some(g)),
         None => (None, None, None),
     };
-    let mass_matrix = choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone());
-    let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias);
-    let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity);
+    let mass_matrix = choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone(), mass_matrix_algorithm, Some(mass_matrix_candidates));
+    let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias, "RNEA", None);
+    let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity, "RNEA", None);
     // Forward dynamics from the cheaper M̄ and the RNEA's bias h − Q_g.
     let rhs: Vec<ExprId> = tau_e.iter().zip(&bias).map(|(&t, &b)| a.sub(t, b)).collect();
     let forward_dynamics = crate::recursive::solve_ltdl(&mut a, &mass_matrix, &tree.coordinate_parents(), &rhs);
@@ -840,6 +864,8 @@ pub fn derive(topo: &Topology) -> Derived {
         choices,
         inverse_dynamics,
         recursive_mass_matrix,
+        crba_mass_matrix,
+        unit_mass_matrix,
         bias,
         gravity_torque,
         forward_dynamics,

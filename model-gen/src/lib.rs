@@ -71,6 +71,8 @@ pub struct GeneratedFile {
     pub kernels: Vec<KernelStats>,
     /// Distinct expression nodes derived.
     pub nodes: usize,
+    /// Which derivation each mass property was taken from, with the operations weighed.
+    pub choices: Vec<kinematics::Choice>,
 }
 
 /// Parses, validates, derives and emits: the whole pipeline, with no I/O.
@@ -109,6 +111,7 @@ pub fn generate_topology(topo: &Topology, options: &Options) -> Result<Generated
         model: topo.name.clone(),
         kernels: stats,
         nodes: derived.arena.len(),
+        choices: derived.choices.clone(),
     })
 }
 

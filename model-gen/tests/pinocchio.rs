@@ -10,7 +10,7 @@
 //! | quantity | Pinocchio |
 //! |---|---|
 //! | the frame of every link (translation, rotation) | `framesForwardKinematics`, `oMf` of the BODY frames |
-//! | M̄ | `crba` |
+//! | M̄ (TMT; recursive: the CRBA and the RNEA at unit accelerations) | `crba` |
 //! | τ = M̄ q̈ + h − Q_g | `rnea(q, q̇, q̈)` |
 //! | −Q_g | `computeGeneralizedGravity` |
 //! | forward dynamics | `aba(q, q̇, τ)`: τ(q, q̇, aba) must give back τ |
@@ -48,7 +48,7 @@ fn relative(got: &[f64], want: &[f64]) -> f64 {
 }
 
 struct Worst {
-    by: [(f64, String); 11],
+    by: [(f64, String); 13],
 }
 
 impl Worst {
@@ -60,18 +60,20 @@ impl Worst {
     }
 }
 
-const QUANTITIES: [&str; 11] = [
+const QUANTITIES: [&str; 13] = [
     "frames",
     "mass_matrix",
     "inverse_dynamics",
     "gravity",
     "forward_dynamics",
-    "rnea: mass_matrix",
+    "recursive: mass_matrix",
     "rnea: inverse_dynamics",
     "rnea: gravity",
     "ltdl: forward_dynamics",
     "jacobians: world",
     "jacobians: local",
+    "crba: mass_matrix",
+    "unit rnea: mass_matrix",
 ];
 
 fn check_robot(fixture: &Value, worst: &mut Worst) {
@@ -107,6 +109,10 @@ fn check_robot(fixture: &Value, worst: &mut Worst) {
         let r = &e.recursive;
         let mass: Vec<f64> = r.mass_matrix.iter().flatten().copied().collect();
         worst.see(5, relative(&mass, &numbers(&s["mass_matrix"])), &robot);
+        let mass: Vec<f64> = r.crba_mass_matrix.iter().flatten().copied().collect();
+        worst.see(11, relative(&mass, &numbers(&s["mass_matrix"])), &robot);
+        let mass: Vec<f64> = r.unit_mass_matrix.iter().flatten().copied().collect();
+        worst.see(12, relative(&mass, &numbers(&s["mass_matrix"])), &robot);
         worst.see(6, relative(&r.inverse_dynamics, &numbers(&s["inverse_dynamics"])), &robot);
         worst.see(7, relative(&r.gravity, &numbers(&s["gravity"])), &robot);
         // Pinocchio's Jacobians of the leaf links.

@@ -537,12 +537,15 @@ mod tests {
     /// what the per-joint code printed before the matrices (`driver-arm
     /// stiffness` at 25fadd1, shoulders (−20°, 20°), SWA 45°, both the
     /// default rig and `--preload profile --stiffness 40,5,25 --damping 2,0.1,1`),
-    /// re-recorded once: since issue 17 the generator takes M̄ and h from the
+    /// re-recorded twice: since issue 17 the generator takes M̄ and h from the
     /// recursive algorithms where those cost fewer operations
     /// (`model_gen::kinematics::Choice`), which moved three numbers of the
     /// second case in their last bits (c_arm 15.715476691334372 → …37,
     /// c_gravity 1.0855733567042132 → …212, c_preload −0.16700327452928243 →
-    /// …2832: 1 to 3 ulps) and nothing else.
+    /// …2832: 1 to 3 ulps), and then M̄ from the CRBA instead of unit
+    /// accelerations, which moved the same three again (c_arm back to …372,
+    /// c_gravity to …213, c_preload to …28232: 1, 4 and 32 ulps; c_preload is
+    /// the small difference of larger terms) and nothing else.
     #[test]
     fn a_diagonal_matrix_gives_the_per_joint_admittance_bit_for_bit() {
         let arm = arm();
@@ -558,7 +561,7 @@ mod tests {
                 [0.0, 0.0, 40.0, 25.0, 25.0, 40.0, 5.0, 5.0],
                 [0.0, 0.0, 2.0, 1.0, 1.0, 2.0, 0.1, 0.1],
                 Preload::Profile,
-                [0.07182964616880422, 0.6583938447789632, 15.71547669133437, 14.796906609159441, 1.085573356704212, -0.1670032745292832],
+                [0.07182964616880422, 0.6583938447789632, 15.715476691334372, 14.796906609159441, 1.085573356704213, -0.16700327452928232],
             ),
         ];
         for (k, b, preload, printed) in cases {

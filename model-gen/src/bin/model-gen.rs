@@ -215,6 +215,12 @@ fn main() -> ExitCode {
                 k.ops.trig
             );
         }
+        for c in &file.choices {
+            let mut weighed: Vec<String> = c.tmt_ops.iter().map(|t| format!("TMT {t}")).collect();
+            weighed.extend(c.candidates.iter().map(|(name, ops)| format!("{name} {ops}")));
+            let taken = if c.tmt { "TMT" } else { c.recursive };
+            say!("{}: {} operations; taken: {taken}", c.quantity, weighed.join(", "));
+        }
     }
     if let Some(target) = &cli.check {
         return match std::fs::read_to_string(target) {
