@@ -8,10 +8,11 @@
 //! crba and aba in Pinocchio's WORLD convention (the bench's `pinocchio-world`,
 //! another recursion than the fixtures' LOCAL) to 1e-10.
 //!
-//! Two fixtures hold NaN (JSON `NaN`, as Python's json writes it): the forward
-//! dynamics of `romeo_description__romeo__no_mimic` and `__romeo_laas_small`,
-//! 21 of 33 entries at both states, where Python's aba gave NaN. There the
-//! harness must give NaN at the same entries, and the others to 1e-12.
+//! Two fixtures have no forward dynamics: `romeo_description__romeo__no_mimic`
+//! and `__romeo_laas_small`, whose gripper bodies have no mass or inertia, so
+//! that M is singular and Python's aba gave NaN (21 of 33 entries);
+//! `generate.py` writes `null` there with a `forward_dynamics_note`. There the
+//! harness's aba must give NaN too.
 //!
 //! `cargo test -p bench --features pinocchio --test pinocchio` (needs the
 //! wheel; `bench/peers/pinocchio/bench.sh`).
@@ -29,30 +30,22 @@ fn numbers(v: &Value) -> Vec<f64> {
     match v {
         Value::Array(a) => a.iter().flat_map(numbers).collect(),
         Value::Number(n) => vec![n.as_f64().expect("a number")],
-        // A NaN of the fixture (see `read`).
-        Value::Null => vec![f64::NAN],
         other => panic!("not a number or an array: {other}"),
     }
 }
 
-/// A fixture, with Python's `NaN` (not JSON) read as null.
+/// A fixture (strict JSON: generate.py writes no NaN or infinity).
 fn read(path: &std::path::Path) -> Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert!(!text.contains("Infinity"), "{}: an infinity", path.display());
-    serde_json::from_str(&text.replace("NaN", "null")).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// `assert_close`, with NaN wanted where the fixture has NaN; returns the worst
-/// |got − want| / (|want| + ‖want‖∞).
+/// `assert_close`; returns the worst |got − want| / (|want| + ‖want‖∞).
 fn close(what: &str, got: &[f64], want: &[f64], tol: f64) -> f64 {
     assert_eq!(got.len(), want.len(), "{what}: length");
-    for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert_eq!(g.is_nan(), w.is_nan(), "{what}[{i}]: got {g:e}, want {w:e}");
-    }
-    let (g, w): (Vec<f64>, Vec<f64>) = got.iter().zip(want).filter(|(_, w)| !w.is_nan()).map(|(g, w)| (*g, *w)).unzip();
-    assert_close(what, &g, &w, tol);
-    let scale = w.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
-    g.iter().zip(&w).map(|(g, w)| (g - w).abs() / (w.abs() + scale)).fold(0.0, f64::max)
+    assert_close(what, got, want, tol);
+    let scale = want.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(f64::MIN_POSITIVE);
+    got.iter().zip(want).map(|(g, w)| (g - w).abs() / (w.abs() + scale)).fold(0.0, f64::max)
 }
 
 /// The worst relative difference of each quantity over the fixtures checked.
@@ -104,9 +97,15 @@ fn check(stem: &str, worst: &mut Worst) -> usize {
         pin.gravity_into(&q, &mut out).unwrap();
         worst.gravity = worst.gravity.max(close(&at("gravity"), &out, &numbers(&s["gravity"]), TOL));
         pin.aba_into(&q, &v, &tau, &mut out).unwrap();
-        worst.aba = worst.aba.max(close(&at("aba"), &out, &numbers(&s["forward_dynamics"]), TOL));
-        pin.aba_as(Convention::World, &q, &v, &tau, Some(&mut out)).unwrap();
-        worst.aba_world = worst.aba_world.max(close(&at("aba WORLD"), &out, &numbers(&s["forward_dynamics"]), TOL_WORLD));
+        if s["forward_dynamics"].is_null() {
+            // Python's aba gave NaN (M singular); generate.py wrote null and why.
+            assert!(s["forward_dynamics_note"].is_string(), "{}: no forward dynamics and no reason", at("aba"));
+            assert!(out.iter().any(|x| x.is_nan()), "{}: the fixture has no forward dynamics, the harness's aba {out:?}", at("aba"));
+        } else {
+            worst.aba = worst.aba.max(close(&at("aba"), &out, &numbers(&s["forward_dynamics"]), TOL));
+            pin.aba_as(Convention::World, &q, &v, &tau, Some(&mut out)).unwrap();
+            worst.aba_world = worst.aba_world.max(close(&at("aba WORLD"), &out, &numbers(&s["forward_dynamics"]), TOL_WORLD));
+        }
 
         let mut j = vec![0.0; 6 * nv];
         for (link, want) in s["jacobians"].as_object().unwrap() {

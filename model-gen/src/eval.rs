@@ -21,6 +21,7 @@ use crate::expr::SymbolId;
 use crate::hash::FxHashMap;
 use crate::kinematics::{Derived, derive};
 use crate::topology::Topology;
+use crate::urdf::convert::quote;
 
 /// The state and the parameters to evaluate at.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -291,14 +292,14 @@ impl Evaluation {
     pub fn to_json(&self) -> String {
         let num = |v: f64| format!("{v:?}");
         let list = |v: &[f64]| format!("[{}]", v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", "));
-        let names: Vec<String> = self.coordinates.iter().map(|c| json_string(c)).collect();
+        let names: Vec<String> = self.coordinates.iter().map(|c| quote(c)).collect();
         let rows: Vec<String> = self.mass_matrix.iter().map(|r| format!("    {}", list(r))).collect();
         let frames: Vec<String> = self
             .frames
             .iter()
             .map(|(name, o, r)| {
                 let rot: Vec<String> = r.iter().map(|row| list(row)).collect();
-                format!("    {}: {{\"translation\": {}, \"rotation\": [{}]}}", json_string(name), list(o), rot.join(", "))
+                format!("    {}: {{\"translation\": {}, \"rotation\": [{}]}}", quote(name), list(o), rot.join(", "))
             })
             .collect();
         let block = |m: &[Vec<f64>]| format!("[{}]", m.iter().map(|r| list(r)).collect::<Vec<_>>().join(", "));
@@ -306,7 +307,7 @@ impl Evaluation {
             .recursive
             .jacobians
             .iter()
-            .map(|(name, w, l)| format!("    {}: {{\"world\": {}, \"local\": {}}}", json_string(name), block(w), block(l)))
+            .map(|(name, w, l)| format!("    {}: {{\"world\": {}, \"local\": {}}}", quote(name), block(w), block(l)))
             .collect();
         let forward = self.recursive.forward_dynamics.as_ref().map_or_else(|| "null".to_owned(), |v| list(v));
         format!(
@@ -320,21 +321,6 @@ impl Evaluation {
             jacobians.join(",\n")
         )
     }
-}
-
-/// `s` as a JSON string.
-fn json_string(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
 }
 
 #[cfg(test)]

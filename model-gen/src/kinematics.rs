@@ -784,7 +784,8 @@ pub fn derive(topo: &Topology) -> Derived {
         Some((m, h, g)) => (Some(m), Some(h), Some(g)),
         None => (None, None, None),
     };
-    let mass_matrix = choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone(), mass_matrix_algorithm, Some(mass_matrix_candidates));
+    let mass_matrix =
+        choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone(), mass_matrix_algorithm, Some(mass_matrix_candidates));
     let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias, "RNEA", None);
     let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity, "RNEA", None);
     // Forward dynamics from the cheaper M̄ and the RNEA's bias h − Q_g.

@@ -119,13 +119,7 @@ struct SpatialInertia {
 
 impl SpatialInertia {
     fn add(&self, a: &mut Arena, o: &SpatialInertia) -> SpatialInertia {
-        let mut j = self.j;
-        for r in 0..3 {
-            for s in r..3 {
-                j[r][s] = a.add2(self.j[r][s], o.j[r][s]);
-                j[s][r] = j[r][s];
-            }
-        }
+        let j = symmetric(|r, s| a.add2(self.j[r][s], o.j[r][s]));
         SpatialInertia { m: a.add2(self.m, o.m), h: add3(a, &self.h, &o.h), j }
     }
 
@@ -133,13 +127,7 @@ impl SpatialInertia {
     /// h ← E h, J ← E J Eᵀ.
     fn turned(&self, a: &mut Arena, e: &Mat3) -> SpatialInertia {
         let ej = matmul(a, e, &self.j);
-        let mut j = self.j;
-        for r in 0..3 {
-            for s in r..3 {
-                j[r][s] = a.dot(&ej[r], &e[s]);
-                j[s][r] = j[r][s];
-            }
-        }
+        let j = symmetric(|r, s| a.dot(&ej[r], &e[s]));
         SpatialInertia { m: self.m, h: matvec(a, e, &self.h), j }
     }
 
@@ -156,18 +144,22 @@ impl SpatialInertia {
         let two = a.num(2.0);
         let trace = a.mul2(two, rh);
         let diagonal = a.add2(mrr, trace);
-        let mut j = self.j;
-        for p in 0..3 {
-            for s in p..3 {
-                let cross_terms = [a.mul2(mr[p], r[s]), a.mul2(self.h[p], r[s]), a.mul2(r[p], self.h[s])];
-                let off = a.add(&cross_terms);
-                let base = if p == s { a.add2(self.j[p][s], diagonal) } else { self.j[p][s] };
-                j[p][s] = a.sub(base, off);
-                j[s][p] = j[p][s];
-            }
-        }
+        let j = symmetric(|p, s| {
+            let cross_terms = [a.mul2(mr[p], r[s]), a.mul2(self.h[p], r[s]), a.mul2(r[p], self.h[s])];
+            let off = a.add(&cross_terms);
+            let base = if p == s { a.add2(self.j[p][s], diagonal) } else { self.j[p][s] };
+            a.sub(base, off)
+        });
         SpatialInertia { m: self.m, h: add3(a, &self.h, &mr), j }
     }
+}
+
+/// A symmetric 3 × 3 matrix from its upper triangle: `entry(r, s)` for r ≤ s,
+/// in row order, mirrored below the diagonal.
+fn symmetric(mut entry: impl FnMut(usize, usize) -> ExprId) -> Mat3 {
+    let upper: [ExprId; 6] = [entry(0, 0), entry(0, 1), entry(0, 2), entry(1, 1), entry(1, 2), entry(2, 2)];
+    let [xx, xy, xz, yy, yz, zz] = upper;
+    [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
 }
 
 impl Tree<'_> {

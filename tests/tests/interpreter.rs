@@ -1,5 +1,6 @@
 //! `model-gen eval`'s interpreter (`model_gen::eval`) against the emitted
-//! Rust of every reference model: the mass matrix, τ = M̄ q̈ + h − Q_g, the
+//! Rust of every reference model: the mass matrix (and the CRBA's and unit
+//! accelerations' whichever it was built from), τ = M̄ q̈ + h − Q_g, the
 //! gravity torques −Q_g and the body frames agree to rounding at random
 //! states. The two share the derivation (`kinematics::derive`) and nothing
 //! after it: the interpreter walks the expression graph, the kernels are
@@ -30,6 +31,11 @@ macro_rules! agree {
             let tau: Vec<f64> = (0..N).map(|i| (0..N).map(|j| mm[i][j] * qdd[j]).sum::<f64>() + h[i] - qg[i]).collect();
             let interpreted: Vec<f64> = e.mass_matrix.iter().flatten().copied().collect();
             assert_close(concat!(stringify!($name), " M"), &interpreted, &flat(&mm), EXACT_TOL);
+            // M̄ by both recursive algorithms, whichever the kernel was built from.
+            let crba: Vec<f64> = e.recursive.crba_mass_matrix.iter().flatten().copied().collect();
+            let unit: Vec<f64> = e.recursive.unit_mass_matrix.iter().flatten().copied().collect();
+            assert_close(concat!(stringify!($name), " CRBA M"), &crba, &flat(&mm), EXACT_TOL);
+            assert_close(concat!(stringify!($name), " unit-acceleration M"), &unit, &flat(&mm), EXACT_TOL);
             assert_close(concat!(stringify!($name), " τ"), &e.inverse_dynamics, &tau, EXACT_TOL);
             assert_close(concat!(stringify!($name), " gravity"), &e.gravity, &qg.map(|g| -g), EXACT_TOL);
             let mut rot = [[[0.0; 3]; 3]; $name::NB];

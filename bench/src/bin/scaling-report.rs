@@ -48,7 +48,7 @@ fn main() {
             let topo = model_gen::Topology::parse(&name, &source).unwrap_or_else(|e| panic!("{name}: {e}"));
             let derived = model_gen::kinematics::derive(&topo);
             let from =
-                derived.choices.iter().find(|c| c.quantity == "mass_matrix").map_or("?", |c| if c.tmt { "TMT" } else { "recursive" });
+                derived.choices.iter().find(|c| c.quantity == "mass_matrix").map_or("?", |c| if c.tmt { "TMT" } else { c.recursive });
             let robot = Options { kernels: Some(ROBOT_KERNELS.map(str::to_owned).to_vec()), ..Options::default() };
             let (file, time) = time_generation(&name, &source, &robot, runs);
             let ops = |k: &str| file.kernels.iter().find(|s| s.name == k).map_or(0, |s| s.ops.total());

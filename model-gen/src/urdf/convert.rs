@@ -251,8 +251,10 @@ fn identifier(name: &str, kind: &str) -> String {
     id
 }
 
-/// A TOML basic string.
-fn quote(s: &str) -> String {
+/// A double-quoted string that TOML (a basic string) and JSON both read as `s`:
+/// `"` and `\` escaped, and every control character (TOML's rule, which
+/// covers JSON's U+0000–U+001F) as `\uXXXX`.
+pub(crate) fn quote(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
     for c in s.chars() {

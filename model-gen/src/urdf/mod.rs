@@ -23,7 +23,7 @@
 
 use std::collections::HashMap;
 
-mod convert;
+pub(crate) mod convert;
 pub use convert::{convert, to_topology};
 
 /// A place in the file: 1-based line and column.
