@@ -46,7 +46,7 @@
 //! By the composite-rigid-body algorithm (Walker & Orin's method 3;
 //! Featherstone 2008, §6.2): the inertia of everything each coordinate moves,
 //! gathered once from the leaves, times the coordinate's motion, carried to the
-//! root ([`Tree::crba`]). It wins on long chains (the Panda's M̄: 1414
+//! root (`Tree::crba`). It wins on long chains (the Panda's M̄: 1414
 //! operations against 3615), the unit accelerations on short branches (Solo-12:
 //! 844 against 908); the generator builds both and keeps the cheaper.
 //!
