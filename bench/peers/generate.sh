@@ -14,16 +14,9 @@ SYMPY_VERSION=1.14.0
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/.venv"
-python="${PYTHON:-python3}"
-
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-want="casadi==$CASADI_VERSION sympy==$SYMPY_VERSION"
-have="$("$venv/bin/python" -c 'import casadi, sympy; print("casadi==" + casadi.__version__, "sympy==" + sympy.__version__)' 2>/dev/null || true)"
-if [ "$have" != "$want" ]; then
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "casadi==$CASADI_VERSION" "sympy==$SYMPY_VERSION"
-fi
+# shellcheck source=venv.sh
+. "$here/venv.sh"
+pinned_venv "$venv" "casadi==$CASADI_VERSION" "sympy==$SYMPY_VERSION"
 
 # A fixed hash seed: SymPy's cse and printing order must not depend on it, but be sure.
 PYTHONHASHSEED=0 "$venv/bin/python" "$here/generate.py" --out "$here/c" "$@"

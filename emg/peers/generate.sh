@@ -18,16 +18,8 @@ EDFIO_VERSION=0.4.18
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/.venv"
-python="${PYTHON:-python3}"
-
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-want="numpy==$NUMPY_VERSION scipy==$SCIPY_VERSION edfio==$EDFIO_VERSION"
-have="$("$venv/bin/python" -c 'import numpy, scipy, edfio; print("numpy==" + numpy.__version__, "scipy==" + scipy.__version__, "edfio==" + edfio.__version__)' 2>/dev/null || true)"
-if [ "$have" != "$want" ]; then
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-        "numpy==$NUMPY_VERSION" "scipy==$SCIPY_VERSION" "edfio==$EDFIO_VERSION"
-fi
+# shellcheck source=../../bench/peers/venv.sh
+. "$here/../../bench/peers/venv.sh"
+pinned_venv "$venv" "numpy==$NUMPY_VERSION" "scipy==$SCIPY_VERSION" "edfio==$EDFIO_VERSION"
 
 PYTHONHASHSEED=0 "$venv/bin/python" "$here/generate.py" --out "$here/../tests/fixtures" "$@"

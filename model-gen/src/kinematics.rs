@@ -171,7 +171,8 @@ pub struct Choice {
     /// Which recursive algorithm gave them: `RNEA` (h and Q_g), and for M̄ the
     /// cheaper of `CRBA` and `unit-vector RNEA` ([`crate::recursive`]).
     pub recursive: &'static str,
-    /// Every recursive algorithm weighed, with its operations (the taken one among them).
+    /// Every recursive algorithm weighed, with its operations: the one taken
+    /// first, then those passed over.
     pub candidates: Vec<(&'static str, usize)>,
     /// Whether the TMT expressions were taken (the cheaper, or as cheap).
     pub tmt: bool,
@@ -644,9 +645,11 @@ pub fn derive(topo: &Topology) -> Derived {
     let unit_mass_matrix = tree.mass_matrix(&mut a);
     let crba_mass_matrix = tree.crba(&mut a);
     let (unit_ops, crba_ops) = (a.op_count(&unit_mass_matrix), a.op_count(&crba_mass_matrix));
-    let (recursive_mass_matrix, mass_matrix_algorithm) =
-        if crba_ops <= unit_ops { (crba_mass_matrix.clone(), "CRBA") } else { (unit_mass_matrix.clone(), "unit-vector RNEA") };
-    let mass_matrix_candidates = vec![("CRBA", crba_ops), ("unit-vector RNEA", unit_ops)];
+    let (recursive_mass_matrix, mass_matrix_algorithm, passed_over) = if crba_ops <= unit_ops {
+        (crba_mass_matrix.clone(), "CRBA", ("unit-vector RNEA", unit_ops))
+    } else {
+        (unit_mass_matrix.clone(), "unit-vector RNEA", ("CRBA", crba_ops))
+    };
     // A point on every coordinate's axis: its body's joint point (rotations come before translations).
     let axis_points: Vec<[ExprId; 3]> = topo.coordinates.iter().map(|c| partial[c.body][0].1).collect();
     let frame_jacobians = crate::recursive::frame_jacobians(&mut a, topo, &rotations, &origins, &axes, &axis_points);
@@ -768,10 +771,10 @@ pub fn derive(topo: &Topology) -> Derived {
                       tmt: Option<Vec<ExprId>>,
                       recursive: Vec<ExprId>,
                       algorithm: &'static str,
-                      candidates: Option<Vec<(&'static str, usize)>>|
+                      passed_over: &[(&'static str, usize)]|
      -> Vec<ExprId> {
         let rec_ops = a.op_count(&recursive);
-        let candidates = candidates.unwrap_or_else(|| vec![(algorithm, rec_ops)]);
+        let candidates = std::iter::once((algorithm, rec_ops)).chain(passed_over.iter().copied()).collect();
         let tmt_ops = tmt.as_ref().map(|t| a.op_count(t));
         let use_tmt = tmt_ops.is_some_and(|t| t <= rec_ops);
         choices.push(Choice { quantity, tmt_ops, recursive_ops: rec_ops, recursive: algorithm, candidates, tmt: use_tmt });
@@ -784,10 +787,9 @@ pub fn derive(topo: &Topology) -> Derived {
         Some((m, h, g)) => (Some(m), Some(h), Some(g)),
         None => (None, None, None),
     };
-    let mass_matrix =
-        choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone(), mass_matrix_algorithm, Some(mass_matrix_candidates));
-    let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias, "RNEA", None);
-    let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity, "RNEA", None);
+    let mass_matrix = choose(&a, "mass_matrix", tmt_mass, recursive_mass_matrix.clone(), mass_matrix_algorithm, &[passed_over]);
+    let inertial_bias = choose(&a, "inertial_bias", tmt_bias, recursive_bias, "RNEA", &[]);
+    let gravity = choose(&a, "generalized_gravity", tmt_gravity, recursive_gravity, "RNEA", &[]);
     // Forward dynamics from the cheaper M̄ and the RNEA's bias h − Q_g.
     let rhs: Vec<ExprId> = tau_e.iter().zip(&bias).map(|(&t, &b)| a.sub(t, b)).collect();
     let forward_dynamics = crate::recursive::solve_ltdl(&mut a, &mass_matrix, &tree.coordinate_parents(), &rhs);

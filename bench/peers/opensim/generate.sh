@@ -26,7 +26,6 @@ NUMPY_VERSION=2.4.6
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
 venv="$here/.venv"
-python="${PYTHON:-python3}"
 check=0
 case "${1:-}" in
     "") ;;
@@ -34,14 +33,9 @@ case "${1:-}" in
     *) echo "usage: $0 [--check]" >&2; exit 2 ;;
 esac
 
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-want="opensim==$OPENSIM_VERSION numpy==$NUMPY_VERSION"
-have="$("$venv/bin/python" -c 'import opensim, numpy; print("opensim==" + opensim.__version__, "numpy==" + numpy.__version__)' 2>/dev/null || true)"
-if [ "$have" != "$want" ]; then
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "opensim==$OPENSIM_VERSION" "numpy==$NUMPY_VERSION"
-fi
+# shellcheck source=../venv.sh
+. "$here/../venv.sh"
+pinned_venv "$venv" "opensim==$OPENSIM_VERSION" "numpy==$NUMPY_VERSION"
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

@@ -28,19 +28,10 @@ URDFDOM_HEADERS_VERSION=3.0.0
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 venv="$here/.venv"
-python="${PYTHON:-python3}"
-
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-want="pin==$PIN_VERSION example-robot-data==$ROBOTS_VERSION cmeel-eigen==$EIGEN_VERSION cmeel-urdfdom-headers==$URDFDOM_HEADERS_VERSION"
-have="$("$venv/bin/python" -c '
-import importlib.metadata as m
-print(*(p + "==" + m.version(p) for p in ("pin", "example-robot-data", "cmeel-eigen", "cmeel-urdfdom-headers")))' 2>/dev/null || true)"
-if [ "$have" != "$want" ]; then
-    # shellcheck disable=SC2086
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check $want
-fi
+# shellcheck source=../venv.sh
+. "$here/../venv.sh"
+pinned_venv "$venv" "pin==$PIN_VERSION" "example-robot-data==$ROBOTS_VERSION" \
+    "cmeel-eigen==$EIGEN_VERSION" "cmeel-urdfdom-headers==$URDFDOM_HEADERS_VERSION"
 
 prefix="$(ls -d "$venv"/lib/python3.*/site-packages/cmeel.prefix | sort | tail -n 1)"
 [ -d "$prefix/include/pinocchio" ] || { echo "no include/pinocchio under $prefix" >&2; exit 1; }

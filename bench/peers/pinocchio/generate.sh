@@ -20,15 +20,8 @@ ROBOTS_VERSION=6.0.0
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../../.." && pwd)"
 venv="$here/.venv"
-python="${PYTHON:-python3}"
-
-if [ ! -x "$venv/bin/python" ]; then
-    "$python" -m venv "$venv"
-fi
-want="pin==$PIN_VERSION example-robot-data==$ROBOTS_VERSION"
-have="$("$venv/bin/python" -c 'import importlib.metadata as m; print("pin==" + m.version("pin"), "example-robot-data==" + m.version("example-robot-data"))' 2>/dev/null || true)"
-if [ "$have" != "$want" ]; then
-    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check "pin==$PIN_VERSION" "example-robot-data==$ROBOTS_VERSION"
-fi
+# shellcheck source=../venv.sh
+. "$here/../venv.sh"
+pinned_venv "$venv" "pin==$PIN_VERSION" "example-robot-data==$ROBOTS_VERSION"
 
 PYTHONHASHSEED=0 "$venv/bin/python" "$here/generate.py" --out "$root/model-gen/tests/fixtures/pinocchio" "$@"
