@@ -38,6 +38,11 @@ impl ExprId {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+
+    /// The node at position `i` of an arena (which must hold that many).
+    pub(crate) fn from_index(i: usize) -> ExprId {
+        ExprId(u32::try_from(i).unwrap_or_else(|_| unreachable!("arenas hold fewer than 2^32 nodes")))
+    }
 }
 
 /// Index of a symbol in an [`Arena`]'s symbol table.

@@ -8,7 +8,10 @@
 //!   `sin x` and `cos x` of the same `x` become one `sin_cos` call);
 //! * a reciprocal x⁻ⁿ is never bound: each product divides by it;
 //! * any other node used more than once within the kernel — by several parents
-//!   or several outputs — is bound; a node used once is written inline in its user.
+//!   or several outputs — is bound; a node used once is written inline in its user;
+//! * a node given as a leaf (a value the kernel receives computed, such as its
+//!   parts that depend on the parameters alone) is bound at the top like a
+//!   symbol, and what is below it is not the kernel's.
 //!
 //! Bindings follow the arena order, in which children precede parents, so the
 //! order is a topological one and the same on every run.
@@ -28,11 +31,16 @@ pub struct Schedule {
     /// Pairs (sin x, cos x) both bound, emitted as one `sin_cos` where the
     /// first of the two comes: each of the two nodes maps to the pair.
     pub sin_cos: FxHashMap<ExprId, (ExprId, ExprId)>,
+    /// The leaves reached, in the order given, with their names in `names`
+    /// (`k0`, `k1`, … by their position in the leaves given).
+    pub leaves: Vec<(usize, ExprId)>,
 }
 
 /// Plans a kernel whose outputs are `roots` (in output order; repeats allowed);
-/// `reserved` are the kernel's argument names, which no local may shadow.
-pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule {
+/// `reserved` are the kernel's argument names, which no local may shadow;
+/// `leaves` are nodes the kernel is given computed (none for a whole kernel).
+pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str], leaves: &[ExprId]) -> Schedule {
+    let leaf_index: FxHashMap<ExprId, usize> = leaves.iter().enumerate().map(|(k, &e)| (e, k)).collect();
     // Indexed by node: the arena is small next to the work of a kernel.
     let mut uses: Vec<u32> = vec![0; arena.len()];
     let mut reached: Vec<ExprId> = Vec::new();
@@ -47,6 +55,9 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
             continue;
         }
         reached.push(e);
+        if leaf_index.contains_key(&e) {
+            continue;
+        }
         for &c in arena.node(e).children() {
             uses[c.index()] += 1;
             stack.push(c);
@@ -66,6 +77,7 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
     let bound: Vec<ExprId> = reached
         .iter()
         .copied()
+        .filter(|&e| !leaf_index.contains_key(&e))
         .filter(|&e| match arena.node(e) {
             Node::Const(_) | Node::Sym(_) => false,
             Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => true,
@@ -95,6 +107,12 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
             let n = fresh(arena.symbol_info(*s).name.clone(), &mut taken);
             names.insert(e, n);
         }
+    }
+    let mut leaves_reached: Vec<(usize, ExprId)> = reached.iter().filter_map(|e| leaf_index.get(e).map(|&k| (k, *e))).collect();
+    leaves_reached.sort_unstable();
+    for &(k, e) in &leaves_reached {
+        let n = fresh(format!("k{k}"), &mut taken);
+        names.insert(e, n);
     }
     let mut counter = 0usize;
     for &e in &bound {
@@ -127,7 +145,7 @@ pub fn schedule(arena: &Arena, roots: &[ExprId], reserved: &[&str]) -> Schedule 
             }
         }
     }
-    Schedule { symbols, bound, names, sin_cos }
+    Schedule { symbols, bound, names, sin_cos, leaves: leaves_reached }
 }
 
 fn kind_rank(k: SymbolKind) -> u8 {

@@ -87,7 +87,10 @@ fn kernels_are_straight_line_code() {
                 assert!(dispatch.contains("::model_runtime::trig::Avx2::detect()") && dispatch.matches("if ").count() == 1, "{dispatch}");
                 body
             }
-            None => body_of(&format!("\n    pub fn {name}(")).unwrap_or_else(|| panic!("kernel `{name}` not found")),
+            // Without sines and cosines, a kernel with constants has its body in `<name>_prepared`.
+            None => body_of(&format!("\n    fn {name}_prepared("))
+                .or_else(|| body_of(&format!("\n    pub fn {name}(")))
+                .unwrap_or_else(|| panic!("kernel `{name}` not found")),
         };
         kernels += 1;
         for banned in

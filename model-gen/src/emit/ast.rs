@@ -194,6 +194,23 @@ pub(super) fn local(pat: Pat, value: Expr) -> Stmt {
     })
 }
 
+/// `let mut name = value;`.
+pub(super) fn local_mut(name: &str, value: Expr) -> Stmt {
+    let pat = Pat::Ident(syn::PatIdent {
+        attrs: Vec::new(),
+        by_ref: None,
+        mutability: Some(Default::default()),
+        ident: ident(name),
+        subpat: None,
+    });
+    local(pat, value)
+}
+
+/// `e;`.
+pub(super) fn expr_stmt(e: Expr) -> Stmt {
+    Stmt::Expr(e, Some(Default::default()))
+}
+
 /// `place = value;`.
 pub(super) fn assign(place: Expr, value: Expr) -> Stmt {
     let e =
@@ -368,6 +385,16 @@ pub(super) fn bool_lit(b: bool) -> Expr {
 /// `&e`.
 pub(super) fn borrow(e: Expr) -> Expr {
     Expr::Reference(syn::ExprReference { attrs: Vec::new(), and_token: Default::default(), mutability: None, expr: Box::new(e) })
+}
+
+/// `&mut e`.
+pub(super) fn borrow_mut(e: Expr) -> Expr {
+    Expr::Reference(syn::ExprReference {
+        attrs: Vec::new(),
+        and_token: Default::default(),
+        mutability: Some(Default::default()),
+        expr: Box::new(e),
+    })
 }
 
 /// `Some(e)` or `None`.

@@ -1,5 +1,14 @@
 //! One kernel: its `let` bindings in dependency order, then its outputs.
 //!
+//! What a kernel computes from the parameters alone (a link's inertia about its
+//! joint from its mass and centre of mass, say) is hoisted into a function of
+//! its own, `<kernel>_constants(m, consts)`, which the body reads back from
+//! `consts`. The kernel computes its constants and runs its body in one
+//! function, both inlined (the constants stay in registers, among the rest of
+//! the work, and round exactly as without hoisting); `<kernel>_prepared(m,
+//! consts, …)` runs the body alone on constants computed before, which is what
+//! `Prepared` (emitted in `mod.rs`) calls with the constants it keeps.
+//!
 //! An output with dimensions is a `&mut [[f64; C]; R]` argument written entry
 //! by entry (`out[i][j] = …;`, the structural zeros first with one
 //! `*out = [[0.0; C]; R];`); one without is a scalar, `out: &mut f64`, written
@@ -23,11 +32,13 @@ use crate::schedule::{Schedule, schedule};
 /// dispatches to).
 pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (EmittedKernel, Vec<syn::Item>) {
     let roots: Vec<ExprId> = kernel.outputs.iter().flat_map(|o| o.exprs.iter().copied()).filter(|&e| !arena.is_zero(e)).collect();
-    let mut reserved = vec!["m", "_m", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data", "_data"];
+    let mut reserved = vec!["m", "_m", "consts", "q", "qd", "u", "ud", "_q", "_qd", "_u", "_ud", "data", "_data"];
     for o in &kernel.outputs {
         reserved.push(o.name);
     }
-    let plan: Schedule = schedule(arena, &roots, &reserved);
+    // A kernel of the parameters alone (`muscle_parameters`) is all constants: nothing to hoist.
+    let constants = if kernel.args.is_empty() { Vec::new() } else { hoisted(arena, &roots) };
+    let plan: Schedule = schedule(arena, &roots, &reserved, &constants);
     let mut r = Renderer { arena, names: &plan.names, ops: Ops::default() };
     let mut body: Vec<Stmt> = Vec::new();
 
@@ -54,6 +65,9 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         };
         used_args[src as usize] = true;
         body.push(ast::local(name, ast::index(ast::name(src.name()), idx)));
+    }
+    for &(k, e) in &plan.leaves {
+        body.push(ast::local(ast::pat(&plan.names[&e]), ast::index(ast::name("consts"), k)));
     }
 
     let mut done = FxHashSet::default();
@@ -135,7 +149,9 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         }
     }
 
-    // The arguments, written out for each function that takes them.
+    // The arguments, written out for each function that takes them; the body's
+    // take the constants `consts` after the model when the kernel has any.
+    let k = constants.len();
     let m = if model_used { "m" } else { "_m" };
     let mut arg_names = vec![m.to_owned()];
     for a in &kernel.args {
@@ -147,11 +163,15 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         Some(_) => arg_names.push(data_name.to_owned()),
         None => arg_names.extend(params.iter().map(|p| p.0.clone())),
     }
-    let args = || -> Vec<FnArg> {
-        let mut args = vec![ast::arg(m, ast::reference(false, ast::type_path(ast::path(false, ["Model"]))))];
+    let f64_type = || ast::type_path(ast::path(false, ["f64"]));
+    let model_arg = |name: &str| ast::arg(name, ast::reference(false, ast::type_path(ast::path(false, ["Model"]))));
+    let constants_arg = |mutable: bool| ast::arg("consts", ast::reference(mutable, ast::array_type(f64_type(), ast::usize_lit(k))));
+    // The kernel's own arguments after the model (and the constants).
+    let rest = || -> Vec<FnArg> {
+        let mut args = Vec::new();
         for (a, n) in kernel.args.iter().zip(&arg_names[1..]) {
             let size = if matches!(a, Arg::Q | Arg::Qd | Arg::Qdd | Arg::Tau) { "NQ" } else { "NU" };
-            args.push(ast::arg(n, ast::reference(false, ast::array_type(ast::type_path(ast::path(false, ["f64"])), ast::name(size)))));
+            args.push(ast::arg(n, ast::reference(false, ast::array_type(f64_type(), ast::name(size)))));
         }
         match kernel.data {
             Some(ty) => {
@@ -165,45 +185,257 @@ pub fn emit_kernel(arena: &Arena, kernel: &Kernel, runtime: &Runtime) -> (Emitte
         }
         args
     };
-    let names = || arg_names.iter().map(|n| ast::name(n));
-    let doc = || ast::docs(&kernel.doc);
-    let items = if !angles.is_empty() {
-        // Written once, compiled twice: inside a function compiled for AVX2 (where the
-        // vector sines and cosines inline) and portably; the choice is made at run time.
-        let avx2 = format!("{}_avx2", kernel.name);
-        let body_fn = format!("{}_with", kernel.name);
-        let x86_64 = || ast::list_attr("cfg", quote!(target_arch = "x86_64"));
-        let detect = ast::call(ast::path_expr(runtime.path(&["trig", "Avx2", "detect"])), []);
-        let to_avx2 = ast::return_unsafe(ast::call(ast::name(&avx2), std::iter::once(ast::name("trig")).chain(names())));
-        let portable = ast::call(ast::name(&body_fn), std::iter::once(ast::path_expr(runtime.path(&["trig", "Portable"]))).chain(names()));
-        let dispatch = vec![ast::if_let_some(vec![x86_64()], "trig", detect, vec![to_avx2]), Stmt::Expr(portable, None)];
-        let avx2_doc = format!(" [`{}`] compiled for AVX2, so that the vector sines and cosines inline.", kernel.name);
-        let body_doc = format!(" The body of [`{}`], for either way of computing the sines and cosines.", kernel.name);
-        let with_trig = |ty: Type| std::iter::once(ast::arg("trig", ty)).chain(args()).collect();
-        let forward = ast::call(ast::name(&body_fn), std::iter::once(ast::name("trig")).chain(names()));
-        vec![
-            ast::function(doc().chain([ast::word_attr("inline")]).collect(), true, false, kernel.name, args(), dispatch),
-            ast::function(
-                vec![ast::doc(&avx2_doc), x86_64(), ast::list_attr("target_feature", quote!(enable = "avx2"))],
-                false,
-                true,
-                &avx2,
-                with_trig(ast::type_path(runtime.path(&["trig", "Avx2"]))),
-                vec![Stmt::Expr(forward, None)],
-            ),
-            ast::function(
-                vec![ast::doc(&body_doc), ast::list_attr("inline", quote!(always))],
-                false,
-                false,
-                &body_fn,
-                with_trig(ast::impl_trait(runtime.path(&["trig", "SinCos"]))),
-                body,
-            ),
-        ]
-    } else {
-        vec![ast::function(doc().collect(), true, false, kernel.name, args(), body)]
+    let args = || -> Vec<FnArg> {
+        let mut args = vec![model_arg(m)];
+        if k > 0 {
+            args.push(constants_arg(false));
+        }
+        args.extend(rest());
+        args
     };
-    (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets: plan.bound.len() - plan.sin_cos.len() / 2 }, items)
+    let names = || {
+        let c = if k > 0 { Some(ast::name("consts")) } else { None };
+        std::iter::once(ast::name(&arg_names[0])).chain(c).chain(arg_names[1..].iter().map(|n| ast::name(n)))
+    };
+    let mut lets = plan.bound.len() - plan.sin_cos.len() / 2;
+    let items = if k == 0 {
+        plain_items(kernel, runtime, !angles.is_empty(), args, names, body)
+    } else {
+        let (constants_fn, constant_ops, constant_lets) = emit_constants(arena, kernel.name, &constants);
+        r.ops.add += constant_ops.add;
+        r.ops.mul += constant_ops.mul;
+        r.ops.div += constant_ops.div;
+        r.ops.trig += constant_ops.trig;
+        r.ops.sqrt += constant_ops.sqrt;
+        lets += constant_lets;
+        let plain_args = || std::iter::once(model_arg("m")).chain(rest()).collect::<Vec<_>>();
+        let rest_names = || arg_names[1..].iter().map(|n| ast::name(n)).collect::<Vec<_>>();
+        let mut items = hoisted_items(kernel, runtime, !angles.is_empty(), (k, m), plain_args, args, rest_names, body);
+        items.push(constants_fn);
+        items
+    };
+    (EmittedKernel { kernel: kernel.clone(), ops: r.ops, lets, constants: k }, items)
+}
+
+/// The functions of a kernel without constants: the kernel, and for one with
+/// sines and cosines its AVX2 and portable bodies (written once, compiled twice:
+/// inside a function compiled for AVX2, where the vector sines and cosines
+/// inline, and portably; the choice is made at run time).
+fn plain_items<I: Iterator<Item = Expr>>(
+    kernel: &Kernel,
+    runtime: &Runtime,
+    trig: bool,
+    args: impl Fn() -> Vec<FnArg>,
+    names: impl Fn() -> I,
+    body: Vec<Stmt>,
+) -> Vec<syn::Item> {
+    let doc = || ast::docs(&kernel.doc);
+    if !trig {
+        return vec![ast::function(doc().chain([ast::word_attr("inline")]).collect(), true, false, kernel.name, args(), body)];
+    }
+    let avx2 = format!("{}_avx2", kernel.name);
+    let body_fn = format!("{}_with", kernel.name);
+    let with_trig = |ty: Type| std::iter::once(ast::arg("trig", ty)).chain(args()).collect();
+    let forward = ast::call(ast::name(&body_fn), std::iter::once(ast::name("trig")).chain(names()));
+    let portable = ast::call(ast::name(&body_fn), std::iter::once(portable_trig(runtime)).chain(names()));
+    let to_avx2 = ast::call(ast::name(&avx2), std::iter::once(ast::name("trig")).chain(names()));
+    vec![
+        ast::function(
+            doc().chain([ast::word_attr("inline")]).collect(),
+            true,
+            false,
+            kernel.name,
+            args(),
+            dispatch(runtime, to_avx2, portable),
+        ),
+        avx2_function(kernel.name, &avx2, with_trig(ast::type_path(runtime.path(&["trig", "Avx2"]))), vec![Stmt::Expr(forward, None)]),
+        body_function(kernel.name, &body_fn, with_trig(ast::impl_trait(runtime.path(&["trig", "SinCos"]))), body),
+    ]
+}
+
+/// The functions of a kernel with constants. The kernel computes its constants
+/// and runs its body in one function (for AVX2 and portably: the constants stay
+/// in registers, interleaved with the rest, as without hoisting);
+/// `<kernel>_prepared` runs the body on constants given (for `Prepared`).
+#[allow(clippy::too_many_arguments)]
+fn hoisted_items(
+    kernel: &Kernel,
+    runtime: &Runtime,
+    trig: bool,
+    (k, m): (usize, &str),
+    plain_args: impl Fn() -> Vec<FnArg>,
+    args: impl Fn() -> Vec<FnArg>,
+    rest: impl Fn() -> Vec<Expr>,
+    body: Vec<Stmt>,
+) -> Vec<syn::Item> {
+    let name = kernel.name;
+    let prepared = format!("{name}_prepared");
+    let constants = format!("{name}_constants");
+    let doc = || ast::docs(&kernel.doc);
+    let prepared_doc = format!(" [`{name}`] on its constants `consts` computed before ([`{constants}`]).");
+    // `let mut consts = [0.0; K]; <kernel>_constants(m, &mut consts);`
+    let compute = || {
+        vec![
+            ast::local_mut("consts", ast::repeat(ast::lit(Literal::f64_unsuffixed(0.0)), ast::usize_lit(k))),
+            ast::expr_stmt(ast::call(ast::name(&constants), [ast::name("m"), ast::borrow_mut(ast::name("consts"))])),
+        ]
+    };
+    let with_consts = |first: Vec<Expr>| -> Vec<Expr> {
+        first.into_iter().chain([ast::name("m"), ast::borrow(ast::name("consts"))]).chain(rest()).collect()
+    };
+    // The body's arguments in `<kernel>_prepared`, whose model is `m` or `_m`.
+    let consts_names =
+        |first: Vec<Expr>| -> Vec<Expr> { first.into_iter().chain([ast::name(m), ast::name("consts")]).chain(rest()).collect() };
+    if !trig {
+        // The body once, inlined into the kernel and into `<kernel>_prepared`.
+        let mut plain = compute();
+        plain.push(Stmt::Expr(ast::call(ast::name(&prepared), with_consts(vec![])), None));
+        return vec![
+            ast::function(doc().chain([ast::word_attr("inline")]).collect(), true, false, name, plain_args(), plain),
+            ast::function(vec![ast::doc(&prepared_doc), ast::list_attr("inline", quote!(always))], false, false, &prepared, args(), body),
+        ];
+    }
+    let body_fn = format!("{name}_with");
+    let avx2 = format!("{name}_avx2");
+    let prepared_avx2 = format!("{name}_prepared_avx2");
+    let with_trig = |ty: Type, args: Vec<FnArg>| std::iter::once(ast::arg("trig", ty)).chain(args).collect::<Vec<_>>();
+    let avx2_type = || ast::type_path(runtime.path(&["trig", "Avx2"]));
+    let plain_names = || std::iter::once(ast::name("m")).chain(rest()).collect::<Vec<_>>();
+    // The kernel: to AVX2, or its constants and its body portably.
+    let mut portable = compute();
+    portable.push(Stmt::Expr(ast::call(ast::name(&body_fn), with_consts(vec![portable_trig(runtime)])), None));
+    let to_avx2 = ast::call(ast::name(&avx2), std::iter::once(ast::name("trig")).chain(plain_names()));
+    let plain = dispatch_block(runtime, to_avx2, portable);
+    let mut in_avx2 = compute();
+    in_avx2.push(Stmt::Expr(ast::call(ast::name(&body_fn), with_consts(vec![ast::name("trig")])), None));
+    // `<kernel>_prepared`: to AVX2, or the body portably, on the constants given.
+    let to_prepared_avx2 = ast::call(ast::name(&prepared_avx2), consts_names(vec![ast::name("trig")]));
+    let portable_prepared = ast::call(ast::name(&body_fn), consts_names(vec![portable_trig(runtime)]));
+    let prepared_avx2_body = vec![Stmt::Expr(ast::call(ast::name(&body_fn), consts_names(vec![ast::name("trig")])), None)];
+    vec![
+        ast::function(doc().chain([ast::word_attr("inline")]).collect(), true, false, name, plain_args(), plain),
+        avx2_function(name, &avx2, with_trig(avx2_type(), plain_args()), in_avx2),
+        ast::function(
+            vec![ast::doc(&prepared_doc), ast::word_attr("inline")],
+            false,
+            false,
+            &prepared,
+            args(),
+            dispatch(runtime, to_prepared_avx2, portable_prepared),
+        ),
+        avx2_function(&prepared, &prepared_avx2, with_trig(avx2_type(), args()), prepared_avx2_body),
+        body_function(name, &body_fn, with_trig(ast::impl_trait(runtime.path(&["trig", "SinCos"])), args()), body),
+    ]
+}
+
+/// `Portable`, the sines and cosines without AVX2.
+fn portable_trig(runtime: &Runtime) -> Expr {
+    ast::path_expr(runtime.path(&["trig", "Portable"]))
+}
+
+/// `if let Some(trig) = Avx2::detect() { return unsafe { to_avx2 }; } portable`.
+fn dispatch(runtime: &Runtime, to_avx2: Expr, portable: Expr) -> Vec<Stmt> {
+    dispatch_block(runtime, to_avx2, vec![Stmt::Expr(portable, None)])
+}
+
+/// [`dispatch`] with the portable path a block of statements.
+fn dispatch_block(runtime: &Runtime, to_avx2: Expr, mut portable: Vec<Stmt>) -> Vec<Stmt> {
+    let x86_64 = ast::list_attr("cfg", quote!(target_arch = "x86_64"));
+    let detect = ast::call(ast::path_expr(runtime.path(&["trig", "Avx2", "detect"])), []);
+    let mut stmts = vec![ast::if_let_some(vec![x86_64], "trig", detect, vec![ast::return_unsafe(to_avx2)])];
+    stmts.append(&mut portable);
+    stmts
+}
+
+/// The function of `of` compiled for AVX2.
+fn avx2_function(of: &str, name: &str, args: Vec<FnArg>, stmts: Vec<Stmt>) -> syn::Item {
+    let doc = format!(" [`{of}`] compiled for AVX2, so that the vector sines and cosines inline.");
+    let attrs = vec![
+        ast::doc(&doc),
+        ast::list_attr("cfg", quote!(target_arch = "x86_64")),
+        ast::list_attr("target_feature", quote!(enable = "avx2")),
+    ];
+    ast::function(attrs, false, true, name, args, stmts)
+}
+
+/// The body of kernel `of`, for either way of computing the sines and cosines.
+fn body_function(of: &str, name: &str, args: Vec<FnArg>, body: Vec<Stmt>) -> syn::Item {
+    let doc = format!(" The body of [`{of}`], for either way of computing the sines and cosines.");
+    ast::function(vec![ast::doc(&doc), ast::list_attr("inline", quote!(always))], false, false, name, args, body)
+}
+
+/// The nodes of a kernel worth computing once per set of parameters: those that
+/// depend on the parameters alone and do some arithmetic, maximal (not inside
+/// another such node the kernel reaches only through it), in arena order.
+///
+/// Two kinds stay in the kernel: sines and cosines (the kernel computes those of
+/// parameters with the vector sines and cosines, whose last bit may differ from
+/// the scalar ones a constants function would call) and what contains them, and
+/// reciprocals x⁻ⁿ, which each product writes as a division by xⁿ (their base
+/// may be hoisted): so the kernel rounds exactly as without hoisting.
+fn hoisted(arena: &Arena, roots: &[ExprId]) -> Vec<ExprId> {
+    let top = roots.iter().map(|r| r.index() + 1).max().unwrap_or(0);
+    // Children come before parents: one pass up the arena decides every node.
+    let mut parameters_only = vec![false; top];
+    for i in 0..top {
+        parameters_only[i] = match arena.node(ExprId::from_index(i)) {
+            Node::Const(_) => true,
+            Node::Sym(s) => matches!(arena.symbol_info(*s).kind, SymbolKind::Parameter(_)),
+            Node::Sin(_) | Node::Cos(_) => false,
+            node => node.children().iter().all(|c| parameters_only[c.index()]),
+        };
+    }
+    let worth = |e: ExprId| match arena.node(e) {
+        Node::Const(_) | Node::Sym(_) => false,
+        Node::Pow(_, n) => *n > 0,
+        _ => true,
+    };
+    let mut seen = vec![false; top];
+    let mut found = Vec::new();
+    let mut stack = roots.to_vec();
+    while let Some(e) = stack.pop() {
+        if std::mem::replace(&mut seen[e.index()], true) {
+            continue;
+        }
+        if parameters_only[e.index()] && worth(e) {
+            found.push(e);
+            continue;
+        }
+        stack.extend_from_slice(arena.node(e).children());
+    }
+    found.sort_unstable();
+    found
+}
+
+/// `fn <kernel>_constants(m: &Model, consts: &mut [f64; K])`: the hoisted values in
+/// order, from the parameters; with its operations and `let`s.
+fn emit_constants(arena: &Arena, kernel: &str, constants: &[ExprId]) -> (syn::Item, Ops, usize) {
+    let plan = schedule(arena, constants, &["m", "consts"], &[]);
+    let mut r = Renderer { arena, names: &plan.names, ops: Ops::default() };
+    let mut body: Vec<Stmt> = Vec::new();
+    for &s in &plan.symbols {
+        let info = arena.symbol_info(s);
+        let e = arena.lookup(&Node::Sym(s)).unwrap_or_else(|| unreachable!("used symbols are nodes"));
+        debug_assert!(matches!(info.kind, SymbolKind::Parameter(_)), "constants read parameters only");
+        body.push(ast::local(ast::pat(&plan.names[&e]), ast::field(ast::name("m"), &info.name)));
+    }
+    for &e in &plan.bound {
+        let value = r.define(e).expr;
+        body.push(ast::local(ast::pat(&plan.names[&e]), value));
+    }
+    for (k, &e) in constants.iter().enumerate() {
+        let value = r.expr(e).expr;
+        body.push(ast::assign(ast::index(ast::name("consts"), k), value));
+    }
+    let f64_type = ast::type_path(ast::path(false, ["f64"]));
+    let args = vec![
+        ast::arg("m", ast::reference(false, ast::type_path(ast::path(false, ["Model"])))),
+        ast::arg("consts", ast::reference(true, ast::array_type(f64_type, ast::usize_lit(constants.len())))),
+    ];
+    let doc = format!(" What [`{kernel}`] computes from the parameters alone, in the order its body reads them.");
+    let inline = ast::list_attr("inline", quote!(always));
+    let item = ast::function(vec![ast::doc(&doc), inline], false, false, &format!("{kernel}_constants"), args, body);
+    (item, r.ops, plan.bound.len())
 }
 
 /// `[[f64; C]; R]` for dimensions `[R, C]`, `f64` for none.
@@ -243,10 +475,12 @@ mod tests {
     const PENDULUM: &str = include_str!("../../tests/data/pendulum.toml");
 
     /// The body of kernel `name` (of `<name>_with` for a kernel with sines and
-    /// cosines), the lines between its signature and its closing brace.
+    /// cosines, of `<name>_prepared` for one with constants), the lines between
+    /// its signature and its closing brace.
     fn body(code: &str, name: &str) -> String {
         let start = code
             .find(&format!("fn {name}_with("))
+            .or_else(|| code.find(&format!("fn {name}_prepared(")))
             .or_else(|| code.find(&format!("pub fn {name}(")))
             .unwrap_or_else(|| panic!("no `{name}` in\n{code}"));
         let open = start + code[start..].find("{\n").expect("the body") + 2;

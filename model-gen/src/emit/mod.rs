@@ -1,8 +1,11 @@
 //! Rust code for a model: built as `syn` trees, printed with `prettyplease`.
 //!
-//! `kernel` writes one function per kernel; this module assembles the file:
-//! sizes, names, sparsity patterns, the parameter struct, the description,
-//! the kernels and the `model_runtime::model` trait implementations.
+//! `kernel` writes one function per kernel (and, for a kernel with values of
+//! the parameters alone, its constants and its body on them); this module
+//! assembles the file: sizes, names, sparsity patterns, the parameter struct
+//! `Model` and `Prepared` (the model with every kernel's constants computed
+//! once), the description, the kernels and the `model_runtime::model` trait
+//! implementations, for `Model` and the same for `Prepared`.
 //!
 //! | trait | kernels |
 //! |---|---|
@@ -84,6 +87,9 @@ pub struct EmittedKernel {
     pub ops: Ops,
     /// Number of `let` bindings.
     pub lets: usize,
+    /// How many values it computes from the parameters alone (`<kernel>_constants`;
+    /// what `Prepared` keeps for it).
+    pub constants: usize,
 }
 
 /// `#[doc]` attributes, one per line of `text`.
@@ -235,6 +241,18 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         if topo.doc.is_empty() { "" } else { topo.doc.as_str() }
     ));
 
+    // `Prepared`: the model and every kernel's constants.
+    let with_constants: Vec<&EmittedKernel> = emitted.iter().filter(|k| k.constants > 0).collect();
+    let constant_fields: Vec<_> = with_constants.iter().map(|k| format_ident!("{}", k.kernel.name)).collect();
+    let constant_sizes: Vec<Literal> = with_constants.iter().map(|k| Literal::usize_unsuffixed(k.constants)).collect();
+    let constant_fns: Vec<_> = with_constants.iter().map(|k| format_ident!("{}_constants", k.kernel.name)).collect();
+    let prepared_doc = doc_attrs(
+        "A `Model` with what its kernels compute from the parameters alone computed once,\n\
+         for the kernels to be called many times with the same parameters: the same\n\
+         traits as `Model`, bit for bit the same results, less work per call.\n\n\
+         `Prepared::new(model)` (or `model.into()`) computes the constants; a change of\n\
+         parameters is a new `Prepared` from the changed `Model`.",
+    );
     let indices = names::index_modules(topo);
     let description = names::description(topo, d, &emitted, &rt_path);
     let rt = &runtime;
@@ -305,6 +323,13 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         }
 
         #default_impl
+
+        #prepared_doc
+        #[derive(Clone, Debug, PartialEq)]
+        pub struct Prepared {
+            model: Model,
+            #(#constant_fields: [f64; #constant_sizes],)*
+        }
     };
     // A trait is implemented when all its methods' kernels are emitted (all of
     // them by default; a selection of kernels may leave some traits out).
@@ -480,7 +505,48 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
         ),
     ];
     let emits = |name: &str| emitted.iter().any(|k| k.kernel.name == name);
-    let tail: TokenStream = impls.into_iter().filter(|(needs, _)| needs.is_none_or(|t| t.kernels().all(emits))).map(|(_, t)| t).collect();
+    let implemented: Vec<TokenStream> =
+        impls.into_iter().filter(|(needs, _)| needs.is_none_or(|t| t.kernels().all(emits))).map(|(_, t)| t).collect();
+    let tail: TokenStream = implemented.iter().cloned().collect();
+    // The same implementations for `Prepared`, each method calling the kernel's
+    // body with the kept constants (or the kernel, for one without), and `new`.
+    let mut prepared_impls = quote! {
+        impl Prepared {
+            /// The model's constants computed, once.
+            pub fn new(model: Model) -> Self {
+                let mut prepared = Prepared { model, #(#constant_fields: [0.0; #constant_sizes],)* };
+                #(#constant_fns(&prepared.model, &mut prepared.#constant_fields);)*
+                prepared
+            }
+            /// The model prepared.
+            pub fn model(&self) -> &Model {
+                &self.model
+            }
+        }
+
+        impl From<Model> for Prepared {
+            fn from(model: Model) -> Self {
+                Prepared::new(model)
+            }
+        }
+    }
+    .to_string();
+    for t in &implemented {
+        let mut text = t.to_string().replacen("for Model {", "for Prepared {", 1);
+        for k in &emitted {
+            let name = k.kernel.name;
+            let with = if k.constants > 0 {
+                format!(" {name}_prepared (& self . model , & self . {name} ,")
+            } else {
+                format!(" {name} (& self . model ,")
+            };
+            text = text.replace(&format!(" {name} (self ,"), &with);
+        }
+        prepared_impls.push_str(&text);
+    }
+    let prepared_items = syn::parse_str::<syn::File>(&prepared_impls)
+        .map_err(|e| Error::Emit { model: topo.name.clone(), message: format!("the implementations for `Prepared`: {e}") })?
+        .items;
     // The kernels are already trees; only the rest of the file goes through the parser.
     let parse = |tokens| syn::parse2::<syn::File>(tokens).map_err(|e| Error::Emit { model: topo.name.clone(), message: e.to_string() });
     let mut file = parse(head)?;
@@ -514,6 +580,7 @@ pub fn emit_file(topo: &Topology, d: &Derived, kernels: &[Kernel], opts: &EmitOp
     };
     if let Some((_, items)) = &mut kernels_mod.content {
         items.extend(kernel_fns.into_iter().flatten());
+        items.extend(prepared_items);
     }
     file.items.push(syn::Item::Mod(kernels_mod));
     file.items.extend(
