@@ -43,7 +43,8 @@
 use std::hint::black_box;
 
 use bench::pinocchio::{self, Convention, Frame, Pinocchio, ROBOTS, Robot, State};
-use criterion::Criterion;
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion};
 use solver::model::{ForwardDynamics, MassProperties, RobotDynamics};
 use tests::models::{panda, solo, ur5};
 
@@ -77,33 +78,26 @@ fn group<P, R, S>(
             Convention::Local => "pinocchio",
             Convention::World => "pinocchio-world",
         };
-        let mut i = 0;
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                pin(convention, i);
-                i = (i + 1) & (STATES - 1);
-            })
-        });
+        cycle(&mut g, name, |i| pin(convention, i));
     }
-    if let Some(mut rust) = rust {
-        let mut i = 0;
-        g.bench_function("rust", |b| {
-            b.iter(|| {
-                rust(i);
-                i = (i + 1) & (STATES - 1);
-            })
-        });
+    if let Some(rust) = rust {
+        cycle(&mut g, "rust", rust);
     }
-    if let Some(mut prepared) = prepared {
-        let mut i = 0;
-        g.bench_function("rust-prepared", |b| {
-            b.iter(|| {
-                prepared(i);
-                i = (i + 1) & (STATES - 1);
-            })
-        });
+    if let Some(prepared) = prepared {
+        cycle(&mut g, "rust-prepared", prepared);
     }
     g.finish();
+}
+
+/// Times `f(i)` as the function `name` of group `g`, i cycling over the states.
+fn cycle(g: &mut BenchmarkGroup<'_, WallTime>, name: &str, mut f: impl FnMut(usize)) {
+    let mut i = 0;
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            f(i);
+            i = (i + 1) & (STATES - 1);
+        })
+    });
 }
 
 /// The generated Rust side of one robot: a closure per algorithm computing the same
