@@ -1,0 +1,79 @@
+"""The driver's arms on the steering wheel, from Python.
+
+A multibody model of both arms (5 bodies, 8 hinges) holding a wheel at quarter
+to three, as the Rust workspace ``driver-arm`` builds it. Two kinds of calls:
+
+* :class:`Arm` — one parameter set's generated kernels (``evaluate`` and
+  ``evaluate_batch``: x, T, C, C_q, M̄ … as NumPy arrays), the posture on the
+  rim and the statics, at Rust speed with the GIL released.
+* :func:`sweep`, :func:`stiffness`, :func:`rig`, :func:`manoeuvre`,
+  :func:`muscles`, :func:`frf` — the ``driver-arm`` commands of the same
+  names. Their keywords are the commands' options (``f_start`` is
+  ``--f-start``; ``from_deg``/``to_deg`` are ``--from``/``--to``), with the
+  same defaults and the same refusals; their tables are dicts of NumPy
+  arrays under the CSV's column names (``pandas.DataFrame(sweep())`` works).
+
+Errors are the command line's, with its messages: :class:`InputError` (a
+``ValueError``: bad values, parameters, shapes and dtypes),
+:class:`ComputationError` (a ``RuntimeError``: no posture on the wheel, a
+failed simulation or fit) and :class:`OutputError`. Angles a run skipped are
+one :class:`DriverArmWarning`.
+"""
+
+from ._native import (
+    COORDINATES,
+    MUSCLES,
+    Arm,
+    ComputationError,
+    DriverArmWarning,
+    InputError,
+    OutputError,
+    Params,
+    __version__,
+    frf,
+    manoeuvre,
+    muscles,
+    rig,
+    stiffness,
+    sweep,
+)
+
+
+def posture(swa_deg, params=None):
+    """The posture q [rad] at ``swa_deg`` [deg]: ``Arm(params).posture(swa_deg)``."""
+    return Arm(params).posture(swa_deg)
+
+
+def statics(swa_deg, params=None):
+    """The statics at ``swa_deg`` [deg]: ``Arm(params).statics(swa_deg)``."""
+    return Arm(params).statics(swa_deg)
+
+
+def evaluate(q, qdot=None, theta=0.0, theta_dot=0.0, params=None):
+    """The kernels at one state: ``Arm(params).evaluate(...)``.
+
+    Building the :class:`Arm` costs more than the call; keep one for a loop.
+    """
+    return Arm(params).evaluate(q, qdot, theta, theta_dot)
+
+
+__all__ = [
+    "COORDINATES",
+    "MUSCLES",
+    "Arm",
+    "ComputationError",
+    "DriverArmWarning",
+    "InputError",
+    "OutputError",
+    "Params",
+    "__version__",
+    "evaluate",
+    "frf",
+    "manoeuvre",
+    "muscles",
+    "posture",
+    "rig",
+    "statics",
+    "stiffness",
+    "sweep",
+]
