@@ -242,7 +242,9 @@ impl Arm {
                 };
                 let wanted = || format!("out[{key:?}] must be a C-contiguous float64 array of shape {}", shape_text(&full));
                 let given = out.get_item(key)?.ok_or_else(|| input(format!("{}: out has none", wanted())))?;
-                let a = given.cast_into::<PyArrayDyn<f64>>().map_err(|e| input(format!("{}, found {}", wanted(), e.into_inner().get_type())))?;
+                let a = given
+                    .cast_into::<PyArrayDyn<f64>>()
+                    .map_err(|e| input(format!("{}, found {}", wanted(), e.into_inner().get_type())))?;
                 if a.shape() != full.as_slice() || !a.is_c_contiguous() {
                     return Err(input(format!("{}, found shape {}", wanted(), shape_text(a.shape()))));
                 }

@@ -55,8 +55,7 @@ impl Argv {
     pub fn parse(self) -> PyResult<Command> {
         Cli::try_parse_from(&self.0).map(|cli| cli.command).map_err(|e| {
             let text = e.to_string();
-            let message: Vec<&str> =
-                text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with("For more information")).collect();
+            let message: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with("For more information")).collect();
             input(message.join("\n").trim_start_matches("error: ").to_owned())
         })
     }

@@ -7,9 +7,9 @@
 
 use std::ffi::CString;
 
+use arm_dynamics::cli::Error;
 use arm_dynamics::cli::args::{self, ArmArgs, Command};
 use arm_dynamics::cli::report::{self, Failures};
-use arm_dynamics::cli::Error;
 use arm_dynamics::experiments::manoeuvre::{self as manoeuvre_run, Manoeuvre};
 use arm_dynamics::experiments::{muscle_table, rig as rig_run, stiffness as table, sweep as sweep_run};
 use arm_dynamics::identify::log::{self, Log};
@@ -138,13 +138,19 @@ pub fn stiffness<'py>(
         .detach(|| {
             let mut impedance = args::joint_impedance(joints, &rig, &muscles)?;
             let (mut table, mut failures) = (Table::new(table::HEADER), Failures::default());
-            table::each_with(&p, &rig, &grid, |arm: &_, swa, q0: &_, tau0: &_| impedance.at(arm, swa, q0, tau0), |r| {
-                match r {
-                    Ok(row) => table.push_line(&row.csv()),
-                    Err(f) => failures.push(report::stiffness_failure(&f)),
-                }
-                Ok::<(), Error>(())
-            })?;
+            table::each_with(
+                &p,
+                &rig,
+                &grid,
+                |arm: &_, swa, q0: &_, tau0: &_| impedance.at(arm, swa, q0, tau0),
+                |r| {
+                    match r {
+                        Ok(row) => table.push_line(&row.csv()),
+                        Err(f) => failures.push(report::stiffness_failure(&f)),
+                    }
+                    Ok::<(), Error>(())
+                },
+            )?;
             Ok::<_, Error>((table, failures))
         })
         .or_raise()?;
@@ -236,9 +242,7 @@ pub fn manoeuvre<'py>(
         .opt("dt", dt)
         .opt("alpha1", alpha1)
         .opt("alpha4", alpha4);
-    let Command::Manoeuvre { amplitude, frequency, duration, dt, arm, .. } = command.parse()? else {
-        unreachable!("parsed as manoeuvre")
-    };
+    let Command::Manoeuvre { amplitude, frequency, duration, dt, arm, .. } = command.parse()? else { unreachable!("parsed as manoeuvre") };
     args::timing(duration, dt).or_raise()?;
     args::resolved("--frequency", frequency, dt).or_raise()?;
     let arm = Arm::new(arm_params(&arm, params).or_raise()?);
@@ -319,7 +323,10 @@ fn read_log(py: Python<'_>, index: usize, value: &Bound<'_, PyAny>, columns: &lo
         return log::read(&path, columns).or_raise();
     }
     let Ok(mapping) = value.cast::<pyo3::types::PyMapping>() else {
-        return Err(input(format!("logs[{index}] must be the path of a CSV log or a dict of columns (as rig() returns), found {}", value.get_type().name()?)));
+        return Err(input(format!(
+            "logs[{index}] must be the path of a CSV log or a dict of columns (as rig() returns), found {}",
+            value.get_type().name()?
+        )));
     };
     let names: Vec<String> = mapping.keys()?.iter().map(|k| k.str().map(|s| s.to_string())).collect::<PyResult<_>>()?;
     let mut data = Vec::with_capacity(names.len());
@@ -329,7 +336,11 @@ fn read_log(py: Python<'_>, index: usize, value: &Bound<'_, PyAny>, columns: &lo
     }
     let rows = data.first().map_or(0, Vec::len);
     if let Some((name, d)) = names.iter().zip(&data).find(|(_, d)| d.len() != rows) {
-        return Err(input(format!("logs[{index}]: column {name:?} has {} samples and {:?} has {rows}: give columns of one length", d.len(), names[0])));
+        return Err(input(format!(
+            "logs[{index}]: column {name:?} has {} samples and {:?} has {rows}: give columns of one length",
+            d.len(),
+            names[0]
+        )));
     }
     let mut text = names.join(",") + "\n";
     for r in 0..rows {
@@ -366,7 +377,8 @@ pub fn frf<'py>(
     j_str: Option<f64>,
     b_str: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let items: Vec<Bound<'py, PyAny>> = logs.try_iter().map_err(|_| input("logs must be a list of paths or of dicts of columns"))?.collect::<PyResult<_>>()?;
+    let items: Vec<Bound<'py, PyAny>> =
+        logs.try_iter().map_err(|_| input("logs must be a list of paths or of dicts of columns"))?.collect::<PyResult<_>>()?;
     if items.is_empty() {
         return Err(input("logs is empty: give one or more rig logs"));
     }
@@ -415,4 +427,3 @@ pub fn frf<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DriverArmWarning", m.py().get_type::<DriverArmWarning>())
 }
-

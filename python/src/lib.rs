@@ -3,16 +3,16 @@
 //!
 //! Two kinds of calls, built differently on purpose:
 //!
-//! - The kernels ([`arm::Arm::evaluate`], its batch form, the posture and the
+//! - The kernels (`Arm.evaluate`, its batch form, the posture and the
 //!   statics at one angle) take and give NumPy arrays directly, with the GIL
 //!   released while Rust computes: they are what a notebook calls in a loop.
 //! - The experiments (`sweep`, `stiffness`, `rig`, `manoeuvre`, `muscles`,
 //!   `frf`) are the `driver-arm` commands. Their keywords are the commands'
-//!   options, parsed by the command line's own parser ([`command`]), so each
+//!   options, parsed by the command line's own parser (`command.rs`), so each
 //!   keyword defaults to, means and is refused exactly as its option; their
-//!   tables are the commands' CSV rows as columns ([`table`]).
+//!   tables are the commands' CSV rows as columns (`table.rs`).
 //!
-//! Errors are the command line's, with its messages ([`errors`]).
+//! Errors are the command line's, with its messages (`errors.rs`).
 
 mod arm;
 mod command;

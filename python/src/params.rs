@@ -100,8 +100,7 @@ impl Params {
 
     fn __getattr__<'py>(&self, py: Python<'py>, name: &Bound<'py, PyString>) -> PyResult<Bound<'py, PyAny>> {
         let all = self.to_dict(py)?;
-        all.get_item(name)
-            .map_err(|_| pyo3::exceptions::PyAttributeError::new_err(format!("Params has no attribute or parameter {name}")))
+        all.get_item(name).map_err(|_| pyo3::exceptions::PyAttributeError::new_err(format!("Params has no attribute or parameter {name}")))
     }
 
     fn __repr__(&self) -> String {
