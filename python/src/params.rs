@@ -15,11 +15,16 @@ use crate::errors::{OrRaise, input};
 #[derive(Clone, PartialEq)]
 pub struct Params(pub params::Params);
 
-/// `json.dumps(values, indent=1)`: one key per line, so that a message's line names the key.
+/// `json.dumps(values, indent=1)`: one key per line, so that a message's line
+/// names the key. A NumPy array or scalar is written as its list or number; any
+/// other value JSON has no form for as its text, which the reader then refuses
+/// with the key's name and the type it wants.
 fn dumps(values: &Bound<'_, PyDict>) -> PyResult<String> {
-    let json = values.py().import("json")?;
-    let kwargs = PyDict::new(values.py());
+    let py = values.py();
+    let json = py.import("json")?;
+    let kwargs = PyDict::new(py);
     kwargs.set_item("indent", 1)?;
+    kwargs.set_item("default", py.eval(c"lambda o: o.tolist() if hasattr(o, 'tolist') else str(o)", None, None)?)?;
     json.call_method("dumps", (values,), Some(&kwargs))?.extract()
 }
 

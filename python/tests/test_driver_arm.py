@@ -91,6 +91,10 @@ def test_params_change_and_validate():
     assert "m2" in str(e.value)
     with pytest.raises(AttributeError):
         _ = p.no_such_parameter
+    centre = [c + 0.01 for c in da.Params().c_sw]
+    assert da.Params(c_sw=np.array(centre), m2=np.float64(2.5)).c_sw == centre
+    with pytest.raises(da.InputError, match="m2.*a number"):
+        da.Params(m2=object())
 
 
 @pytest.mark.parametrize("content", ['{"m2": -1}', '{"mm2": 1}', '{"m2": "heavy"}', '{"m2": 1, "m2": 2}', "[1, 2]", "{"])
