@@ -23,6 +23,7 @@ pub mod cli;
 pub mod emg;
 pub mod experiments;
 pub mod figures;
+pub mod fmu;
 pub mod identify;
 pub mod model;
 pub mod output;

@@ -47,6 +47,11 @@ mod cost {
     pub const MUSCLES: (f64, f64) = (1e-3, 1922.0);
 }
 
+/// Three values of `--stiffness` or `--damping`, already checked by `RigArgs::rig`.
+fn exactly3(v: &[f64]) -> [f64; 3] {
+    std::array::from_fn(|k| v.get(k).copied().unwrap_or(f64::NAN))
+}
+
 /// Says, before the work starts, what an absurd run would cost ([`report::long_run`]).
 fn warn_if_long(count: usize, unit: &str, (seconds, bytes): (f64, f64), change: &str) {
     if let Some(w) = report::long_run(count as f64, unit, seconds, bytes, change) {
@@ -135,6 +140,53 @@ fn run(command: Command) -> Result<(), Error> {
             drop(progress);
             say_text(&report::sweep_unreachable(&report, grid.len()));
             target.note_rows(report.summary.solved);
+            Ok(())
+        }
+        Command::Fmu { out, input, library, swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, arm } => {
+            use arm_dynamics::cli::fmu as export;
+            use std::io::Write as _;
+            use arm_dynamics::fmu::{InputMode, Method as FmuMethod, Settings};
+            // The checks of `rig` on the same options, so that an FMU is never written with start values it refuses.
+            let (p, rig) = (arm.params()?, rig_args.rig(swa)?);
+            args::timing(duration, dt)?;
+            args::resolved("--f-end", f_end.max(f_start), dt)?;
+            let excitation = args::chirp(amplitude, f_start, f_end, duration)?;
+            // The posture at --swa: an FMU that cannot initialise is not written.
+            rig.system(&Arm::new(p.clone()), excitation)?;
+            let settings = Settings {
+                params: p,
+                stiffness: exactly3(&rig_args.stiffness),
+                damping: exactly3(&rig_args.damping),
+                j_str: rig.wheel_inertia,
+                b_str: rig.wheel_damping,
+                preload: rig.preload,
+                swa_deg: swa,
+                amplitude,
+                f_start,
+                f_end,
+                duration,
+                dt,
+                method: match method {
+                    args::Method::Rk4 => FmuMethod::Rk4,
+                    args::Method::Midpoint => FmuMethod::Midpoint,
+                },
+                input_mode: match input {
+                    args::InputArg::Torque => InputMode::Torque,
+                    args::InputArg::Angle => InputMode::Angle,
+                },
+            };
+            settings.checked().map_err(|e| Error::Value(e.to_string()))?;
+            let path = export::library_path(library.as_deref())?;
+            let so = export::read_library(&path, library.is_some())?;
+            let bytes = export::package(&settings, &so).map_err(|source| Error::Write { path: out.clone(), source })?;
+            Target::new(Some(&out)).write(|w| w.write_all(&bytes).map(Ok::<(), Error>))?;
+            say!(
+                "wrote {} ({} bytes; FMI 2.0 co-simulation, input mode {input:?}, guid {}; library {})",
+                out.display(),
+                bytes.len(),
+                arm_dynamics::fmu::guid(&settings),
+                path.display()
+            );
             Ok(())
         }
         Command::Manoeuvre { amplitude, frequency, duration, dt, arm, out } => {

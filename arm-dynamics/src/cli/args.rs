@@ -172,6 +172,48 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The rig as an FMI 2.0 co-simulation FMU (a zip: modelDescription.xml, binaries/linux64/driver_arm.so, resources/start.json) for FMPy, Simulink, Dymola or any FMI 2.0 importer; the options below are its parameters' start values.
+    ///
+    /// Input mode torque: the FMU holds the arm and the wheel and takes m_ext [N·m], the torque the rest of the steering puts on the wheel, besides the rig's motor; with m_ext = 0 it runs as `driver-arm rig` with the same options. Input mode angle: it takes theta_in, omega_in, alpha_in of a wheel the importer moves and gives the driver's torque from the arm's inverse dynamics. Both output m_driver, theta, omega, alpha, j_arm, the eight joint angles and tau_<joint>. The shared library comes from `cargo build --release -p driver-arm-fmu` (looked for next to driver-arm) or --library.
+    #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
+    Fmu {
+        /// The FMU file to write.
+        #[arg(long, default_value = "driver_arm.fmu")]
+        out: PathBuf,
+        /// The variant: torque (input m_ext, the FMU integrates the wheel) or angle (inputs theta_in, omega_in, alpha_in).
+        #[arg(long, default_value = "torque")]
+        input: InputArg,
+        /// The FMU's shared library (default: libdriver_arm_fmu.so next to the driver-arm executable).
+        #[arg(long)]
+        library: Option<PathBuf>,
+        /// The angle the driver holds [deg].
+        #[arg(long, default_value_t = 0.0)]
+        swa: f64,
+        /// Excitation amplitude of the rig's motor [N·m] (0 for none).
+        #[arg(long, default_value_t = 1.0)]
+        amplitude: f64,
+        /// Sweep start frequency [Hz].
+        #[arg(long, default_value_t = 0.1)]
+        f_start: f64,
+        /// Sweep end frequency [Hz].
+        #[arg(long, default_value_t = 20.0)]
+        f_end: f64,
+        /// Duration of the sweep [s] (and the default experiment's stop time).
+        #[arg(long, default_value_t = 20.0)]
+        duration: f64,
+        /// Integration step [s]: every communication step must be a whole multiple of it.
+        #[arg(long, default_value_t = 0.001)]
+        dt: f64,
+        /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
+        #[arg(long, default_value = "rk4")]
+        method: Method,
+        /// The wheel, the joint impedance and the preload.
+        #[command(flatten)]
+        rig: RigArgs,
+        /// The parameters and the shoulders.
+        #[command(flatten)]
+        arm: ArmArgs,
+    },
     /// Identify J_arm, b_arm, c_arm from rig logs: Welch H1 estimate of H_adm, Levenberg–Marquardt fit, CSV, JSON and Bode plots.
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Frf {
@@ -589,6 +631,15 @@ pub enum PreloadArg {
     None,
     /// M_str(θ) = M_max θ/θ_max of spec §5, held by the motor's bias.
     Profile,
+}
+
+/// `fmu --input`.
+#[derive(Clone, Copy, Debug, PartialEq, clap::ValueEnum)]
+pub enum InputArg {
+    /// The torque on the wheel is the input; the FMU integrates the arm and the wheel.
+    Torque,
+    /// The wheel's angle, rate and acceleration are the inputs; the FMU gives the arm's inverse dynamics.
+    Angle,
 }
 
 /// `--method`.

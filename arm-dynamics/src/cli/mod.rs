@@ -11,6 +11,7 @@ pub mod args;
 pub mod assist_args;
 pub mod emg_args;
 pub mod error;
+pub mod fmu;
 pub mod report;
 pub mod target;
 
