@@ -13,6 +13,8 @@
 //! - [`emg`]: the thesis's EMG against the model: channels (table B-1),
 //!   the processing chain of the `emg` crate, the envelopes against the
 //!   steering and the model's muscles, and synthetic logs made from the model.
+//! - [`fmu`]: the FMI 2.0 co-simulation FMU's variables, settings and
+//!   `modelDescription.xml` (the crate `driver-arm-fmu` runs it).
 //! - [`output`]: files written whole or not at all.
 //! - [`figures`]: the plotting engine and every figure.
 //! - `cli` (feature `cli`, on by default): the `driver-arm` command line's

@@ -119,7 +119,7 @@ fn a_constant_torque_settles_at_the_static_balance() {
         // The wheel's equation, J_str θ̈ = m_ext + m_driver − b_str θ̇, holds at every instant (to rounding) …
         let s = Settings::default();
         assert!((s.j_str * alpha - (sign * m + m_driver - s.b_str * omega)).abs() < 1e-14, "the wheel's balance");
-        // … and after 20 s the motion has decayed (f_n ≈ 2 Hz, e^(−ζ ω_n t) far below 1e-9).
+        // … and after 20 s the motion has decayed: the slowest mode, f_n ≈ 1.3 Hz at ζ ≈ 0.2 (`driver-arm stiffness` at 0°), by e^(−ζ ω_n t) ≈ e^(−33).
         assert!(omega.abs() < 1e-9 && alpha.abs() < 1e-9, "ω {omega} α {alpha}");
         assert!((m_driver + sign * m).abs() < 1e-9, "m_driver = {m_driver}");
         theta[k] = get(c, vr::THETA);

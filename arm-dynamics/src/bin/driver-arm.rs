@@ -144,7 +144,6 @@ fn run(command: Command) -> Result<(), Error> {
         }
         Command::Fmu { out, input, library, swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, arm } => {
             use arm_dynamics::cli::fmu as export;
-            use std::io::Write as _;
             use arm_dynamics::fmu::{InputMode, Method as FmuMethod, Settings};
             // The checks of `rig` on the same options, so that an FMU is never written with start values it refuses.
             let (p, rig) = (arm.params()?, rig_args.rig(swa)?);

@@ -53,10 +53,11 @@ pub fn package(settings: &Settings, library: &[u8]) -> std::io::Result<Vec<u8>> 
         .compression_method(zip::CompressionMethod::Deflated)
         .last_modified_time(zip::DateTime::default())
         .unix_permissions(0o644);
+    let (description, start) = (model_description(settings), settings.start_json());
     let entries: [(String, &[u8]); 3] = [
-        ("modelDescription.xml".into(), model_description(settings).as_bytes()),
+        ("modelDescription.xml".into(), description.as_bytes()),
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library),
-        (format!("resources/{START_FILE}"), settings.start_json().as_bytes()),
+        (format!("resources/{START_FILE}"), start.as_bytes()),
     ];
     for (name, bytes) in entries {
         zip.start_file(name, options).map_err(std::io::Error::other)?;
