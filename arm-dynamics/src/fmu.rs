@@ -311,7 +311,11 @@ impl Settings {
         let f = self.f_end.max(self.f_start);
         if f >= nyquist {
             let name = if self.f_end >= self.f_start { "f_end" } else { "f_start" };
-            return value(name, f, &format!("it is not below the Nyquist frequency {nyquist} Hz of dt = {} s; give dt below {} s", self.dt, 0.5 / f));
+            return value(
+                name,
+                f,
+                &format!("it is not below the Nyquist frequency {nyquist} Hz of dt = {} s; give dt below {} s", self.dt, 0.5 / f),
+            );
         }
         let excitation = Excitation::Chirp { amplitude: self.amplitude, f_start: self.f_start, f_end: self.f_end, duration: self.duration };
         let integrator = match self.method {
@@ -586,7 +590,8 @@ pub fn variables(settings: &Settings) -> Vec<Variable> {
         "j_arm".into(),
         vr::J_ARM,
         "kg.m2",
-        "The arm's inertia felt at the wheel at this posture, v^T Mbar v with v = dq/dtheta: m_driver falls by j_arm per rad/s2 of alpha".into(),
+        "The arm's inertia felt at the wheel at this posture, v^T Mbar v with v = dq/dtheta: m_driver falls by j_arm per rad/s2 of alpha"
+            .into(),
         vec![vr::THETA_IN],
     ));
     for (i, name) in COORDINATES.iter().enumerate() {
@@ -743,7 +748,9 @@ fn description_with(settings: &Settings, guid: &str) -> String {
     // §2.2.8: the outputs with their direct dependencies on inputs (by index in
     // ModelVariables), and every output again as an initial unknown
     // (calculated), with no dependencies given: it may depend on every known.
-    let index = |r: u32, c: Causality| vars.iter().position(|v| v.vr == r && v.causality == c && matches!(v.kind, Kind::Real { .. })).map(|i| i + 1);
+    let index = |r: u32, c: Causality| {
+        vars.iter().position(|v| v.vr == r && v.causality == c && matches!(v.kind, Kind::Real { .. })).map(|i| i + 1)
+    };
     let _ = writeln!(x, "  <ModelStructure>");
     let _ = writeln!(x, "    <Outputs>");
     for (i, v) in vars.iter().enumerate().filter(|(_, v)| v.causality == Causality::Output) {
@@ -774,7 +781,9 @@ mod tests {
     fn the_arm_parameters_are_the_json_names() {
         let expanded: Vec<String> = NAMES
             .iter()
-            .flat_map(|n| if ["c_sw", "n_sw"].contains(n) { ["x", "y", "z"].map(|c| format!("{n}.{c}")).to_vec() } else { vec![n.to_string()] })
+            .flat_map(
+                |n| if ["c_sw", "n_sw"].contains(n) { ["x", "y", "z"].map(|c| format!("{n}.{c}")).to_vec() } else { vec![n.to_string()] },
+            )
             .collect();
         let ours: Vec<String> = (0..N_ARM).map(|k| arm_parameter(k).unwrap().0.to_string()).collect();
         assert_eq!(ours, expanded);
@@ -832,7 +841,14 @@ mod tests {
     /// The start file reads back to the same settings, bit for bit.
     #[test]
     fn start_values_round_trip() {
-        let mut s = Settings { swa_deg: 12.5, amplitude: 0.3, dt: 0.0005, method: Method::Midpoint, input_mode: InputMode::Angle, ..Settings::default() };
+        let mut s = Settings {
+            swa_deg: 12.5,
+            amplitude: 0.3,
+            dt: 0.0005,
+            method: Method::Midpoint,
+            input_mode: InputMode::Angle,
+            ..Settings::default()
+        };
         s.params.c_sw[1] = 0.1 + 0.2;
         let (back, g) = Settings::from_start_json(&s.start_json()).unwrap();
         assert_eq!(back, s);

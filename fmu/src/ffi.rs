@@ -41,7 +41,8 @@ pub const CO_SIMULATION: c_int = 1;
 
 /// fmi2CallbackLogger: variadic, with a printf format (§2.1.5). The FMU
 /// passes "%s" and the message, so no `%` in a message is ever read as a format.
-pub type Logger = unsafe extern "C" fn(env: *mut c_void, instance: *const c_char, status: Status, category: *const c_char, message: *const c_char, ...);
+pub type Logger =
+    unsafe extern "C" fn(env: *mut c_void, instance: *const c_char, status: Status, category: *const c_char, message: *const c_char, ...);
 
 /// fmi2CallbackFunctions (§2.1.5).
 #[repr(C)]
@@ -113,7 +114,8 @@ fn with(c: Component, call: &str, body: impl FnOnce(&mut Slave) -> Result<Status
             ERROR
         }
         Err(panic) => {
-            let what = panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
+            let what =
+                panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_default();
             slave.log(FATAL, &format!("{call}: internal error (a panic, please report it): {what}"));
             FATAL
         }
@@ -292,7 +294,14 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
 
 /// fmi2SetupExperiment (§2.1.6): the start time; the tolerance and stop time do not change a fixed-step run.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetupExperiment(c: Component, _tolerance_defined: Boolean, _tolerance: f64, start_time: f64, _stop_time_defined: Boolean, _stop_time: f64) -> Status {
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Component,
+    _tolerance_defined: Boolean,
+    _tolerance: f64,
+    start_time: f64,
+    _stop_time_defined: Boolean,
+    _stop_time: f64,
+) -> Status {
     with(c, "fmi2SetupExperiment", |s| s.instance.setup_experiment(start_time).map(|()| OK))
 }
 
@@ -348,7 +357,11 @@ pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const ValueReference,
 pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Boolean) -> Status {
     with(c, "fmi2GetBoolean", |_| {
         // SAFETY: arrays of nvr values (§2.1.7).
-        let refs = unsafe { slice(vr, nvr, "vr")?; slice_mut(value, nvr, "value")?; slice(vr, nvr, "vr")? };
+        let refs = unsafe {
+            slice(vr, nvr, "vr")?;
+            slice_mut(value, nvr, "value")?;
+            slice(vr, nvr, "vr")?
+        };
         match refs.first() {
             None => Ok(OK),
             Some(r) => Err(format!("no Boolean variable has value reference {r}: this FMU has none")),
@@ -361,7 +374,10 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference,
 pub unsafe extern "C" fn fmi2GetString(c: Component, vr: *const ValueReference, nvr: usize, value: *mut *const c_char) -> Status {
     with(c, "fmi2GetString", |_| {
         // SAFETY: arrays of nvr values (§2.1.7).
-        let refs = unsafe { slice_mut(value, nvr, "value")?; slice(vr, nvr, "vr")? };
+        let refs = unsafe {
+            slice_mut(value, nvr, "value")?;
+            slice(vr, nvr, "vr")?
+        };
         match refs.first() {
             None => Ok(OK),
             Some(r) => Err(format!("no String variable has value reference {r}: this FMU has none")),
@@ -394,7 +410,10 @@ pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const ValueReference,
 pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference, nvr: usize, value: *const Boolean) -> Status {
     with(c, "fmi2SetBoolean", |_| {
         // SAFETY: arrays of nvr values (§2.1.7).
-        let refs = unsafe { slice(value, nvr, "value")?; slice(vr, nvr, "vr")? };
+        let refs = unsafe {
+            slice(value, nvr, "value")?;
+            slice(vr, nvr, "vr")?
+        };
         match refs.first() {
             None => Ok(OK),
             Some(r) => Err(format!("no Boolean variable has value reference {r}: this FMU has none")),
@@ -407,7 +426,10 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference,
 pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, nvr: usize, value: *const *const c_char) -> Status {
     with(c, "fmi2SetString", |_| {
         // SAFETY: arrays of nvr values (§2.1.7).
-        let refs = unsafe { slice(value, nvr, "value")?; slice(vr, nvr, "vr")? };
+        let refs = unsafe {
+            slice(value, nvr, "value")?;
+            slice(vr, nvr, "vr")?
+        };
         match refs.first() {
             None => Ok(OK),
             Some(r) => Err(format!("no String variable has value reference {r}: this FMU has none")),
@@ -487,7 +509,12 @@ pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Component) -> Status {
 
 /// fmi2CompletedIntegratorStep (§3.2.2, model exchange): not offered.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: Component, _no_set_prior: Boolean, _enter_event_mode: *mut Boolean, _terminate: *mut Boolean) -> Status {
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: Component,
+    _no_set_prior: Boolean,
+    _enter_event_mode: *mut Boolean,
+    _terminate: *mut Boolean,
+) -> Status {
     unsupported(c, "fmi2CompletedIntegratorStep", CS_ONLY)
 }
 
@@ -529,13 +556,25 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: Component, _x: *mu
 
 /// fmi2SetRealInputDerivatives (§4.2.1): not offered (canInterpolateInputs is false: inputs are held over a step).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const ValueReference, _nvr: usize, _order: *const c_int, _value: *const f64) -> Status {
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Component,
+    _vr: *const ValueReference,
+    _nvr: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> Status {
     unsupported(c, "fmi2SetRealInputDerivatives", "this FMU holds its inputs over a step (canInterpolateInputs is false)")
 }
 
 /// fmi2GetRealOutputDerivatives (§4.2.1): not offered (maxOutputDerivativeOrder is 0).
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const ValueReference, _nvr: usize, _order: *const c_int, _value: *mut f64) -> Status {
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Component,
+    _vr: *const ValueReference,
+    _nvr: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> Status {
     unsupported(c, "fmi2GetRealOutputDerivatives", "this FMU gives no output derivatives (maxOutputDerivativeOrder is 0)")
 }
 
@@ -601,14 +640,49 @@ pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, _kind: c_int, _value:
 
 /// Every FMI 2.0 function this library exports, for the test that the list is complete.
 pub const EXPORTED: [&str; 44] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance", "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
-    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate",
-    "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative", "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode",
-    "fmi2CompletedIntegratorStep", "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives", "fmi2GetEventIndicators",
-    "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus",
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
 ];
 

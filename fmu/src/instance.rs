@@ -79,7 +79,16 @@ impl Instance {
     /// A fresh instance with these start values.
     pub fn new(settings: Settings) -> Self {
         let inputs = INPUTS.map(|r| settings.input_start(r).unwrap_or(0.0));
-        Instance { exported: settings.clone(), settings, inputs, start_time: 0.0, phase: Phase::Instantiated, sim: None, outputs: None, steps: 0 }
+        Instance {
+            exported: settings.clone(),
+            settings,
+            inputs,
+            start_time: 0.0,
+            phase: Phase::Instantiated,
+            sim: None,
+            outputs: None,
+            steps: 0,
+        }
     }
 
     /// The phase.

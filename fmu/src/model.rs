@@ -47,7 +47,16 @@ pub struct Outputs {
 /// abduction (q̇ = q̈ = 0 there) the reaction that holds it. J_arm = vᵀ M̄ v
 /// with C_q,F v_F = −C_θ, the kinetic energy of the arm per ½ θ̇²
 /// (spec §6: the inertia the wheel feels).
-fn arm_terms(model: &arm::Model, q: &[f64; NQ], qd: &[f64; NQ], uu: &[f64; NU], ud: &[f64; NU], qdd: &[f64; NQ], lambda: &[f64; NC], data: &mut KernelData<NQ, NU, NX, NC>) -> ([f64; NQ], f64) {
+fn arm_terms(
+    model: &arm::Model,
+    q: &[f64; NQ],
+    qd: &[f64; NQ],
+    uu: &[f64; NU],
+    ud: &[f64; NU],
+    qdd: &[f64; NQ],
+    lambda: &[f64; NC],
+    data: &mut KernelData<NQ, NU, NX, NC>,
+) -> ([f64; NQ], f64) {
     model.evaluate(q, qd, uu, ud, data);
     let tau = std::array::from_fn(|i| {
         let inertial: f64 = (0..NQ).map(|j| data.mass[i][j] * qdd[j]).sum::<f64>() + data.bias[i];

@@ -22,7 +22,8 @@ pub fn library_path(given: Option<&Path>) -> Result<PathBuf, Error> {
     if let Some(p) = given {
         return Ok(p.to_owned());
     }
-    let exe = std::env::current_exe().map_err(|e| Error::Value(format!("cannot tell where driver-arm runs from ({e}): give the FMU's library with --library")))?;
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::Value(format!("cannot tell where driver-arm runs from ({e}): give the FMU's library with --library")))?;
     Ok(exe.with_file_name(LIBRARY))
 }
 
@@ -34,7 +35,8 @@ pub fn read_library(path: &Path, given: bool) -> Result<Vec<u8>, Error> {
     } else {
         format!("build it with `{BUILD}` (which puts it next to driver-arm), or give its path with --library")
     };
-    let bytes = std::fs::read(path).map_err(|e| Error::Value(format!("the FMU's shared library `{}` cannot be read ({e}): {how}", path.display())))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::Value(format!("the FMU's shared library `{}` cannot be read ({e}): {how}", path.display())))?;
     let exports = bytes.windows(b"fmi2DoStep".len()).any(|w| w == b"fmi2DoStep");
     if !(bytes.starts_with(b"\x7fELF") && exports) {
         return Err(Error::Value(format!(
