@@ -499,8 +499,11 @@ pub struct Variable {
     pub depends_on: Vec<u32>,
 }
 
-/// The Enumerations: type name, description, items (name, value, description).
-pub const ENUMERATIONS: [(&str, &str, &[(&str, i32, &str)]); 3] = [
+/// An item of an Enumeration: name, value, description.
+pub type Item = (&'static str, i32, &'static str);
+
+/// The Enumerations: type name, description, items.
+pub const ENUMERATIONS: [(&str, &str, &[Item]); 3] = [
     (
         "InputMode",
         "Which model the FMU runs",
@@ -818,7 +821,8 @@ mod tests {
     /// Every refusal names the FMI parameter and what to give.
     #[test]
     fn bad_settings_name_their_parameter() {
-        let cases: [(fn(&mut Settings), &str); 7] = [
+        type Change = fn(&mut Settings);
+        let cases: [(Change, &str); 7] = [
             (|s| s.params.m2 = -1.0, "m2"),
             (|s| s.stiffness[2] = -3.0, "the stiffness of joint beta2 is -3"),
             (|s| s.j_str = 0.0, "the wheel inertia J_str is 0"),

@@ -16,7 +16,7 @@ use solver::dynamics::{RunOptions, Stepper};
 use solver::inverse::{InverseError, follow};
 use solver::lu::Lu;
 use solver::model::{Combined, KernelData};
-use solver::multibody::{Dof, Loads, Multibody};
+use solver::multibody::{Configuration, Dof, Loads, Multibody};
 use solver::posture::{ContinuationError, State};
 
 /// What the FMU outputs at one instant.
@@ -49,15 +49,12 @@ pub struct Outputs {
 /// (spec §6: the inertia the wheel feels).
 fn arm_terms(
     model: &arm::Model,
-    q: &[f64; NQ],
-    qd: &[f64; NQ],
-    uu: &[f64; NU],
-    ud: &[f64; NU],
+    c: &Configuration<NQ, NU>,
     qdd: &[f64; NQ],
     lambda: &[f64; NC],
     data: &mut KernelData<NQ, NU, NX, NC>,
 ) -> ([f64; NQ], f64) {
-    model.evaluate(q, qd, uu, ud, data);
+    model.evaluate(&c.q, &c.qd, &c.u, &c.ud, data);
     let tau = std::array::from_fn(|i| {
         let inertial: f64 = (0..NQ).map(|j| data.mass[i][j] * qdd[j]).sum::<f64>() + data.bias[i];
         inertial - data.gravity[i] + (0..NC).map(|r| data.c_q[r][i] * lambda[r]).sum::<f64>()
@@ -212,7 +209,7 @@ impl TorqueSim {
             }
         }
         let (lambda, theta, omega, alpha) = (s.motion.lambda, s.z[WHEEL], s.zd[WHEEL], s.motion.zdd[WHEEL]);
-        let (tau, j_arm) = arm_terms(&arm.model, &c.q, &c.qd, &c.u, &c.ud, &qdd, &lambda, &mut self.data);
+        let (tau, j_arm) = arm_terms(&arm.model, &c, &qdd, &lambda, &mut self.data);
         Outputs { m_driver, theta, omega, alpha, j_arm, q: c.q, tau }
     }
 }
@@ -265,7 +262,7 @@ impl AngleSim {
         }
         lu.solve(&mut lambda);
         let m_driver = -(0..NC).map(|r| data.c_u[r][u::THETA] * lambda[r]).sum::<f64>();
-        let (tau, j_arm) = arm_terms(&arm.model, &m.q, &m.qd, &m.u, &m.ud, &m.qdd, &lambda, data);
+        let (tau, j_arm) = arm_terms(&arm.model, &Configuration { q: m.q, qd: m.qd, u: m.u, ud: m.ud, udd: m.udd }, &m.qdd, &lambda, data);
         Ok(Outputs { m_driver, theta, omega, alpha, j_arm, q: m.q, tau })
     }
 }
