@@ -69,7 +69,7 @@ pub enum Method {
 pub mod vr {
     /// m_driver, the torque of the hands on the wheel [N·m] (output).
     pub const M_DRIVER: u32 = 0;
-    /// θ [rad] (output).
+    /// θ \[rad\] (output).
     pub const THETA: u32 = 1;
     /// θ̇ [rad/s] (output).
     pub const OMEGA: u32 = 2;
@@ -83,7 +83,7 @@ pub mod vr {
     pub const TAU: u32 = 20;
     /// m_ext [N·m] (input of the torque variant).
     pub const M_EXT: u32 = 100;
-    /// θ [rad] (input of the angle variant).
+    /// θ \[rad\] (input of the angle variant).
     pub const THETA_IN: u32 = 101;
     /// θ̇ [rad/s] (input of the angle variant).
     pub const OMEGA_IN: u32 = 102;
