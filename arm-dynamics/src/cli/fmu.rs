@@ -67,3 +67,51 @@ pub fn package(settings: &Settings, library: &[u8]) -> std::io::Result<Vec<u8>> 
     }
     Ok(zip.finish().map_err(std::io::Error::other)?.into_inner())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Read;
+
+    /// The zip holds the three entries of §2.3 under their names, deflated;
+    /// read back they are the description, the library and the start values
+    /// (which give back the settings); the same export gives the same bytes.
+    #[test]
+    fn the_package_reads_back() {
+        let settings = Settings { swa_deg: 15.0, amplitude: 0.25, ..Settings::default() };
+        let library = b"\x7fELF not a real library, but fmi2DoStep is named".repeat(100);
+        let bytes = package(&settings, &library).unwrap();
+        assert_eq!(bytes, package(&settings, &library).unwrap(), "deterministic");
+        let mut zip = zip::ZipArchive::new(Cursor::new(&bytes)).unwrap();
+        let names: Vec<String> = zip.file_names().map(str::to_owned).collect();
+        assert_eq!(names, ["modelDescription.xml", "binaries/linux64/driver_arm.so", "resources/start.json"]);
+        let mut read = |name: &str| {
+            let mut f = zip.by_name(name).unwrap();
+            assert_eq!(f.compression(), zip::CompressionMethod::Deflated);
+            let mut v = Vec::new();
+            f.read_to_end(&mut v).unwrap();
+            v
+        };
+        assert_eq!(read("modelDescription.xml"), model_description(&settings).into_bytes());
+        assert_eq!(read("binaries/linux64/driver_arm.so"), library);
+        let start = String::from_utf8(read("resources/start.json")).unwrap();
+        assert_eq!(Settings::from_start_json(&start).unwrap(), (settings.clone(), crate::fmu::guid(&settings)));
+        assert!(bytes.len() < library.len(), "deflated");
+    }
+
+    /// A file that is not an ELF library exporting the FMI functions is refused, naming the build command.
+    #[test]
+    fn only_the_fmus_library_is_packed() {
+        let dir = std::env::temp_dir().join(format!("driver-arm-fmu-lib-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fake = dir.join("fake.so");
+        std::fs::write(&fake, b"\x7fELF but nothing exported").unwrap();
+        let e = read_library(&fake, true).unwrap_err().to_string();
+        assert!(e.contains("is not the FMU's shared library") && e.contains(BUILD), "{e}");
+        std::fs::write(&fake, b"\x7fELF ... fmi2DoStep ...").unwrap();
+        assert!(read_library(&fake, true).is_ok());
+        let e = read_library(&dir.join("none.so"), false).unwrap_err().to_string();
+        assert!(e.contains("cannot be read") && e.contains("or give its path with --library"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
