@@ -195,10 +195,9 @@ impl TorqueSim {
 
     /// The outputs at the current point: m_driver, θ and θ̇ as `rig::run` writes them.
     pub fn outputs(&mut self) -> Outputs {
-        // SAFETY: a borrow of self.
-        let arm = unsafe { self.arm.get() };
+        // SAFETY: borrows of self, shorter than self (and the stepper's, which borrows the same system).
+        let (arm, sys) = unsafe { (self.arm.get(), self.sys.get()) };
         let s = self.stepper.sample();
-        let sys = unsafe { self.sys.get() };
         let c = sys.configuration(s.t, s.z, s.zd);
         // rig::run's expression, term for term.
         let m_driver = -(0..NC).map(|r| s.terms.jac[r][WHEEL] * s.motion.lambda[r]).sum::<f64>();

@@ -135,6 +135,21 @@ def test_the_model_description_validates():
     assert {d.name for d in m_driver.dependencies} == {"m_ext", "theta_in", "omega_in", "alpha_in"}
 
 
+def test_an_angle_export_validates_with_its_start_values(scratch):
+    """`driver-arm fmu --input angle --swa 20`: the same variables, the options as start values."""
+    fmu = os.path.join(scratch, "angle.fmu")
+    driver_arm("fmu", "--out", fmu, "--input", "angle", "--swa", "20", "--j-str", "0.05")
+    assert validate_fmu(fmu) == []
+    start = {v.name: v.start for v in read_model_description(fmu).modelVariables}
+    assert start["input_mode"] == "2" and float(start["swa"]) == 20.0 and float(start["j_str"]) == 0.05
+    assert abs(float(start["theta_in"]) - np.radians(20.0)) < 1e-15
+    s = Slave(fmu, name="angle-export")
+    s.start()
+    theta, m_driver = s.real("theta", "m_driver")
+    assert abs(theta - np.radians(20.0)) < 1e-15 and abs(m_driver) < 1e-9, "at rest at swa the hands hold no torque (no preload)"
+    s.close()
+
+
 def test_the_torque_variant_reproduces_the_rig(scratch):
     """simulate_fmu under the thesis's sweep (0.1–20 Hz at 1 N·m over 20 s, dt
     1 ms: the defaults of both commands) against `driver-arm rig`, to 1e-6 of
