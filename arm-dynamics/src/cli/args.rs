@@ -174,7 +174,7 @@ pub enum Command {
     },
     /// The rig as an FMI 2.0 co-simulation FMU (a zip: modelDescription.xml, binaries/linux64/driver_arm.so, resources/start.json) for FMPy, Simulink, Dymola or any FMI 2.0 importer; the options below are its parameters' start values.
     ///
-    /// Input mode torque: the FMU holds the arm and the wheel and takes m_ext [N·m], the torque the rest of the steering puts on the wheel, besides the rig's motor; with m_ext = 0 it runs as `driver-arm rig` with the same options. Input mode angle: it takes theta_in, omega_in, alpha_in of a wheel the importer moves and gives the driver's torque from the arm's inverse dynamics. Both output m_driver, theta, omega, alpha, j_arm, the eight joint angles and tau_<joint>. The shared library comes from `cargo build --release -p driver-arm-fmu -p arm-dynamics` (looked for next to driver-arm) or --library.
+    /// Input mode torque: the FMU holds the arm and the wheel and takes m_ext [N·m], the torque the rest of the steering puts on the wheel, besides the rig's motor; with m_ext = 0 it runs as `driver-arm rig` with the same options. Input mode angle: it takes theta_in, omega_in, alpha_in of a wheel the importer moves and gives the driver's torque from the arm's inverse dynamics. Both output m_driver, theta, omega, alpha, j_arm, the eight joint angles and tau_JOINT. The shared library comes from `cargo build --release -p driver-arm-fmu -p arm-dynamics` (looked for next to driver-arm) or --library.
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Fmu {
         /// The FMU file to write.
