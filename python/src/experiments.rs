@@ -198,19 +198,14 @@ pub fn rig<'py>(
         .opt("preload", preload)
         .opt("alpha1", alpha1)
         .opt("alpha4", alpha4);
-    let Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig, arm, .. } = command.parse()? else {
-        unreachable!("parsed as rig")
-    };
+    let Command::Rig { run, rig, arm, .. } = command.parse()? else { unreachable!("parsed as rig") };
     let arm = Arm::new(arm_params(&arm, params).or_raise()?);
-    let rig = rig.rig(swa).or_raise()?;
-    args::timing(duration, dt).or_raise()?;
-    args::resolved("--f-end", f_end.max(f_start), dt).or_raise()?;
-    let excitation = args::chirp(amplitude, f_start, f_end, duration).or_raise()?;
+    let (rig, excitation) = run.rig(&rig).or_raise()?;
     let table = py
         .detach(|| {
             let (sys, z0) = rig.system(&arm, excitation)?;
             let mut table = Table::new(rig_run::HEADER);
-            rig_run::run(&sys, &z0, duration, method.integrator(dt), |s| {
+            rig_run::run(&sys, &z0, run.duration, run.integrator(), |s| {
                 table.push_line(&s.csv());
                 Ok::<(), Error>(())
             })??;

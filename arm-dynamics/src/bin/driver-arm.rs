@@ -142,14 +142,13 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(report.summary.solved);
             Ok(())
         }
-        Command::Fmu { out, input, library, swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, arm } => {
+        Command::Fmu { out, input, library, run, rig: rig_args, arm } => {
             use arm_dynamics::cli::fmu as export;
             use arm_dynamics::fmu::{InputMode, Method as FmuMethod, Settings};
             // The checks of `rig` on the same options, so that an FMU is never written with start values it refuses.
-            let (p, rig) = (arm.params()?, rig_args.rig(swa)?);
-            args::timing(duration, dt)?;
-            args::resolved("--f-end", f_end.max(f_start), dt)?;
-            let excitation = args::chirp(amplitude, f_start, f_end, duration)?;
+            let p = arm.params()?;
+            let (rig, excitation) = run.rig(&rig_args)?;
+            let args::RunArgs { swa, amplitude, f_start, f_end, duration, dt, method } = run;
             // The posture at --swa: an FMU that cannot initialise is not written.
             rig.system(&Arm::new(p.clone()), excitation)?;
             let settings = Settings {
@@ -206,47 +205,42 @@ fn run(command: Command) -> Result<(), Error> {
             target.note_rows(rows);
             Ok(())
         }
-        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, model, arm, out }
-            if model.model.variant().is_some() =>
-        {
-            let (p, rig) = (arm.params()?, rig_args.rig(swa)?);
+        Command::Rig { run, rig: rig_args, model, arm, out } if model.model.variant().is_some() => {
+            let p = arm.params()?;
+            let (rig, excitation) = run.rig(&rig_args)?;
             let variant = model.model.variant().expect("a redundant variant");
-            args::timing(duration, dt)?;
-            args::resolved("--f-end", f_end.max(f_start), dt)?;
-            let how = RigRun { excitation: args::chirp(amplitude, f_start, f_end, duration)?, duration, integrator: method.integrator(dt) };
+            let how = RigRun { excitation, duration: run.duration, integrator: run.integrator() };
             let (joints, law) = (model.new_joints()?, model.posture_law.law());
-            let n = samples(duration, dt);
+            let n = run.samples();
             warn_if_long(n, "samples", cost::VARIANT_RIG, "use a larger --dt or a shorter --duration");
             let (target, start, progress) = (Target::new(out.as_deref()), Instant::now(), Progress::timed(n, cost::VARIANT_RIG.0));
-            let run = target.csv(&variant.rig_header(), |w| {
+            let finished = target.csv(&variant.rig_header(), |w| {
                 variant.rig(&p, &rig, &joints, law, &how, |s| {
                     progress.tick();
                     writeln!(w, "{}", s.csv())
                 })
             })?;
             drop(progress);
-            say_text(&report::rig_run(&run, dt, start.elapsed()));
-            target.note_rows(run.steps + 1);
+            say_text(&report::rig_run(&finished, run.dt, start.elapsed()));
+            target.note_rows(finished.steps + 1);
             Ok(())
         }
-        Command::Rig { swa, amplitude, f_start, f_end, duration, dt, method, rig: rig_args, model: _, arm, out } => {
+        Command::Rig { run, rig: rig_args, model: _, arm, out } => {
             let arm = Arm::new(arm.params()?);
-            let rig = rig_args.rig(swa)?;
-            args::timing(duration, dt)?;
-            args::resolved("--f-end", f_end.max(f_start), dt)?;
-            let (sys, z0) = rig.system(&arm, args::chirp(amplitude, f_start, f_end, duration)?)?;
-            let n = samples(duration, dt);
+            let (rig, excitation) = run.rig(&rig_args)?;
+            let (sys, z0) = rig.system(&arm, excitation)?;
+            let n = run.samples();
             warn_if_long(n, "samples", cost::RIG, "use a larger --dt or a shorter --duration");
             let (target, start, progress) = (Target::new(out.as_deref()), Instant::now(), Progress::timed(n, cost::RIG.0));
-            let run = target.csv(rig::HEADER, |w| {
-                rig::run(&sys, &z0, duration, method.integrator(dt), |s| {
+            let finished = target.csv(rig::HEADER, |w| {
+                rig::run(&sys, &z0, run.duration, run.integrator(), |s| {
                     progress.tick();
                     writeln!(w, "{}", s.csv())
                 })
             })?;
             drop(progress);
-            say_text(&report::rig_run(&run, dt, start.elapsed()));
-            target.note_rows(run.steps + 1);
+            say_text(&report::rig_run(&finished, run.dt, start.elapsed()));
+            target.note_rows(finished.steps + 1);
             Ok(())
         }
         Command::Figures { out, only, from, to, step, arm, model } => {

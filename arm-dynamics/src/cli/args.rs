@@ -138,27 +138,9 @@ pub enum Command {
     /// Columns t,m_dist,m_driver,theta,omega [s, N·m, N·m, rad, rad/s]: the motor's excitation, the torque the hands put on the wheel (−C_θᵀ λ), the wheel angle and rate. With --model other than eight-hinge every coordinate of that model is free about its equilibrium posture at --swa (the posture law and springs of `stiffness --model`), and the angle of each coordinate the eight-hinge log lacks follows (see --model).
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Rig {
-        /// The angle the driver holds [deg].
-        #[arg(long, default_value_t = 0.0)]
-        swa: f64,
-        /// Excitation amplitude [N·m].
-        #[arg(long, default_value_t = 1.0)]
-        amplitude: f64,
-        /// Sweep start frequency [Hz].
-        #[arg(long, default_value_t = 0.1)]
-        f_start: f64,
-        /// Sweep end frequency [Hz].
-        #[arg(long, default_value_t = 20.0)]
-        f_end: f64,
-        /// Duration of the sweep and the log [s].
-        #[arg(long, default_value_t = 20.0)]
-        duration: f64,
-        /// Sampling (and integration) step [s].
-        #[arg(long, default_value_t = 0.001)]
-        dt: f64,
-        /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
-        #[arg(long, default_value = "rk4")]
-        method: Method,
+        /// The angle held, the motor's sweep, the step and the integrator.
+        #[command(flatten)]
+        run: RunArgs,
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
@@ -174,7 +156,7 @@ pub enum Command {
     },
     /// The rig as an FMI 2.0 co-simulation FMU (a zip: modelDescription.xml, binaries/linux64/driver_arm.so, resources/start.json) for FMPy, Simulink, Dymola or any FMI 2.0 importer; the options below are its parameters' start values.
     ///
-    /// Input mode torque: the FMU holds the arm and the wheel and takes m_ext [N·m], the torque the rest of the steering puts on the wheel, besides the rig's motor; with m_ext = 0 it runs as `driver-arm rig` with the same options. Input mode angle: it takes theta_in, omega_in, alpha_in of a wheel the importer moves and gives the driver's torque from the arm's inverse dynamics. Both output m_driver, theta, omega, alpha, j_arm, the eight joint angles and tau_JOINT. The shared library comes from `cargo build --release -p driver-arm-fmu -p arm-dynamics` (looked for next to driver-arm) or --library.
+    /// Input mode torque: the FMU holds the arm and the wheel and takes m_ext [N·m], the torque the rest of the steering puts on the wheel, besides the rig's motor; with m_ext = 0 it runs as `driver-arm rig` with the same options. Input mode angle: it takes theta_in, omega_in, alpha_in of a wheel the importer moves and gives the driver's torque from the arm's inverse dynamics. Both output m_driver, theta, omega, alpha, j_arm, the eight joint angles and tau_JOINT. The shared library comes from `cargo build --release -p driver-arm-fmu -p arm-dynamics` (looked for next to driver-arm) or --library. Every communication step must be a whole multiple of --dt.
     #[command(allow_negative_numbers = true, after_help = EXIT_STATUS)]
     Fmu {
         /// The FMU file to write.
@@ -186,27 +168,9 @@ pub enum Command {
         /// The FMU's shared library (default: libdriver_arm_fmu.so next to the driver-arm executable).
         #[arg(long)]
         library: Option<PathBuf>,
-        /// The angle the driver holds [deg].
-        #[arg(long, default_value_t = 0.0)]
-        swa: f64,
-        /// Excitation amplitude of the rig's motor [N·m] (0 for none).
-        #[arg(long, default_value_t = 1.0)]
-        amplitude: f64,
-        /// Sweep start frequency [Hz].
-        #[arg(long, default_value_t = 0.1)]
-        f_start: f64,
-        /// Sweep end frequency [Hz].
-        #[arg(long, default_value_t = 20.0)]
-        f_end: f64,
-        /// Duration of the sweep [s] (and the default experiment's stop time).
-        #[arg(long, default_value_t = 20.0)]
-        duration: f64,
-        /// Integration step [s]: every communication step must be a whole multiple of it.
-        #[arg(long, default_value_t = 0.001)]
-        dt: f64,
-        /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
-        #[arg(long, default_value = "rk4")]
-        method: Method,
+        /// The angle held, the motor's sweep, the step and the integrator: the start values of the FMU's parameters of those names.
+        #[command(flatten)]
+        run: RunArgs,
         /// The wheel, the joint impedance and the preload.
         #[command(flatten)]
         rig: RigArgs,
@@ -600,6 +564,55 @@ impl ArmArgs {
         let p = p.clone().with_shoulders(self.alpha1.unwrap_or(p.alpha1_deg), self.alpha4.unwrap_or(p.alpha4_deg));
         p.validate()?;
         Ok(p)
+    }
+}
+
+/// The rig's run (`rig`, `fmu`): the angle the driver holds, the motor's
+/// sweep, the sampling and integration step and the integrator.
+#[derive(Debug, PartialEq, clap::Args)]
+pub struct RunArgs {
+    /// The angle the driver holds [deg].
+    #[arg(long, default_value_t = 0.0)]
+    pub swa: f64,
+    /// Excitation amplitude [N·m] (0 for none).
+    #[arg(long, default_value_t = 1.0)]
+    pub amplitude: f64,
+    /// Sweep start frequency [Hz].
+    #[arg(long, default_value_t = 0.1)]
+    pub f_start: f64,
+    /// Sweep end frequency [Hz].
+    #[arg(long, default_value_t = 20.0)]
+    pub f_end: f64,
+    /// Duration of the sweep and the log [s].
+    #[arg(long, default_value_t = 20.0)]
+    pub duration: f64,
+    /// Sampling (and integration) step [s].
+    #[arg(long, default_value_t = 0.001)]
+    pub dt: f64,
+    /// Integrator: rk4 (explicit) or midpoint (implicit, for a stiff impedance).
+    #[arg(long, default_value = "rk4")]
+    pub method: Method,
+}
+
+impl RunArgs {
+    /// The rig of `rig` at --swa and the motor's sweep, checked in the order
+    /// `rig` checks them: the impedance, the timing, --f-end against the
+    /// sampling, the sweep's values.
+    pub fn rig(&self, rig: &RigArgs) -> Result<(Rig, Excitation), Error> {
+        let checked = rig.rig(self.swa)?;
+        timing(self.duration, self.dt)?;
+        resolved("--f-end", self.f_end.max(self.f_start), self.dt)?;
+        Ok((checked, chirp(self.amplitude, self.f_start, self.f_end, self.duration)?))
+    }
+
+    /// The integrator at --dt.
+    pub fn integrator(&self) -> Integrator {
+        self.method.integrator(self.dt)
+    }
+
+    /// The samples of the run: one every --dt from 0 to --duration.
+    pub fn samples(&self) -> usize {
+        (self.duration / self.dt).round() as usize + 1
     }
 }
 
