@@ -20,6 +20,11 @@ failed simulation or fit) and :class:`OutputError`. Angles a run skipped are
 one :class:`DriverArmWarning`.
 """
 
+from typing import Any, Optional, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
 from ._native import (
     COORDINATES,
     MUSCLES,
@@ -39,22 +44,29 @@ from ._native import (
 )
 
 
-def posture(swa_deg, params=None):
+def posture(swa_deg: float, params: Optional[Params] = None) -> npt.NDArray[np.float64]:
     """The posture q [rad] at ``swa_deg`` [deg]: ``Arm(params).posture(swa_deg)``."""
     return Arm(params).posture(swa_deg)
 
 
-def statics(swa_deg, params=None):
+def statics(swa_deg: float, params: Optional[Params] = None) -> dict[str, Any]:
     """The statics at ``swa_deg`` [deg]: ``Arm(params).statics(swa_deg)``."""
     return Arm(params).statics(swa_deg)
 
 
-def evaluate(q, qdot=None, theta=0.0, theta_dot=0.0, params=None):
+def evaluate(
+    q: npt.ArrayLike,
+    qdot: Optional[npt.ArrayLike] = None,
+    theta: float = 0.0,
+    theta_dot: float = 0.0,
+    keys: Optional[Sequence[str]] = None,
+    params: Optional[Params] = None,
+) -> dict[str, npt.NDArray[np.float64]]:
     """The kernels at one state: ``Arm(params).evaluate(...)``.
 
     Building the :class:`Arm` costs more than the call; keep one for a loop.
     """
-    return Arm(params).evaluate(q, qdot, theta, theta_dot)
+    return Arm(params).evaluate(q, qdot, theta, theta_dot, keys)
 
 
 __all__ = [

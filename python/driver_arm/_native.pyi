@@ -46,10 +46,21 @@ class Arm:
     def posture(self, swa_deg: float) -> npt.NDArray[np.float64]: ...
     def statics(self, swa_deg: float) -> dict[str, Any]: ...
     def evaluate(
-        self, q: ArrayLike, qdot: Optional[ArrayLike] = None, theta: float = 0.0, theta_dot: float = 0.0
+        self,
+        q: ArrayLike,
+        qdot: Optional[ArrayLike] = None,
+        theta: float = 0.0,
+        theta_dot: float = 0.0,
+        keys: Optional[Sequence[str]] = None,
     ) -> dict[str, npt.NDArray[np.float64]]: ...
     def evaluate_batch(
-        self, q: ArrayLike, theta: ArrayLike, qdot: Optional[ArrayLike] = None, theta_dot: Optional[ArrayLike] = None
+        self,
+        q: ArrayLike,
+        theta: ArrayLike,
+        qdot: Optional[ArrayLike] = None,
+        theta_dot: Optional[ArrayLike] = None,
+        keys: Optional[Sequence[str]] = None,
+        out: Optional[dict[str, npt.NDArray[np.float64]]] = None,
     ) -> dict[str, npt.NDArray[np.float64]]: ...
 
 def sweep(

@@ -100,6 +100,15 @@ fn rows(name: &str, value: Option<&Bound<'_, PyAny>>, n: Option<usize>, width: u
     Ok((rows, ro.as_slice()?.to_vec()))
 }
 
+/// A steering wheel angle that is a number: NaN or an infinity is a bad
+/// input, not an angle the hands cannot reach.
+fn finite_angle(swa_deg: f64) -> PyResult<()> {
+    if swa_deg.is_finite() {
+        return Ok(());
+    }
+    Err(input(format!("swa_deg must be a finite number of degrees, found {swa_deg}")))
+}
+
 /// The first state of a batch whose numbers are not all finite, as an error naming it.
 fn finite_rows(q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]) -> PyResult<()> {
     let bad = |values: &[f64], width: usize| values.iter().position(|v| !v.is_finite()).map(|i| (i / width, values[i]));
@@ -131,6 +140,7 @@ impl Arm {
     /// The posture q [rad] on the rim at the steering wheel angle `swa_deg`
     /// [deg], on the natural branch continued from 0°, as `sweep` finds it.
     fn posture<'py>(&self, py: Python<'py>, swa_deg: f64) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        finite_angle(swa_deg)?;
         let q = py.detach(|| self.solver.posture(swa_deg)).or_raise()?;
         Ok(array1(py, &q))
     }
@@ -140,6 +150,7 @@ impl Arm {
     /// `f_lh` (3) [N, world], and `reactions` (4 × 6: Fx, Fy, Fz [N, world],
     /// Mx, My, Mz [N·m, the body's frame] at the joints of `reaction_joints`).
     fn statics<'py>(&self, py: Python<'py>, swa_deg: f64) -> PyResult<Bound<'py, PyDict>> {
+        finite_angle(swa_deg)?;
         let (q, s) = py
             .detach(|| {
                 let q = self.solver.posture(swa_deg)?;

@@ -324,6 +324,14 @@ def test_a_bad_choice_names_the_choices():
         da.rig(method="leapfrog")
 
 
+@pytest.mark.parametrize("swa", [math.nan, -math.inf])
+def test_an_angle_that_is_not_a_number_is_an_input_error(swa):
+    with pytest.raises(da.InputError, match="swa_deg must be a finite number of degrees, found"):
+        da.Arm().posture(swa)
+    with pytest.raises(da.InputError, match="swa_deg must be a finite number"):
+        da.statics(swa)
+
+
 def test_no_posture_is_a_computation_error():
     with pytest.raises(da.ComputationError, match="SWA 200.000° is unreachable: the natural branch ends at"):
         da.Arm().posture(200)
