@@ -313,7 +313,7 @@ pub fn muscles<'py>(
 
 /// A log of `frf`: a path of a CSV log (as `driver-arm frf` reads), or a
 /// mapping of columns (what `rig()` returns), read as its CSV would be.
-fn read_log(py: Python<'_>, index: usize, value: &Bound<'_, PyAny>, columns: &log::Columns) -> PyResult<Log> {
+fn read_log(index: usize, value: &Bound<'_, PyAny>, columns: &log::Columns) -> PyResult<Log> {
     if let Ok(path) = value.extract::<std::path::PathBuf>() {
         return log::read(&path, columns).or_raise();
     }
@@ -342,7 +342,6 @@ fn read_log(py: Python<'_>, index: usize, value: &Bound<'_, PyAny>, columns: &lo
         text.push_str(&data.iter().map(|d| d[r].to_string()).collect::<Vec<_>>().join(","));
         text.push('\n');
     }
-    let _ = py;
     log::parse(&format!("logs[{index}]"), &text, columns).or_raise()
 }
 
@@ -394,7 +393,7 @@ pub fn frf<'py>(
         .opt("b-str", b_str);
     let Command::Frf { frf, .. } = command.parse()? else { unreachable!("parsed as frf") };
     let (columns, welch, fit) = (frf.columns(), frf.welch().or_raise()?, frf.fit().or_raise()?);
-    let logs: Vec<Log> = items.iter().enumerate().map(|(i, v)| read_log(py, i, v, &columns)).collect::<PyResult<_>>()?;
+    let logs: Vec<Log> = items.iter().enumerate().map(|(i, v)| read_log(i, v, &columns)).collect::<PyResult<_>>()?;
     if pooled && logs.len() < 2 {
         let message = format!("--pooled fits several logs of one setting together, but {} log was given: give two or more", logs.len());
         return Err(raise(IdentifyError::Pool { source_name: identify::POOLED.into(), message }.into()));
