@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The rig against CasADi's IDAS (rig.py): makes the pinned venv bench/peers/.venv
+# The rig against CasADi's IDAS and CVODES (rig.py): makes the pinned venv bench/peers/.venv
 # as generate.sh does (CasADi and SymPy from PyPI), builds `rig-run` (the
 # code of `driver-arm rig`, bench/src/bin/rig-run.rs) in release, and runs the comparison. Extra arguments go to rig.py, e.g.
 #
