@@ -45,6 +45,7 @@ import csv
 import io
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -295,6 +296,7 @@ def main():
             print(f"timed: CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
                   f"(max|dtheta| {results['partitioned'][0]:.3e})")
         timed.append(("cvodes", once))
+    print("load average before the rounds: " + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
     rust, casadi = [], [[] for _ in timed]
     for _ in range(args.rounds):
         # One round: the Rust run (the median of 3 in its process), then each CasADi call (IDAS, then CVODES).
@@ -304,6 +306,7 @@ def main():
             t0 = time.perf_counter()
             once()
             casadi[k].append(time.perf_counter() - t0)
+    print("load average after the rounds: " + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
     for (name, _), c in zip(timed, casadi):
         print(rounds_line(args.rounds, rust, c, name))
     if args.fixture:
