@@ -21,6 +21,10 @@ z'' = M^-1 (f - C_z^T lam); "kkt" is CasADi's symbolic solve of the whole 13x13 
 (--cvodes-lmm, --cvodes-iteration). The ODE keeps C'' = 0 only, so C and C_z z' drift with the
 integration error; the sweep prints max |C|_2 and max |C_z z'|_2 over the 1 ms grid.
 --baumgarte ALPHA,BETA puts C_z z'' = -conv - 2 alpha C_z z' - beta^2 C in the second row instead.
+Both integrators evaluate CasADi's SX functions in its virtual machine, as CasADi does by default;
+--jit compiles them and their Jacobians with the system's C compiler (CasADi's "shell" jit, -O3)
+for every integrator of the sweep and of the timing (the IDAS cross-check at rtol 1e-11 stays
+interpreted).
 
 The Rust side is `rig-run` (bench/src/bin/rig-run.rs: `rig::run`, the code of `driver-arm rig
 --swa 30`, timed in its own process around the run). What is read from it besides the runs: the
@@ -159,9 +163,13 @@ def ode(p_num, q0, form="kkt", baumgarte=None):
     return {"x": ca.vertcat(z, zd), "t": t, "ode": ca.vertcat(zd, zdd)}, lam_f, drift
 
 
-def casadi_run(problem, z0, m_driver, rtol, atol):
+JIT = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O3"]}}  # --jit: the system's C compiler
+
+
+def casadi_run(problem, z0, m_driver, rtol, atol, jit=False):
     grid = [k * DT for k in range(1, int(round(DURATION / DT)) + 1)]
-    F = ca.integrator("F", "idas", problem, 0.0, grid, {"reltol": rtol, "abstol": atol, "max_num_steps": 1000000, "suppress_algebraic": True})
+    opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 1000000, "suppress_algebraic": True}
+    F = ca.integrator("F", "idas", problem, 0.0, grid, {**opts, **JIT} if jit else opts)
     x0 = z0 + [0.0] * 7
 
     def once():
@@ -174,12 +182,12 @@ def casadi_run(problem, z0, m_driver, rtol, atol):
     return theta, md, once
 
 
-def cvodes_run(problem, z0, m_driver, lam_f, drift, rtol, atol, lmm="bdf", iteration="newton"):
+def cvodes_run(problem, z0, m_driver, lam_f, drift, rtol, atol, lmm="bdf", iteration="newton", jit=False):
     """CVODES on the ODE: theta, m_driver on the 1 ms grid, max |C|_2 and max |C_z z'|_2 over it, (steps, rhs evaluations), the call."""
     grid = [k * DT for k in range(1, int(round(DURATION / DT)) + 1)]
     opts = {"reltol": rtol, "abstol": atol, "max_num_steps": 1000000,
             "linear_multistep_method": lmm, "nonlinear_solver_iteration": iteration}
-    F = ca.integrator("F", "cvodes", problem, 0.0, grid, opts)
+    F = ca.integrator("F", "cvodes", problem, 0.0, grid, {**opts, **JIT} if jit else opts)
     x0 = z0 + [0.0] * 7
 
     def once():
@@ -224,6 +232,7 @@ def main():
     ap.add_argument("--cvodes-form", choices=("kkt", "schur", "mx"), default="schur", help="how the ODE's right-hand side solves for z'' and lam (see ode())")
     ap.add_argument("--cvodes-lmm", choices=("bdf", "adams"), default="adams", help="CVODES's linear multistep method")
     ap.add_argument("--cvodes-iteration", choices=("newton", "functional"), default="newton", help="CVODES's nonlinear solver iteration")
+    ap.add_argument("--jit", action="store_true", help="both integrators with CasADi's jit: the DAE/ODE functions and their Jacobians compiled (gcc -O3) instead of interpreted")
     ap.add_argument("--baumgarte", help="ALPHA,BETA: stabilise the ODE's constraint drift (-2 alpha C' - beta^2 C); none by default")
     args = ap.parse_args()
     if args.fixture and args.casadi == "cvodes":
@@ -249,7 +258,7 @@ def main():
               f"max|dm_driver| {max_diff(tight[1], ref_md):.3e}")
         chosen, best = None, None
         for rtol in [float(x) for x in args.rtols.split(",")]:
-            th, md, once = casadi_run(problem, z0, m_driver, rtol, rtol * 1e-2)
+            th, md, once = casadi_run(problem, z0, m_driver, rtol, rtol * 1e-2, args.jit)
             e = (max_diff(th, ref_theta), max_diff(md, ref_md))
             print(f"casadi idas rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}")
             if e[0] <= target and chosen is None:
@@ -272,13 +281,13 @@ def main():
         baumgarte = tuple(float(v) for v in args.baumgarte.split(",")) if args.baumgarte else None
         t0 = time.perf_counter()
         ode_problem, lam_f, drift = ode(p, q0, args.cvodes_form, baumgarte)
-        how = (f"form {args.cvodes_form}, {args.cvodes_lmm}/{args.cvodes_iteration}, "
+        how = (f"form {args.cvodes_form}, {args.cvodes_lmm}/{args.cvodes_iteration}, {'jit' if args.jit else 'interpreted'}, "
                + (f"Baumgarte alpha {baumgarte[0]:g} beta {baumgarte[1]:g}" if baumgarte else "no drift stabilisation"))
         print(f"casadi cvodes on the ODE ({how}; built in {time.perf_counter() - t0:.1f} s)")
         chosen, best = None, None
         for rtol in [float(x) for x in args.cvodes_rtols.split(",")]:
             th, md, c_max, cd_max, steps, once = cvodes_run(ode_problem, z0, m_driver, lam_f, drift, rtol, rtol * 1e-2,
-                                                     args.cvodes_lmm, args.cvodes_iteration)
+                                                     args.cvodes_lmm, args.cvodes_iteration, args.jit)
             e = (max_diff(th, ref_theta), max_diff(md, ref_md))
             print(f"casadi cvodes rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}, "
                   f"max|C| {c_max:.1e} m, max|C_z zd| {cd_max:.1e} m/s, {steps[0]} steps, {steps[1]} rhs evaluations")
