@@ -14,8 +14,8 @@ semi-explicit index-1 DAE, differential (z, z'), algebraic (z'', lam).
 
 CVODES integrates the same system as an ODE in x = (z, z') (14 states): the right-hand side is
 (z', z''), with z'' and lam solved from the system above inside it, on SX (--cvodes-form): "schur"
-(the default, the fastest of the three) solves M w = [f, C_z^T] symbolically (CasADi's solve
-finds M's block-diagonal structure), then the 6x6 (C_z M^-1 C_z^T) lam = C_z M^-1 f + conv,
+(the default, the fastest of the three) solves M w = [f, C_z^T] symbolically (M is structurally
+block diagonal up to a permutation), then the 6x6 (C_z M^-1 C_z^T) lam = C_z M^-1 f + conv,
 z'' = M^-1 (f - C_z^T lam); "kkt" is CasADi's symbolic solve of the whole 13x13 system; "mx" the
 13x13 system on MX with LAPACK's LU at each evaluation. Adams with Newton iteration by default
 (--cvodes-lmm, --cvodes-iteration). The ODE keeps C'' = 0 only, so C and C_z z' drift with the
