@@ -39,7 +39,10 @@ Prints: the max |theta| and |m_driver| differences of each run against the refer
 partitioned RK4 at dt = 1/8 ms, and IDAS at rtol 1e-11 as a cross-check of the equations), for
 each tolerance of each integrator, then the timing in interleaved rounds (each round: the Rust
 run, then IDAS, then CVODES; one line per integrator, IDAS's as it was: "casadi integrator call",
-"ratio casadi/rust"). Each integrator is timed at its first tolerance whose theta error is at or
+"ratio casadi/rust"). CVODES is timed twice: the integrator call alone ("casadi cvodes", theta
+and z' on the grid only), and with m_driver at every sample ("casadi cvodes+m_driver": lambda
+from the right-hand side's solve at each of the 20 000 samples, then -C_theta^T lambda), which is
+what the Rust run's time includes and so the like-for-like figure. Each integrator is timed at its first tolerance whose theta error is at or
 below the Rust partitioned 1 ms error (or --accept); with --casadi idas, none such is an error,
 otherwise the most accurate is timed and labelled UNEQUAL ACCURACY.
 """
@@ -193,17 +196,27 @@ def cvodes_run(problem, z0, m_driver, lam_f, drift, rtol, atol, lmm="bdf", itera
     def once():
         return F(x0=x0)
 
-    xf = once()["xf"]
+    n = len(grid)
+    # m_driver at every sample, as the Rust run gives it (its lambda from the
+    # stage solve): lambda from the right-hand side's solve, then -C_theta^T lambda;
+    # mapped over the grid, one function, compiled with --jit as the integrator is.
+    xs = ca.MX.sym("xs", 14, n)
+    lam_all = lam_f.map(n)(ca.DM(grid).T, xs[:7, :], xs[7:, :])
+    outputs = ca.Function("outputs", [xs], [m_driver.map(n)(xs[:7, :], lam_all)], JIT if jit else {})
+
+    def with_outputs():
+        xf = once()["xf"]
+        return xf, outputs(xf)
+
+    xf, md_all = with_outputs()
     stats = F.stats()
     steps = (stats.get("nsteps"), stats.get("nfevals"))
-    n = len(grid)
-    lam = lam_f.map(n)(ca.DM(grid).T, xf[:7, :], xf[7:, :])
-    md = [0.0] + list(m_driver.map(n)(xf[:7, :], lam).full().ravel())
+    md = [0.0] + list(md_all.full().ravel())
     c, cd = drift.map(n)(xf[:7, :], xf[7:, :])
     c_max = float(ca.mmax(ca.sqrt(ca.sum1(c * c))))
     cd_max = float(ca.mmax(ca.sqrt(ca.sum1(cd * cd))))
     theta = [z0[6]] + list(xf[6, :].full().ravel())
-    return theta, md, c_max, cd_max, steps, once
+    return theta, md, c_max, cd_max, steps, once, with_outputs
 
 
 def max_diff(a, b):
@@ -286,15 +299,15 @@ def main():
         print(f"casadi cvodes on the ODE ({how}; built in {time.perf_counter() - t0:.1f} s)")
         chosen, best = None, None
         for rtol in [float(x) for x in args.cvodes_rtols.split(",")]:
-            th, md, c_max, cd_max, steps, once = cvodes_run(ode_problem, z0, m_driver, lam_f, drift, rtol, rtol * 1e-2,
-                                                     args.cvodes_lmm, args.cvodes_iteration, args.jit)
+            th, md, c_max, cd_max, steps, once, with_outputs = cvodes_run(
+                ode_problem, z0, m_driver, lam_f, drift, rtol, rtol * 1e-2, args.cvodes_lmm, args.cvodes_iteration, args.jit)
             e = (max_diff(th, ref_theta), max_diff(md, ref_md))
             print(f"casadi cvodes rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}, "
                   f"max|C| {c_max:.1e} m, max|C_z zd| {cd_max:.1e} m/s, {steps[0]} steps, {steps[1]} rhs evaluations")
             if e[0] <= target and chosen is None:
-                chosen = (rtol, once, e)
+                chosen = (rtol, (once, with_outputs), e)
             if best is None or e[0] < best[2][0]:
-                best = (rtol, once, e)
+                best = (rtol, (once, with_outputs), e)
         if chosen is None:
             rtol, once, e = best
             print(f"no CasADi cvodes tolerance reached the Rust error: timed the most accurate, "
@@ -304,7 +317,9 @@ def main():
             rtol, once, e = chosen
             print(f"timed: CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
                   f"(max|dtheta| {results['partitioned'][0]:.3e})")
-        timed.append(("cvodes", once))
+        # The integrator call alone (theta on the grid), and with m_driver at
+        # every sample as the Rust run has it (the fair comparison of the two).
+        timed += [("cvodes", once[0]), ("cvodes+m_driver", once[1])]
     print("load average before the rounds: " + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
     rust, casadi = [], [[] for _ in timed]
     for _ in range(args.rounds):

@@ -6,12 +6,12 @@
 //! (a stretched arm). `P A = L U` (Golub & Van Loan, alg. 3.4.1); `L` has a unit
 //! diagonal and both factors share the storage of `A`.
 //!
-//! Entries that are exactly zero are skipped: a zero multiplier updates
-//! nothing, so skipping it changes no bit of the result. Generated Jacobians
-//! write their structural zeros as exact zeros, so a block-diagonal matrix
-//! (the arm's two hands: each constraint row depends on its own arm's three
-//! coordinates only) costs the factorisations of its blocks — for the arm two
-//! 3 × 3 instead of one 6 × 6 — with no structure passed in.
+//! Rows whose multiplier is exactly zero are skipped: a zero multiplier
+//! updates nothing, so skipping it changes no bit of the result. Generated
+//! Jacobians write their structural zeros as exact zeros, so a block-diagonal
+//! matrix (the arm's two hands: each constraint row depends on its own arm's
+//! three coordinates only) eliminates no row across its blocks, with no
+//! structure passed in.
 
 /// The factors of `P A = L U` and the row permutation.
 #[derive(Clone, Copy, Debug)]
@@ -20,19 +20,33 @@ pub struct Lu<const N: usize> {
     perm: [usize; N],
 }
 
+/// The factors of the zero matrix: singular (a placeholder for storage that
+/// is factorised before it is solved with).
+impl<const N: usize> Default for Lu<N> {
+    fn default() -> Self {
+        Lu { lu: [[0.0; N]; N], perm: std::array::from_fn(|i| i) }
+    }
+}
+
 impl<const N: usize> Lu<N> {
     /// Factorises `a` (row-major).
+    ///
+    /// Indexed loops over the constant N, which the compiler unrolls: for the
+    /// arm's 6 × 6 this is about a sixth of the instructions of the iterator
+    /// form it replaced (measured with callgrind on the rig run).
     pub fn new(mut a: [[f64; N]; N]) -> Self {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         for k in 0..N {
-            let mut p = k;
-            for i in k + 1..N {
-                if a[i][k].abs() > a[p][k].abs() {
-                    p = i;
+            let (mut p, mut best) = (k, a[k][k].abs());
+            for (i, row) in a.iter().enumerate().skip(k + 1) {
+                if row[k].abs() > best {
+                    (p, best) = (i, row[k].abs());
                 }
             }
-            a.swap(k, p);
-            perm.swap(k, p);
+            if p != k {
+                a.swap(k, p);
+                perm.swap(k, p);
+            }
             let pivot = a[k][k];
             if pivot == 0.0 {
                 continue;
@@ -44,10 +58,8 @@ impl<const N: usize> Lu<N> {
                 }
                 let f = row[k] / pivot;
                 row[k] = f;
-                for (x, p) in row.iter_mut().zip(&pivot_row).skip(k + 1) {
-                    if *p != 0.0 {
-                        *x -= f * p;
-                    }
+                for j in k + 1..N {
+                    row[j] -= f * pivot_row[j];
                 }
             }
         }

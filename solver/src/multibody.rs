@@ -105,6 +105,9 @@ pub struct Multibody<'m, Mo, L, const NQ: usize, const NU: usize, const NX: usiz
     dofs: [Dof; N],
     /// Which inputs are state coordinates.
     promoted: [bool; NU],
+    /// Where each state coordinate sits in the model: `i` for coordinate i,
+    /// `NQ + k` for input k (the match over [`Dof`], done once).
+    src: [usize; N],
     scratch: std::cell::RefCell<KernelData<NQ, NU, NX, NC>>,
     /// The values of the locked coordinates (the others are overwritten from z).
     pub q: [f64; NQ],
@@ -157,7 +160,11 @@ where
             }
         }
         let promoted = std::array::from_fn(|k| dofs.contains(&Dof::Input(k)));
-        Ok(Multibody { model, dofs, promoted, scratch: Default::default(), q, u, input_inertia, loads })
+        let src = dofs.map(|d| match d {
+            Dof::Coordinate(i) => i,
+            Dof::Input(k) => NQ + k,
+        });
+        Ok(Multibody { model, dofs, promoted, src, scratch: Default::default(), q, u, input_inertia, loads })
     }
 
     /// The state's coordinates.
@@ -192,6 +199,13 @@ where
         c
     }
 
+    /// Row r of Φ_z = (C_q,F, C_u,P) from rows r of C_q and C_u.
+    fn jacobian_row(&self, c_q: &[f64; NQ], c_u: &[f64; NU], out: &mut [f64; N]) {
+        for (x, &i) in out.iter_mut().zip(&self.src) {
+            *x = if i < NQ { c_q[i] } else { c_u[i - NQ] };
+        }
+    }
+
     /// The kernels and the loads at (t, z, ż).
     pub fn evaluate(
         &self,
@@ -222,12 +236,7 @@ where
         let (mut c_q, mut c_u) = ([[0.0; NQ]; NC], [[0.0; NU]; NC]);
         self.model.constraints_and_jacobians(&c.q, &c.u, &mut out.phi, &mut c_q, &mut c_u);
         for r in 0..NC {
-            for (a, &da) in self.dofs.iter().enumerate() {
-                out.jac[r][a] = match da {
-                    Dof::Coordinate(i) => c_q[r][i],
-                    Dof::Input(k) => c_u[r][k],
-                };
-            }
+            self.jacobian_row(&c_q[r], &c_u[r], &mut out.jac[r]);
             out.phi_t[r] = (0..NU).filter(|&k| !self.promoted[k]).map(|k| c_u[r][k] * c.ud[k]).sum();
         }
     }
@@ -235,26 +244,23 @@ where
     fn terms(&self, t: f64, z: &[f64; N], zd: &[f64; N], out: &mut Terms<N, NC>) {
         let mut data = self.scratch.borrow_mut();
         let (c, on_q, on_u) = self.evaluate(t, z, zd, &mut data);
-        for (a, &da) in self.dofs.iter().enumerate() {
-            for (b, &db) in self.dofs.iter().enumerate() {
-                out.mass[a][b] = match (da, db) {
-                    (Dof::Coordinate(i), Dof::Coordinate(j)) => data.mass[i][j],
-                    (Dof::Input(k), Dof::Input(l)) if k == l => self.input_inertia[k],
-                    _ => 0.0,
-                };
+        for (a, &i) in self.src.iter().enumerate() {
+            let row = &mut out.mass[a];
+            if i < NQ {
+                for (m, &j) in row.iter_mut().zip(&self.src) {
+                    *m = if j < NQ { data.mass[i][j] } else { 0.0 };
+                }
+                out.force[a] = on_q[i] + data.gravity[i] - data.bias[i];
+            } else {
+                let k = i - NQ;
+                for (m, &j) in row.iter_mut().zip(&self.src) {
+                    *m = if j == i { self.input_inertia[k] } else { 0.0 };
+                }
+                out.force[a] = on_u[k];
             }
-            out.force[a] = match da {
-                Dof::Coordinate(i) => on_q[i] + data.gravity[i] - data.bias[i],
-                Dof::Input(k) => on_u[k],
-            };
         }
         for r in 0..NC {
-            for (a, &da) in self.dofs.iter().enumerate() {
-                out.jac[r][a] = match da {
-                    Dof::Coordinate(i) => data.c_q[r][i],
-                    Dof::Input(k) => data.c_u[r][k],
-                };
-            }
+            self.jacobian_row(&data.c_q[r], &data.c_u[r], &mut out.jac[r]);
             let (mut phi_t, mut prescribed_acc) = (0.0, 0.0);
             for k in (0..NU).filter(|&k| !self.promoted[k]) {
                 phi_t += data.c_u[r][k] * c.ud[k];

@@ -224,10 +224,14 @@ impl<S: Dae<N, M>, const N: usize, const M: usize> Run<'_, S, N, M> {
     }
 }
 
-/// The partitioned method's state within a [`Stepper`].
+/// The partitioned method's state within a [`Stepper`]: the current solved
+/// point and the next (`points[now]`, `points[1 - now]`, swapped by index
+/// when a step succeeds), and the inner stages' storage.
 struct PartitionedState<const N: usize, const M: usize> {
     partition: Partition<N, M>,
-    current: Solved<N, M>,
+    points: [Solved<N, M>; 2],
+    now: usize,
+    stages: [Solved<N, M>; 3],
     scratch: Scratch<N, M>,
 }
 
@@ -273,12 +277,15 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
             run.report.constraint_evaluations += 1;
             let partition = Partition::new(independent, &scratch.cons.jac).map_err(|e| partitioned::at(e, t0))?;
             let newton = (opts.projection.tolerance, opts.projection.max_iterations);
-            let current = partitioned::solve(sys, &partition, t0, z, &zd, newton, &mut scratch, &mut run.terms)?;
-            run.count(&mut scratch);
+            let mut state =
+                Box::new(PartitionedState { partition, points: Default::default(), now: 0, stages: Default::default(), scratch });
+            let current = &mut state.points[0];
+            partitioned::solve(sys, &partition, t0, z, &zd, newton, true, &mut state.scratch, &mut run.terms, current)?;
+            run.count(&mut state.scratch);
             let motion = current.motion();
             let energy = run.record(t0, &current.z, &current.zd, &motion)?;
             let (z, zd) = (current.z, current.zd);
-            let partitioned = Some(Box::new(PartitionedState { partition, current, scratch }));
+            let partitioned = Some(state);
             return Ok(Stepper { run, t0, h, steps: 0, z, zd, motion, energy, implicit: Implicit::default(), partitioned });
         }
         let (mut z, mut zd) = (z, zd);
@@ -294,15 +301,18 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
         let t_next = self.t0 + (self.steps + 1) as f64 * self.h;
         if let Some(state) = self.partitioned.as_mut() {
             let newton = (self.run.opts.projection.tolerance, self.run.opts.projection.max_iterations);
-            let PartitionedState { partition, current, scratch } = &mut **state;
-            let next = partitioned::rk4_step(self.run.sys, partition, current, self.h, t_next, newton, scratch, &mut self.run.terms);
+            let PartitionedState { partition, points, now, stages, scratch } = &mut **state;
+            let [first, second] = points;
+            let (current, next) = if *now == 0 { (&*first, second) } else { (&*second, first) };
+            let result =
+                partitioned::rk4_step(self.run.sys, partition, current, stages, self.h, t_next, newton, scratch, &mut self.run.terms, next);
             self.run.count(scratch);
-            let next = next?;
+            result?;
             self.run.report.max_drift = self.run.report.max_drift.max(scratch.predicted_residual);
             self.run.report.steps += 1;
             self.motion = next.motion();
             self.energy = self.run.record(t_next, &next.z, &next.zd, &self.motion)?;
-            (self.z, self.zd, *current) = (next.z, next.zd, next);
+            (self.z, self.zd, *now) = (next.z, next.zd, 1 - *now);
             self.steps += 1;
             return Ok(());
         }

@@ -149,7 +149,26 @@ pub(crate) struct Solved<const N: usize, const M: usize> {
     ac: [f64; M],
     /// f − M z̈ on the dependent entries: Φ_uᵀ λ.
     residual: [f64; M],
+    /// Whether `residual` was computed (the step's ends; not its inner stages).
+    multipliers: bool,
     lu: Lu<M>,
+}
+
+impl<const N: usize, const M: usize> Default for Solved<N, M> {
+    fn default() -> Self {
+        Solved {
+            t: 0.0,
+            z: [0.0; N],
+            zd: [0.0; N],
+            zdd: [0.0; N],
+            v: [[0.0; N]; N],
+            w: [0.0; M],
+            ac: [0.0; M],
+            residual: [0.0; M],
+            multipliers: false,
+            lu: Lu::default(),
+        }
+    }
 }
 
 /// The counts a partitioned solve adds to a run's report.
@@ -160,18 +179,37 @@ pub(crate) struct Counts {
     pub(crate) newton_iterations: usize,
 }
 
-/// Scratch of the partitioned solve: the last constraint terms evaluated and the counts.
-#[derive(Clone, Debug, Default)]
+/// Scratch of the partitioned solve: the last constraint terms evaluated, the
+/// counts, and the reduced equation's storage (kept here so that a solve does
+/// not zero two N × N arrays of which it uses d columns).
+#[derive(Clone, Debug)]
 pub(crate) struct Scratch<const N: usize, const M: usize> {
     pub(crate) cons: ConstraintTerms<N, M>,
     pub(crate) counts: Counts,
     /// ‖Φ‖∞ at the predicted point of the last solve.
     pub(crate) predicted_residual: f64,
+    /// Column j < d: M V_j.
+    mv: [[f64; N]; N],
+    /// The leading d × d block: Vᵀ M V, then its Cholesky factor.
+    reduced: [[f64; N]; N],
+}
+
+impl<const N: usize, const M: usize> Default for Scratch<N, M> {
+    fn default() -> Self {
+        Scratch {
+            cons: ConstraintTerms::default(),
+            counts: Counts::default(),
+            predicted_residual: 0.0,
+            mv: [[0.0; N]; N],
+            reduced: [[0.0; N]; N],
+        }
+    }
 }
 
 impl<const N: usize, const M: usize> Solved<N, M> {
     /// The motion: z̈, and λ from Φ_uᵀ λ = (f − M z̈)_u.
     pub(crate) fn motion(&self) -> Motion<N, M> {
+        debug_assert!(self.multipliers, "λ of a point solved without its multipliers");
         let mut lambda = self.residual;
         self.lu.solve_transpose(&mut lambda);
         Motion { zdd: self.zdd, lambda }
@@ -198,9 +236,14 @@ impl<const N: usize, const M: usize> Solved<N, M> {
 }
 
 /// Solves the dependent coordinates of `z` (starting from its dependent
-/// entries) and velocities, then the reduced equation, at time t; the
-/// independent entries of `z` and `zd_ind` are the given values. Leaves the
-/// terms at the solved state in `terms`.
+/// entries) and velocities, then the reduced equation, at time t, into
+/// `out`; the independent entries of `z` and `zd_ind` are the given values.
+/// Leaves the terms at the solved state in `terms`. With `multipliers`,
+/// `out` also gets (f − M z̈)_u, from which [`Solved::motion`] gives λ; the
+/// inner stages of a step need no λ and skip it.
+///
+/// `out` is written in place: a solved point is about 1 KB (V, the LU), and
+/// returning it by value cost a copy per stage (a tenth of a step).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
     sys: &S,
@@ -209,77 +252,81 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
     mut z: [f64; N],
     zd_ind: &[f64; N],
     (tolerance, max_iterations): (f64, usize),
+    multipliers: bool,
     scratch: &mut Scratch<N, M>,
     terms: &mut Terms<N, M>,
-) -> Result<Solved<N, M>, DynamicsError> {
+    out: &mut Solved<N, M>,
+) -> Result<(), DynamicsError> {
     if !z.iter().all(|x| x.is_finite()) || !p.independent().iter().all(|&i| zd_ind[i].is_finite()) {
         return Err(DynamicsError::NonFinite { t });
     }
-    let cons = &mut scratch.cons;
+    let Scratch { cons, counts, predicted_residual, mv, reduced } = scratch;
     let mut iterations = 0;
-    let lu = loop {
+    loop {
         sys.constraints(t, &z, cons);
-        scratch.counts.constraint_evaluations += 1;
+        counts.constraint_evaluations += 1;
         let residual = norm_inf(&cons.phi);
         if !residual.is_finite() {
             return Err(DynamicsError::NonFinite { t });
         }
         if iterations == 0 {
-            scratch.predicted_residual = residual;
+            *predicted_residual = residual;
         }
-        let lu = Lu::new(std::array::from_fn(|r| std::array::from_fn(|k| cons.jac[r][p.dep[k]])));
+        out.lu = Lu::new(std::array::from_fn(|r| std::array::from_fn(|k| cons.jac[r][p.dep[k]])));
         let scale = cons.jac.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
-        let ratio = if scale > 0.0 { lu.smallest_pivot() / scale } else { 0.0 };
+        let ratio = if scale > 0.0 { out.lu.smallest_pivot() / scale } else { 0.0 };
         if ratio.is_nan() || ratio < DEPENDENT_RANK_TOLERANCE {
             return Err(DynamicsError::DependentSingular { t, pivot_ratio: ratio });
         }
         if residual <= tolerance {
-            break lu;
+            break;
         }
         if iterations >= max_iterations {
             return Err(DynamicsError::DependentNotConverged { t, residual, iterations });
         }
         let mut du = cons.phi;
-        lu.solve(&mut du);
+        out.lu.solve(&mut du);
         for (k, &u) in p.dep.iter().enumerate() {
             z[u] -= du[k];
         }
         iterations += 1;
-        scratch.counts.newton_iterations += 1;
-    };
+        counts.newton_iterations += 1;
+    }
+    let lu = &out.lu;
     // V and the velocities: u̇ = V_u v̇ + w.
-    let mut v = [[0.0; N]; N];
     let mut zd = [0.0; N];
-    let mut w = [0.0; M];
+    out.w = [0.0; M];
     if cons.phi_t.iter().any(|&x| x != 0.0) {
-        w = cons.phi_t.map(|x| -x);
-        lu.solve(&mut w);
+        out.w = cons.phi_t.map(|x| -x);
+        lu.solve(&mut out.w);
     }
     for (k, &u) in p.dep.iter().enumerate() {
-        zd[u] = w[k];
+        zd[u] = out.w[k];
     }
     for (j, &i) in p.independent().iter().enumerate() {
         let mut col: [f64; M] = std::array::from_fn(|r| -cons.jac[r][i]);
         lu.solve(&mut col);
-        v[j][i] = 1.0;
+        let vj = &mut out.v[j];
+        *vj = [0.0; N];
+        vj[i] = 1.0;
         zd[i] = zd_ind[i];
         for (k, &u) in p.dep.iter().enumerate() {
-            v[j][u] = col[k];
+            vj[u] = col[k];
             zd[u] += col[k] * zd_ind[i];
         }
     }
     sys.terms(t, &z, &zd, terms);
-    scratch.counts.evaluations += 1;
-    let mut ac = terms.gamma;
-    lu.solve(&mut ac);
+    counts.evaluations += 1;
+    out.ac = terms.gamma;
+    lu.solve(&mut out.ac);
     let mut a = [0.0; N];
     for (k, &u) in p.dep.iter().enumerate() {
-        a[u] = ac[k];
+        a[u] = out.ac[k];
     }
     // The reduced equation (Vᵀ M V) v̈ = Vᵀ f − (M V)ᵀ a_c, M symmetric.
     let d = p.d;
-    let mut mv = [[0.0; N]; N];
-    let (mut reduced, mut rhs) = ([[0.0; N]; N], [0.0; N]);
+    let v = &out.v;
+    let mut rhs = [0.0; N];
     for j in 0..d {
         mv[j] = std::array::from_fn(|r| (0..N).map(|c| terms.mass[r][c] * v[j][c]).sum());
         rhs[j] = (0..N).map(|c| v[j][c] * terms.force[c] - mv[j][c] * a[c]).sum();
@@ -288,23 +335,30 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
             (reduced[i][j], reduced[j][i]) = (x, x);
         }
     }
-    let accel = solve_spd(t, &mut reduced, &mut rhs, d)?;
+    let accel = solve_spd(t, reduced, &mut rhs, d)?;
     let mut zdd = a;
     for (j, vj) in v.iter().enumerate().take(d) {
         for c in 0..N {
             zdd[c] += vj[c] * accel[j];
         }
     }
-    // (f − M z̈)_u with M z̈ = M a_c + Σ (M V_j) v̈_j.
-    let residual: [f64; M] = std::array::from_fn(|k| {
-        let r = p.dep[k];
-        let ma: f64 = (0..N).map(|c| terms.mass[r][c] * a[c]).sum();
-        terms.force[r] - ma - (0..d).map(|j| mv[j][r] * accel[j]).sum::<f64>()
-    });
-    if !zdd.iter().chain(&zd).chain(&residual).all(|x| x.is_finite()) {
+    if !(zdd.iter().all(|x| x.is_finite()) && zd.iter().all(|x| x.is_finite())) {
         return Err(DynamicsError::NonFinite { t });
     }
-    Ok(Solved { t, z, zd, zdd, v, w, ac, residual, lu })
+    out.multipliers = multipliers;
+    if multipliers {
+        // (f − M z̈)_u with M z̈ = M a_c + Σ (M V_j) v̈_j.
+        out.residual = std::array::from_fn(|k| {
+            let r = p.dep[k];
+            let ma: f64 = (0..N).map(|c| terms.mass[r][c] * a[c]).sum();
+            terms.force[r] - ma - (0..d).map(|j| mv[j][r] * accel[j]).sum::<f64>()
+        });
+        if !out.residual.iter().all(|x| x.is_finite()) {
+            return Err(DynamicsError::NonFinite { t });
+        }
+    }
+    (out.t, out.z, out.zd, out.zdd) = (t, z, zd, zdd);
+    Ok(())
 }
 
 /// Solves the leading d × d block of the symmetric positive definite `a`
@@ -365,7 +419,8 @@ pub fn partitioned_motion<S: Dae<N, M>, const N: usize, const M: usize>(
     let mut scratch = Scratch::default();
     sys.constraints(t, z, &mut scratch.cons);
     let p = Partition::new(independent, &scratch.cons.jac).map_err(|e| at(e, t))?;
-    let s = solve(sys, &p, t, *z, zd, (tolerance, max_iterations), &mut scratch, &mut Terms::default())?;
+    let mut s = Solved::default();
+    solve(sys, &p, t, *z, zd, (tolerance, max_iterations), true, &mut scratch, &mut Terms::default(), &mut s)?;
     Ok(PartitionedMotion {
         z: s.z,
         zd: s.zd,
@@ -385,42 +440,46 @@ pub(crate) fn at(e: DynamicsError, t: f64) -> DynamicsError {
 
 /// One classical RK4 step of h in the independent coordinates from the
 /// solved point `s1` (whose z̈ is the first stage), every stage solved onto
-/// the constraints (Haug 1989 §13.3): stages at t + h/2, t + h/2, t + h, then
-/// the new state at `t_next`, each predicted from the stage before. Returns
-/// the new state, solved; `terms` are left at it.
+/// the constraints (Haug 1989 §13.3): stages at t + h/2, t + h/2, t + h
+/// (into `stages`), then the new state at `t_next` (into `out`, with its
+/// multipliers), each predicted from the stage before. `terms` are left at
+/// the new state.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rk4_step<S: Dae<N, M>, const N: usize, const M: usize>(
     sys: &S,
     p: &Partition<N, M>,
     s1: &Solved<N, M>,
+    stages: &mut [Solved<N, M>; 3],
     h: f64,
     t_next: f64,
     newton: (f64, usize),
     scratch: &mut Scratch<N, M>,
     terms: &mut Terms<N, M>,
-) -> Result<Solved<N, M>, DynamicsError> {
+    out: &mut Solved<N, M>,
+) -> Result<(), DynamicsError> {
     let t = s1.t;
     let ind = p.independent();
     let (mut zi, mut vi) = ([0.0; N], [0.0; N]);
-    let mut stage = |from: &Solved<N, M>, zi: &[f64; N], vi: &[f64; N], ts: f64, dt: f64, scratch: &mut Scratch<N, M>| {
+    let mut stage = |from: &Solved<N, M>, zi: &[f64; N], vi: &[f64; N], ts: f64, dt: f64, last: bool, into: &mut Solved<N, M>| {
         let z = from.predict(p, zi, dt);
-        solve(sys, p, ts, z, vi, newton, scratch, terms)
+        solve(sys, p, ts, z, vi, newton, last, scratch, terms, into)
     };
+    let [s2, s3, s4] = stages;
     for &i in ind {
         (zi[i], vi[i]) = (s1.z[i] + 0.5 * h * s1.zd[i], s1.zd[i] + 0.5 * h * s1.zdd[i]);
     }
-    let s2 = stage(s1, &zi, &vi, t + 0.5 * h, 0.5 * h, scratch)?;
+    stage(s1, &zi, &vi, t + 0.5 * h, 0.5 * h, false, s2)?;
     for &i in ind {
         (zi[i], vi[i]) = (s1.z[i] + 0.5 * h * s2.zd[i], s1.zd[i] + 0.5 * h * s2.zdd[i]);
     }
-    let s3 = stage(&s2, &zi, &vi, t + 0.5 * h, 0.0, scratch)?;
+    stage(s2, &zi, &vi, t + 0.5 * h, 0.0, false, s3)?;
     for &i in ind {
         (zi[i], vi[i]) = (s1.z[i] + h * s3.zd[i], s1.zd[i] + h * s3.zdd[i]);
     }
-    let s4 = stage(&s3, &zi, &vi, t + h, 0.5 * h, scratch)?;
+    stage(s3, &zi, &vi, t + h, 0.5 * h, false, s4)?;
     for &i in ind {
         zi[i] = s1.z[i] + h / 6.0 * (s1.zd[i] + 2.0 * s2.zd[i] + 2.0 * s3.zd[i] + s4.zd[i]);
         vi[i] = s1.zd[i] + h / 6.0 * (s1.zdd[i] + 2.0 * s2.zdd[i] + 2.0 * s3.zdd[i] + s4.zdd[i]);
     }
-    stage(&s4, &zi, &vi, t_next, t_next - (t + h), scratch)
+    stage(s4, &zi, &vi, t_next, t_next - (t + h), true, out)
 }
