@@ -219,6 +219,15 @@ def cvodes_run(problem, z0, m_driver, lam_f, drift, rtol, atol, lmm="bdf", itera
     return theta, md, c_max, cd_max, steps, once, with_outputs
 
 
+def pick(runs, target):
+    """(rtol, call, errors) of the first run whose theta error is at or below target, and True;
+    else the most accurate run and False. runs: (rtol, call, (dtheta, dm_driver)), loosest first."""
+    for run in runs:
+        if run[2][0] <= target:
+            return run, True
+    return min(runs, key=lambda run: run[2][0]), False
+
+
 def max_diff(a, b):
     return max(abs(x - y) for x, y in zip(a, b))
 
@@ -269,25 +278,21 @@ def main():
         tight = casadi_run(problem, z0, m_driver, 1e-11, 1e-13)
         print(f"casadi idas rtol 1e-11 against the Rust reference: max|dtheta| {max_diff(tight[0], ref_theta):.3e}, "
               f"max|dm_driver| {max_diff(tight[1], ref_md):.3e}")
-        chosen, best = None, None
+        runs = []
         for rtol in [float(x) for x in args.rtols.split(",")]:
             th, md, once = casadi_run(problem, z0, m_driver, rtol, rtol * 1e-2, args.jit)
             e = (max_diff(th, ref_theta), max_diff(md, ref_md))
             print(f"casadi idas rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}")
-            if e[0] <= target and chosen is None:
-                chosen = (rtol, once, e)
-            if best is None or e[0] < best[2][0]:
-                best = (rtol, once, e)
-        if chosen is None:
+            runs.append((rtol, once, e))
+        (rtol, once, e), reached = pick(runs, target)
+        if not reached:
             if args.casadi == "idas":
                 sys.exit("no CasADi tolerance reached the Rust error")
             # With CVODES to come, time IDAS's most accurate run instead, labelled.
-            rtol, once, e = best
             print(f"no CasADi idas tolerance reached the Rust error: timed the most accurate, "
                   f"CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
                   f"(max|dtheta| {results['partitioned'][0]:.3e}), UNEQUAL ACCURACY")
         else:
-            rtol, once, e = chosen
             print(f"timed: CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned (max|dtheta| {results['partitioned'][0]:.3e})")
         timed.append(("", once))
     if args.casadi in ("cvodes", "both"):
@@ -297,24 +302,20 @@ def main():
         how = (f"form {args.cvodes_form}, {args.cvodes_lmm}/{args.cvodes_iteration}, {'jit' if args.jit else 'interpreted'}, "
                + (f"Baumgarte alpha {baumgarte[0]:g} beta {baumgarte[1]:g}" if baumgarte else "no drift stabilisation"))
         print(f"casadi cvodes on the ODE ({how}; built in {time.perf_counter() - t0:.1f} s)")
-        chosen, best = None, None
+        runs = []
         for rtol in [float(x) for x in args.cvodes_rtols.split(",")]:
             th, md, c_max, cd_max, steps, once, with_outputs = cvodes_run(
                 ode_problem, z0, m_driver, lam_f, drift, rtol, rtol * 1e-2, args.cvodes_lmm, args.cvodes_iteration, args.jit)
             e = (max_diff(th, ref_theta), max_diff(md, ref_md))
             print(f"casadi cvodes rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}, "
                   f"max|C| {c_max:.1e} m, max|C_z zd| {cd_max:.1e} m/s, {steps[0]} steps, {steps[1]} rhs evaluations")
-            if e[0] <= target and chosen is None:
-                chosen = (rtol, (once, with_outputs), e)
-            if best is None or e[0] < best[2][0]:
-                best = (rtol, (once, with_outputs), e)
-        if chosen is None:
-            rtol, once, e = best
+            runs.append((rtol, (once, with_outputs), e))
+        (rtol, once, e), reached = pick(runs, target)
+        if not reached:
             print(f"no CasADi cvodes tolerance reached the Rust error: timed the most accurate, "
                   f"CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
                   f"(max|dtheta| {results['partitioned'][0]:.3e}), UNEQUAL ACCURACY")
         else:
-            rtol, once, e = chosen
             print(f"timed: CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
                   f"(max|dtheta| {results['partitioned'][0]:.3e})")
         # The integrator call alone (theta on the grid), and with m_driver at

@@ -31,9 +31,9 @@ impl<const N: usize> Default for Lu<N> {
 impl<const N: usize> Lu<N> {
     /// Factorises `a` (row-major).
     ///
-    /// Indexed loops over the constant N, which the compiler unrolls: for the
-    /// arm's 6 × 6 this is about a sixth of the instructions of the iterator
-    /// form it replaced (measured with callgrind on the rig run).
+    /// The update of a row has no test on each entry (a zero there costs a
+    /// multiplication, not a branch): for the arm's 6 × 6, 1045 instructions
+    /// a call against 1300 with the test (callgrind, on the rig run).
     pub fn new(mut a: [[f64; N]; N]) -> Self {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         for k in 0..N {
