@@ -100,6 +100,14 @@ pub struct BlockLu<const N: usize> {
     blocks: Blocks<N>,
 }
 
+/// The factors of the zero matrix in one block: singular (a placeholder for
+/// storage that is factorised before it is solved with).
+impl<const N: usize> Default for BlockLu<N> {
+    fn default() -> Self {
+        BlockLu { lu: [[0.0; N]; N], perm: std::array::from_fn(|i| i), blocks: Blocks::dense() }
+    }
+}
+
 impl<const N: usize> BlockLu<N> {
     /// Factorises `a` (row-major), whose entries outside the blocks must be
     /// zero (they are not read).
@@ -114,24 +122,27 @@ impl<const N: usize> BlockLu<N> {
     pub fn from_columns<const M: usize>(a: &[[f64; M]; N], columns: &[usize; N], blocks: &Blocks<N>) -> Self {
         let b = blocks;
         let mut m = [[0.0; N]; N];
-        for (i, row) in m.iter_mut().enumerate() {
-            let source = &a[b.rows[i]];
-            for j in b.start[i]..b.end[i] {
-                row[j] = source[columns[b.cols[j]]];
-            }
-        }
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         let mut k = 0;
         while k < N {
             let start = k;
             k = b.end[start];
-            // Sizes known at compile time unroll; the arm's blocks are 3 × 3.
+            // Sizes known at compile time unroll, on a copy of the block with
+            // no bounds to check; the arm's blocks are 3 × 3.
+            let entry = |i: usize, j: usize| a[b.rows[start + i]][columns[b.cols[start + j]]];
             match k - start {
-                1 => factor_fixed::<1, N>(&mut m, &mut perm, start),
-                2 => factor_fixed::<2, N>(&mut m, &mut perm, start),
-                3 => factor_fixed::<3, N>(&mut m, &mut perm, start),
-                4 => factor_fixed::<4, N>(&mut m, &mut perm, start),
-                _ => factor_block(&mut m, &mut perm, start, k),
+                1 => factor_fixed::<1, N>(&mut m, &mut perm, start, entry),
+                2 => factor_fixed::<2, N>(&mut m, &mut perm, start, entry),
+                3 => factor_fixed::<3, N>(&mut m, &mut perm, start, entry),
+                4 => factor_fixed::<4, N>(&mut m, &mut perm, start, entry),
+                _ => {
+                    for (i, row) in m[start..k].iter_mut().enumerate() {
+                        for (j, x) in row[start..k].iter_mut().enumerate() {
+                            *x = entry(i, j);
+                        }
+                    }
+                    factor_block(&mut m, &mut perm, start, k)
+                }
             }
         }
         BlockLu { lu: m, perm, blocks: *blocks }
@@ -140,6 +151,13 @@ impl<const N: usize> BlockLu<N> {
     /// The smallest |U_kk| over the largest, as [`crate::lu::Lu::pivot_ratio`].
     pub fn pivot_ratio(&self) -> f64 {
         crate::lu::pivot_ratio(&self.lu)
+    }
+
+    /// The smallest |U_kk| (0 for a singular matrix), as
+    /// [`crate::lu::Lu::smallest_pivot`]: against the scale of a larger matrix
+    /// A is a block of, the block's distance from rank loss.
+    pub fn smallest_pivot(&self) -> f64 {
+        crate::lu::smallest_pivot(&self.lu)
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Meaningful only when the
@@ -163,39 +181,80 @@ impl<const N: usize> BlockLu<N> {
             b[c] = y[k];
         }
     }
+
+    /// Solves `Aᵀ x = b` in place. With B the permuted matrix
+    /// (`B[k][l] = A[rows[k]][cols[l]]`) and `P B = L U` block by block,
+    /// `Bᵀ = Uᵀ Lᵀ P`: `Uᵀ y = b[cols]`, `Lᵀ w = y`, then `x[rows] = Pᵀ w`
+    /// (the constraint forces of a partitioned solve, `Φ_depᵀ λ = r`, take it).
+    pub fn solve_transpose(&self, b: &mut [f64; N]) {
+        let s = &self.blocks;
+        let mut y: [f64; N] = std::array::from_fn(|l| b[s.cols[l]]);
+        for i in 0..N {
+            for j in s.start[i]..i {
+                y[i] -= self.lu[j][i] * y[j];
+            }
+            y[i] /= self.lu[i][i];
+        }
+        for i in (0..N).rev() {
+            for j in i + 1..s.end[i] {
+                y[i] -= self.lu[j][i] * y[j];
+            }
+        }
+        for (k, &p) in self.perm.iter().enumerate() {
+            b[s.rows[p]] = y[k];
+        }
+    }
 }
 
-/// LU with partial pivoting of the S × S block of `m` at rows and columns `o..o + S`.
-fn factor_fixed<const S: usize, const N: usize>(m: &mut [[f64; N]; N], perm: &mut [usize; N], o: usize) {
-    assert!(o + S <= N, "the block lies inside the matrix");
+/// LU with partial pivoting of the S × S block whose entry (i, j) is
+/// `entry(i, j)`, factorised on the stack and written to `m` and `perm` at
+/// rows and columns `o..o + S`.
+// The elimination in its textbook index form (Golub & Van Loan alg. 3.4.1), as `factor_block`.
+#[allow(clippy::needless_range_loop)]
+fn factor_fixed<const S: usize, const N: usize>(
+    m: &mut [[f64; N]; N],
+    perm: &mut [usize; N],
+    o: usize,
+    entry: impl Fn(usize, usize) -> f64,
+) {
+    // Plain loops: `array::from_fn` with a closure inside is not inlined here
+    // (a call per entry, measured with callgrind on the rig run).
+    let mut a = [[0.0; S]; S];
+    let mut p = [0; S];
+    for (i, (row, pi)) in a.iter_mut().zip(&mut p).enumerate() {
+        *pi = i;
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = entry(i, j);
+        }
+    }
     for k in 0..S {
-        let mut p = k;
-        let mut best = m[o + k][o + k].abs();
+        let mut pivot_row = k;
+        let mut best = a[k][k].abs();
         for i in k + 1..S {
-            if m[o + i][o + k].abs() > best {
-                best = m[o + i][o + k].abs();
-                p = i;
+            if a[i][k].abs() > best {
+                best = a[i][k].abs();
+                pivot_row = i;
             }
         }
-        if p != k {
-            for j in 0..S {
-                let t = m[o + k][o + j];
-                m[o + k][o + j] = m[o + p][o + j];
-                m[o + p][o + j] = t;
-            }
-            perm.swap(o + k, o + p);
+        if pivot_row != k {
+            a.swap(k, pivot_row);
+            p.swap(k, pivot_row);
         }
-        let pivot = m[o + k][o + k];
+        let pivot = a[k][k];
         if pivot == 0.0 {
             continue;
         }
         for i in k + 1..S {
-            let f = m[o + i][o + k] / pivot;
-            m[o + i][o + k] = f;
+            let f = a[i][k] / pivot;
+            a[i][k] = f;
             for j in k + 1..S {
-                m[o + i][o + j] -= f * m[o + k][o + j];
+                a[i][j] -= f * a[k][j];
             }
         }
+    }
+    for (i, row) in a.iter().enumerate() {
+        m[o + i][o..o + S].copy_from_slice(row);
+        perm[o + i] = o + p[i];
     }
 }
 
@@ -295,6 +354,26 @@ mod tests {
         BlockLu::from_columns(&wide, &[0, 2, 4, 5], &blocks).solve(&mut x);
         BlockLu::new(&A, &blocks).solve(&mut want);
         assert_eq!(x, want);
+    }
+
+    #[test]
+    fn solves_the_transpose_like_the_dense_lu() {
+        // Interleaved blocks, so that the row and column permutations both act.
+        let blocks = Blocks::<4>::from_pattern(pattern(&A));
+        let lu = BlockLu::new(&A, &blocks);
+        let b = [1.0, -2.0, 0.5, 4.0];
+        let (mut x, mut want) = (b, b);
+        lu.solve_transpose(&mut x);
+        Lu::new(A).solve_transpose(&mut want);
+        for i in 0..4 {
+            assert!((x[i] - want[i]).abs() < 1e-15, "{x:?} against {want:?}");
+        }
+        // Aᵀ x = b, independently of either factorisation.
+        for (j, b) in b.iter().enumerate() {
+            let r: f64 = (0..4).map(|i| A[i][j] * x[i]).sum::<f64>() - b;
+            assert!(r.abs() < 1e-14, "column {j}: {r}");
+        }
+        assert_eq!(lu.smallest_pivot(), Lu::new(A).smallest_pivot());
     }
 
     #[test]

@@ -75,7 +75,7 @@ impl<const N: usize> Lu<N> {
     /// The smallest |U_kk| (0 for a singular matrix): against the scale of
     /// a larger matrix A is a block of, the block's distance from rank loss.
     pub fn smallest_pivot(&self) -> f64 {
-        self.lu.iter().enumerate().fold(f64::INFINITY, |m, (k, row)| if row[k].is_finite() { m.min(row[k].abs()) } else { 0.0 })
+        smallest_pivot(&self.lu)
     }
 
     /// Solves `A x = b` in place (`b` becomes `x`). Meaningful only when
@@ -116,6 +116,12 @@ impl<const N: usize> Lu<N> {
             b[p] = y[i];
         }
     }
+}
+
+/// The smallest |U_kk| of the factors `lu` (U on and above the diagonal): 0
+/// when a pivot is not finite, +∞ for N = 0.
+pub(crate) fn smallest_pivot<const N: usize>(lu: &[[f64; N]; N]) -> f64 {
+    lu.iter().enumerate().fold(f64::INFINITY, |m, (k, row)| if row[k].is_finite() { m.min(row[k].abs()) } else { 0.0 })
 }
 
 /// The smallest |U_kk| over the largest of the factors `lu` (U on and above

@@ -272,6 +272,28 @@ where
         }
     }
 
+    /// C_q's structural nonzeros from the model (`CONSTRAINT_JACOBIAN_NONZEROS`
+    /// of a generated one) in the free coordinates' columns; a promoted
+    /// input's column is taken as dense, the model giving no pattern of C_u.
+    fn jacobian_pattern(&self) -> Option<[[bool; N]; NC]> {
+        let nonzeros = self.model.constraint_jacobian_nonzeros()?;
+        let mut pattern = [[false; N]; NC];
+        for (a, &i) in self.src.iter().enumerate() {
+            if i >= NQ {
+                pattern.iter_mut().for_each(|row| row[a] = true);
+            }
+        }
+        for &(r, i) in nonzeros {
+            if r >= NC || i >= NQ {
+                return None;
+            }
+            if let Some(a) = self.src.iter().position(|&j| j == i) {
+                pattern[r][a] = true;
+            }
+        }
+        Some(pattern)
+    }
+
     fn potential(&self, t: f64, z: &[f64; N]) -> Option<f64> {
         let c = self.configuration(t, z, &[0.0; N]);
         Some(self.model.potential_energy(&c.q) + self.loads.potential(&c.q, &c.u))

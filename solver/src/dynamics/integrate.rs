@@ -275,7 +275,7 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
             }
             sys.constraints(t0, &z, &mut scratch.cons);
             run.report.constraint_evaluations += 1;
-            let partition = Partition::new(independent, &scratch.cons.jac).map_err(|e| partitioned::at(e, t0))?;
+            let partition = Partition::new(independent, &scratch.cons.jac, sys.jacobian_pattern()).map_err(|e| partitioned::at(e, t0))?;
             let newton = (opts.projection.tolerance, opts.projection.max_iterations);
             let mut state =
                 Box::new(PartitionedState { partition, points: Default::default(), now: 0, stages: Default::default(), scratch });

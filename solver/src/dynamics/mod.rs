@@ -93,6 +93,15 @@ pub trait Dae<const N: usize, const M: usize> {
         (out.phi, out.jac, out.phi_t) = (terms.phi, terms.jac, terms.phi_t);
     }
 
+    /// The structural nonzeros of Φ_z, if the system knows them: `true` where
+    /// an entry may be nonzero at some state, `false` where it is zero at
+    /// every state. The partitioned integrator splits the dependent block Φ_u
+    /// into decoupled blocks by it (the arm's two hands) and factorises them
+    /// one by one. By default `None`: Φ_z dense.
+    fn jacobian_pattern(&self) -> Option<[[bool; N]; M]> {
+        None
+    }
+
     /// The potential energy of the conservative forces, if the system has one
     /// (so that ½ żᵀ M ż + V is conserved when nothing else acts).
     fn potential(&self, _t: f64, _z: &[f64; N]) -> Option<f64> {

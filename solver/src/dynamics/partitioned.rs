@@ -21,9 +21,11 @@
 //! index-1 system of [`super::accelerations`] (Haug 1989 eq. 13.3.11–13.3.14),
 //! solved through one LU of the M × M block instead of two Cholesky
 //! factorisations of the full saddle point. The same LU gives the Newton step,
-//! V and the multipliers; [`crate::lu::Lu`] skips exact zeros, so a
-//! block-diagonal Φ_u (the arm's two hands, each three rows on its own arm's
-//! three coordinates) costs its blocks' factorisations.
+//! V and the multipliers. When the system knows Φ_z's structural nonzeros
+//! ([`Dae::jacobian_pattern`]), Φ_u is split into its decoupled blocks (the
+//! arm's two hands, each three rows on its own arm's three coordinates) and
+//! factorised block by block ([`crate::blocks::BlockLu`]), read from Φ_z in
+//! place.
 //!
 //! The ODE integrated is (v, v̇)' = (v̇, v̈(t, v, v̇)), of dimension 2d; the
 //! constraints hold at every stage to the Newton tolerance, so there is no
@@ -38,7 +40,7 @@
 //! motion (u̇ = V_u v̇ + w and ü = V_u v̈ + a_c,u), so its error is O(Δt³).
 
 use super::{ConstraintTerms, Dae, DynamicsError, Motion, Terms, norm_inf};
-use crate::lu::Lu;
+use crate::blocks::{BlockLu, Blocks};
 
 /// Below this pivot ratio (the smallest |U_kk| of the LU of the dependent
 /// block Φ_u over the largest entry of Φ_z) the partition is taken as
@@ -58,17 +60,21 @@ pub enum Independent {
 }
 
 /// The partition: M dependent coordinates and d = N − M independent ones
-/// (the first `d` entries of `ind`).
+/// (the first `d` entries of `ind`), and the decoupled blocks of Φ_u (its
+/// column k being Φ_z's column `dep[k]`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Partition<const N: usize, const M: usize> {
     pub(crate) dep: [usize; M],
     pub(crate) ind: [usize; N],
     pub(crate) d: usize,
+    pub(crate) blocks: Blocks<M>,
 }
 
 impl<const N: usize, const M: usize> Partition<N, M> {
-    /// The partition `choice` asks for, with Φ_z at the start for [`Independent::Pivoted`].
-    pub(crate) fn new(choice: Independent, jac: &[[f64; N]; M]) -> Result<Self, DynamicsError> {
+    /// The partition `choice` asks for, with Φ_z at the start for
+    /// [`Independent::Pivoted`] and Φ_z's structural nonzeros, if known, for
+    /// the blocks of Φ_u.
+    pub(crate) fn new(choice: Independent, jac: &[[f64; N]; M], pattern: Option<[[bool; N]; M]>) -> Result<Self, DynamicsError> {
         if M >= N {
             return Err(DynamicsError::Options("a partitioned method needs fewer constraint rows than coordinates"));
         }
@@ -125,7 +131,13 @@ impl<const N: usize, const M: usize> Partition<N, M> {
                 nd += 1;
             }
         }
-        Ok(Partition { dep, ind, d })
+        let blocks = match pattern {
+            Some(pattern) => Blocks::from_pattern(
+                pattern.iter().enumerate().flat_map(|(r, row)| (0..M).filter(move |&k| row[dep[k]]).map(move |k| (r, k))),
+            ),
+            None => Blocks::dense(),
+        };
+        Ok(Partition { dep, ind, d, blocks })
     }
 
     fn independent(&self) -> &[usize] {
@@ -151,7 +163,7 @@ pub(crate) struct Solved<const N: usize, const M: usize> {
     residual: [f64; M],
     /// Whether `residual` was computed (the step's ends; not its inner stages).
     multipliers: bool,
-    lu: Lu<M>,
+    lu: BlockLu<M>,
 }
 
 impl<const N: usize, const M: usize> Default for Solved<N, M> {
@@ -166,7 +178,7 @@ impl<const N: usize, const M: usize> Default for Solved<N, M> {
             ac: [0.0; M],
             residual: [0.0; M],
             multipliers: false,
-            lu: Lu::default(),
+            lu: BlockLu::default(),
         }
     }
 }
@@ -272,8 +284,8 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
         if iterations == 0 {
             *predicted_residual = residual;
         }
-        out.lu = Lu::new(std::array::from_fn(|r| std::array::from_fn(|k| cons.jac[r][p.dep[k]])));
-        let scale = cons.jac.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+        out.lu = BlockLu::from_columns(&cons.jac, &p.dep, &p.blocks);
+        let scale = largest_entry(&cons.jac);
         let ratio = if scale > 0.0 { out.lu.smallest_pivot() / scale } else { 0.0 };
         if ratio.is_nan() || ratio < DEPENDENT_RANK_TOLERANCE {
             return Err(DynamicsError::DependentSingular { t, pivot_ratio: ratio });
@@ -315,6 +327,10 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
             zd[u] += col[k] * zd_ind[i];
         }
     }
+    // A NaN in Φ_z's independent columns reaches V and ż here: an error of its own, not the reduced mass's.
+    if !zd.iter().all(|x| x.is_finite()) {
+        return Err(DynamicsError::NonFinite { t });
+    }
     sys.terms(t, &z, &zd, terms);
     counts.evaluations += 1;
     out.ac = terms.gamma;
@@ -342,7 +358,7 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
             zdd[c] += vj[c] * accel[j];
         }
     }
-    if !(zdd.iter().all(|x| x.is_finite()) && zd.iter().all(|x| x.is_finite())) {
+    if !zdd.iter().all(|x| x.is_finite()) {
         return Err(DynamicsError::NonFinite { t });
     }
     out.multipliers = multipliers;
@@ -359,6 +375,24 @@ pub(crate) fn solve<S: Dae<N, M>, const N: usize, const M: usize>(
     }
     (out.t, out.z, out.zd, out.zdd) = (t, z, zd, zdd);
     Ok(())
+}
+
+/// The largest |entry| of Φ_z, the scale of the pivot ratio. A NaN entry is
+/// passed over, as `f64::max` passes it over, but by a plain comparison
+/// (`f64::max`'s code for the NaN cost a quarter of the solve's own
+/// instructions, callgrind on the rig run); it is caught by a pivot that is
+/// not finite (`smallest_pivot` counts it as 0) or by the finite test of ż.
+fn largest_entry<const N: usize, const M: usize>(jac: &[[f64; N]; M]) -> f64 {
+    let mut largest = 0.0;
+    for row in jac {
+        for x in row {
+            let a = x.abs();
+            if a > largest {
+                largest = a;
+            }
+        }
+    }
+    largest
 }
 
 /// Solves the leading d × d block of the symmetric positive definite `a`
@@ -418,7 +452,7 @@ pub fn partitioned_motion<S: Dae<N, M>, const N: usize, const M: usize>(
 ) -> Result<PartitionedMotion<N, M>, DynamicsError> {
     let mut scratch = Scratch::default();
     sys.constraints(t, z, &mut scratch.cons);
-    let p = Partition::new(independent, &scratch.cons.jac).map_err(|e| at(e, t))?;
+    let p = Partition::new(independent, &scratch.cons.jac, sys.jacobian_pattern()).map_err(|e| at(e, t))?;
     let mut s = Solved::default();
     solve(sys, &p, t, *z, zd, (tolerance, max_iterations), true, &mut scratch, &mut Terms::default(), &mut s)?;
     Ok(PartitionedMotion {

@@ -114,3 +114,77 @@ fn a_dependent_block_that_loses_rank_is_an_error_at_its_time() {
     );
     assert!(err.to_string().contains("at t = "), "{err}");
 }
+
+/// Two pendulums side by side (lengths L and 1.5 L), z = (x₁, x₂, y₁, y₂):
+/// Φ_u for u = (y₁, y₂) is diagonal, two 1 × 1 blocks, when the pattern is
+/// known; with `pattern` false the system hides it and Φ_u is one dense block.
+struct Pair {
+    pattern: bool,
+}
+
+impl Dae<4, 2> for Pair {
+    fn terms(&self, _t: f64, z: &[f64; 4], zd: &[f64; 4], out: &mut Terms<4, 2>) {
+        let l2 = 1.5 * L;
+        out.mass = std::array::from_fn(|i| std::array::from_fn(|j| if i == j { MASS } else { 0.0 }));
+        out.force = [-0.1 * zd[0], -0.2 * zd[1], -MASS * G - 0.1 * zd[2], -MASS * G - 0.2 * zd[3]];
+        out.phi = [0.5 * (z[0] * z[0] + z[2] * z[2] - L * L), 0.5 * (z[1] * z[1] + z[3] * z[3] - l2 * l2)];
+        out.jac = [[z[0], 0.0, z[2], 0.0], [0.0, z[1], 0.0, z[3]]];
+        out.phi_t = [0.0; 2];
+        out.gamma = [-(zd[0] * zd[0] + zd[2] * zd[2]), -(zd[1] * zd[1] + zd[3] * zd[3])];
+    }
+
+    fn jacobian_pattern(&self) -> Option<[[bool; 4]; 2]> {
+        self.pattern.then_some([[true, false, true, false], [false, true, false, true]])
+    }
+}
+
+/// The dependent block split by the system's pattern gives the trajectory
+/// of the dense factorisation (the same pivots, the zeros outside the
+/// blocks only adding exact zeros), and the split is the two hands'
+/// kind: one block per pendulum.
+#[test]
+fn a_block_diagonal_dependent_block_factorises_block_by_block() {
+    let z0 = [L * 0.9f64.sin(), 1.5 * L * 0.4f64.sin(), -L * 0.9f64.cos(), -1.5 * L * 0.4f64.cos()];
+    let independent = Independent::Given(&[0, 1]);
+    let run = |pattern: bool| {
+        let (mut z, mut zd) = (z0, [0.0, 0.3, 0.0, 0.0]);
+        let opts = RunOptions::new(Integrator::PartitionedRk4 { h: 1e-3, independent }).without_energy();
+        let mut log = Vec::new();
+        simulate(&Pair { pattern }, 0.0, 2.0, &mut z, &mut zd, &opts, |s| {
+            log.push((*s.z, s.motion.lambda));
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        log
+    };
+    let mut scratch = partitioned::Scratch::default();
+    Pair { pattern: true }.constraints(0.0, &z0, &mut scratch.cons);
+    let p = partitioned::Partition::new(independent, &scratch.cons.jac, Pair { pattern: true }.jacobian_pattern()).unwrap();
+    assert_eq!(p.blocks.sizes(), vec![1, 1]);
+    let dense = partitioned::Partition::new(independent, &scratch.cons.jac, None).unwrap();
+    assert_eq!(dense.blocks.sizes(), vec![2]);
+    let (blocked, whole) = (run(true), run(false));
+    assert_eq!(blocked.len(), 2001);
+    assert_eq!(blocked, whole);
+}
+
+/// The pendulum with a NaN in one column of Φ_z.
+struct NanColumn(usize);
+
+impl Dae<2, 1> for NanColumn {
+    fn terms(&self, t: f64, z: &[f64; 2], zd: &[f64; 2], out: &mut Terms<2, 1>) {
+        Pendulum { damping: 0.0 }.terms(t, z, zd, out);
+        out.jac[0][self.0] = f64::NAN;
+    }
+}
+
+/// A NaN in Φ_z is an error, never a number: in the dependent column it
+/// makes the pivot not finite, in the independent one V and so ż.
+#[test]
+fn a_nan_in_the_constraint_jacobian_is_an_error() {
+    let (z, _) = start(0.5);
+    let err = partitioned_motion(&NanColumn(1), 0.0, &z, &[0.3, 0.0], X, 1e-12, 8).unwrap_err();
+    assert!(matches!(err, DynamicsError::DependentSingular { .. }), "{err}");
+    let err = partitioned_motion(&NanColumn(0), 0.0, &z, &[0.3, 0.0], X, 1e-12, 8).unwrap_err();
+    assert!(matches!(err, DynamicsError::NonFinite { .. }), "{err}");
+}
