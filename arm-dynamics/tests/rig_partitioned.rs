@@ -158,3 +158,52 @@ fn casadi_idas_on_the_same_equations_agrees() {
     assert!(e_theta < 1e-8, "θ against CasADi: {e_theta}");
     assert!(e_m < 2e-9, "m_driver against CasADi: {e_m}");
 }
+
+/// The rig's system with Φ_z's pattern hidden: the partitioned method then
+/// factorises Φ_u as one dense 6 × 6 block.
+struct Dense<'s, S>(&'s S);
+
+impl<S: solver::dynamics::Dae<7, NC>> solver::dynamics::Dae<7, NC> for Dense<'_, S> {
+    fn terms(&self, t: f64, z: &[f64; 7], zd: &[f64; 7], out: &mut solver::dynamics::Terms<7, NC>) {
+        self.0.terms(t, z, zd, out)
+    }
+
+    fn constraints(&self, t: f64, z: &[f64; 7], out: &mut solver::dynamics::ConstraintTerms<7, NC>) {
+        self.0.constraints(t, z, out)
+    }
+}
+
+/// Φ_u factorised as the two hands' 3 × 3 blocks (the model's pattern, as
+/// `driver-arm rig --method partitioned` runs) against one dense 6 × 6 LU:
+/// the same pivots and values, so the 2 s log (z, ż and λ at every step)
+/// is the same to the bit.
+#[test]
+fn the_hands_blocks_give_the_dense_partitioned_run_to_the_bit() {
+    use solver::dynamics::Dae;
+    let arm = Arm::new(Params::default());
+    let rig = Rig { swa_deg: 30.0, ..Rig::default() };
+    let (sys, z0) = rig.system(&arm, Excitation::THESIS).unwrap();
+    let pattern = sys.jacobian_pattern().expect("the generated model gives C_q's pattern");
+    // Over the six arm coordinates (the wheel, the last, is independent) the hands' rows fall in two 3 × 3 blocks.
+    let blocks = solver::blocks::Blocks::<NC>::from_pattern(
+        pattern.iter().enumerate().flat_map(|(r, row)| (0..6).filter(move |&c| row[c]).map(move |c| (r, c))),
+    );
+    assert_eq!(blocks.sizes(), vec![3, 3], "{pattern:?}");
+    assert!(Dense(&sys).jacobian_pattern().is_none());
+    let (blocked, whole) = (partitioned_log(&sys, z0), partitioned_log(&Dense(&sys), z0));
+    assert_eq!(blocked.len(), 2001);
+    assert!(blocked == whole, "the logs differ");
+}
+
+/// z, ż and λ at every 1 ms step of a 2 s partitioned run from rest at z₀.
+fn partitioned_log<S: solver::dynamics::Dae<7, NC>>(sys: &S, z0: [f64; 7]) -> Vec<([f64; 7], [f64; 7], [f64; NC])> {
+    let opts = RunOptions::new(rig::partitioned(1e-3)).without_energy();
+    let (mut z, mut zd) = (z0, [0.0; 7]);
+    let mut out = Vec::new();
+    simulate(sys, 0.0, 2.0, &mut z, &mut zd, &opts, |x| {
+        out.push((*x.z, *x.zd, x.motion.lambda));
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    out
+}

@@ -32,8 +32,10 @@ impl<const N: usize> Lu<N> {
     /// Factorises `a` (row-major).
     ///
     /// The update of a row has no test on each entry (a zero there costs a
-    /// multiplication, not a branch): for the arm's 6 × 6, 1045 instructions
-    /// a call against 1300 with the test (callgrind, on the rig run).
+    /// multiplication, not a branch): for the arm's 6 × 6 Φ_u, 1045
+    /// instructions a call against 1300 with the test (callgrind, on the rig
+    /// run, before the partitioned solve took Φ_u's blocks with
+    /// [`crate::blocks::BlockLu`], about 560 a call).
     pub fn new(mut a: [[f64; N]; N]) -> Self {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         for k in 0..N {
