@@ -275,6 +275,8 @@ where
     /// C_q's structural nonzeros from the model (`CONSTRAINT_JACOBIAN_NONZEROS`
     /// of a generated one) in the free coordinates' columns; a promoted
     /// input's column is taken as dense, the model giving no pattern of C_u.
+    /// A pattern with an entry outside the model's sizes is not used (`None`:
+    /// Φ_z dense, slower but still right).
     fn jacobian_pattern(&self) -> Option<[[bool; N]; NC]> {
         let nonzeros = self.model.constraint_jacobian_nonzeros()?;
         let mut pattern = [[false; N]; NC];

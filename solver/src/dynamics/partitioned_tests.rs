@@ -139,9 +139,9 @@ impl Dae<4, 2> for Pair {
 }
 
 /// The dependent block split by the system's pattern gives the trajectory
-/// of the dense factorisation (the same pivots, the zeros outside the
-/// blocks only adding exact zeros), and the split is the two hands'
-/// kind: one block per pendulum.
+/// and λ of the dense factorisation to the bit (the same pivots; the zeros
+/// outside the blocks only add exact zeros), and the split is one block per
+/// pendulum, as the arm's is one per hand.
 #[test]
 fn a_block_diagonal_dependent_block_factorises_block_by_block() {
     let z0 = [L * 0.9f64.sin(), 1.5 * L * 0.4f64.sin(), -L * 0.9f64.cos(), -1.5 * L * 0.4f64.cos()];
