@@ -310,7 +310,7 @@ def main():
             print(f"casadi cvodes rtol {rtol:.0e} atol {rtol * 1e-2:.0e}: max|dtheta| {e[0]:.3e}, max|dm_driver| {e[1]:.3e}, "
                   f"max|C| {c_max:.1e} m, max|C_z zd| {cd_max:.1e} m/s, {steps[0]} steps, {steps[1]} rhs evaluations")
             runs.append((rtol, (once, with_outputs), e))
-        (rtol, once, e), reached = pick(runs, target)
+        (rtol, (once, with_outputs), e), reached = pick(runs, target)
         if not reached:
             print(f"no CasADi cvodes tolerance reached the Rust error: timed the most accurate, "
                   f"CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
@@ -320,7 +320,7 @@ def main():
                   f"(max|dtheta| {results['partitioned'][0]:.3e})")
         # The integrator call alone (theta on the grid), and with m_driver at
         # every sample as the Rust run has it (the fair comparison of the two).
-        timed += [("cvodes", once[0]), ("cvodes+m_driver", once[1])]
+        timed += [("cvodes", once), ("cvodes+m_driver", with_outputs)]
     print("load average before the rounds: " + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
     rust, casadi = [], [[] for _ in timed]
     for _ in range(args.rounds):

@@ -20,14 +20,6 @@ pub struct Lu<const N: usize> {
     perm: [usize; N],
 }
 
-/// The factors of the zero matrix: singular (a placeholder for storage that
-/// is factorised before it is solved with).
-impl<const N: usize> Default for Lu<N> {
-    fn default() -> Self {
-        Lu { lu: [[0.0; N]; N], perm: std::array::from_fn(|i| i) }
-    }
-}
-
 impl<const N: usize> Lu<N> {
     /// Factorises `a` (row-major).
     ///
