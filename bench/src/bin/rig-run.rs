@@ -37,7 +37,11 @@ fn main() -> Result<(), String> {
                 "rk4" => Integrator::Rk4 { h: dt },
                 "midpoint" => Integrator::ImplicitMidpoint { h: dt },
                 "partitioned" => rig::partitioned(dt),
-                other => return Err(format!("unknown method {other}: rk4, midpoint or partitioned")),
+                m if m.starts_with("adams") => {
+                    let order = m["adams".len()..].parse().map_err(|_| format!("give the order after adams: adams5, not {m}"))?;
+                    rig::adams(dt, order)
+                }
+                other => return Err(format!("unknown method {other}: rk4, midpoint, partitioned or adamsK (K the order)")),
             };
             let (sys, z0) = rig.system(&arm, Excitation::THESIS).map_err(|e| e.to_string())?;
             let mut rows = Vec::new();

@@ -22,12 +22,16 @@
 //!   projection. Fixed step. For a system of few degrees of freedom (the arm
 //!   on the rig has one) its stages cost an LU of the dependent block instead
 //!   of the saddle-point solve and the projection.
+//! - [`Integrator::PartitionedAdams`]: the same equations by the Adams
+//!   methods (fixed step and order, the module `adams`): two solves a step
+//!   (PECE) or one (PE) where RK4 takes four.
 //!
 //! Every failure — a singular posture, a projection or an implicit step that
 //! does not converge, a non-finite state — is an error carrying the time.
 
 use std::ops::ControlFlow;
 
+use super::adams::Adams;
 use super::partitioned::{self, Independent, Partition, Scratch, Solved};
 use super::{
     Dae, DynamicsError, Motion, ProjectionOptions, Terms, accelerations, kinetic_energy, norm_inf, project_factored, solve_factored,
@@ -55,6 +59,23 @@ pub enum Integrator {
     PartitionedRk4 {
         /// Step (s).
         h: f64,
+        /// Which coordinates are integrated.
+        independent: Independent,
+    },
+    /// The Adams methods of order `order` (1 to 8) in the independent
+    /// coordinates as [`Integrator::PartitionedRk4`], fixed step `h` (s):
+    /// with `corrector`, Adams–Bashforth–Moulton in PECE mode (two solves a
+    /// step), else Adams–Bashforth alone (PE, one solve a step); the first
+    /// `order − 1` steps by partitioned RK4 (the module `adams`). For loads
+    /// smooth in time; after a load jumps, [`Stepper::restart`]. The report's
+    /// `max_local_error` is the largest local-error estimate of a step.
+    PartitionedAdams {
+        /// Step (s).
+        h: f64,
+        /// The order k: the predictor's and the corrector's.
+        order: usize,
+        /// PECE (true) or PE (false).
+        corrector: bool,
         /// Which coordinates are integrated.
         independent: Independent,
     },
@@ -136,6 +157,9 @@ pub struct RunReport {
     /// The largest ‖Φ‖∞ a step produced before its projection: the method's
     /// own drift (for the partitioned method, the predictor's at the new state, before Newton).
     pub max_drift: f64,
+    /// The largest estimate of a step's local error in the independent
+    /// coordinates, ∞-norm (the Adams methods; 0 for the others).
+    pub max_local_error: f64,
     /// The energy at the start, when the system has a potential.
     pub initial_energy: Option<f64>,
     /// The largest |E(t) − E(0)|.
@@ -233,6 +257,8 @@ struct PartitionedState<const N: usize, const M: usize> {
     now: usize,
     stages: [Solved<N, M>; 3],
     scratch: Scratch<N, M>,
+    /// The multistep method's state, for [`Integrator::PartitionedAdams`].
+    adams: Option<Adams<N, M>>,
 }
 
 /// Fixed-step integration one step at a time: for a loop that acts on the
@@ -256,7 +282,10 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
     /// integrator must be a fixed-step one.
     pub fn new(sys: &'s S, t0: f64, z: [f64; N], zd: [f64; N], opts: &RunOptions) -> Result<Self, DynamicsError> {
         let h = match opts.integrator {
-            Integrator::Rk4 { h } | Integrator::ImplicitMidpoint { h } | Integrator::PartitionedRk4 { h, .. } => h,
+            Integrator::Rk4 { h }
+            | Integrator::ImplicitMidpoint { h }
+            | Integrator::PartitionedRk4 { h, .. }
+            | Integrator::PartitionedAdams { h, .. } => h,
             Integrator::Dopri5 { .. } => {
                 return Err(DynamicsError::Options("a stepper takes fixed steps: use RK4 or the implicit midpoint rule"));
             }
@@ -268,7 +297,12 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
             return Err(DynamicsError::Options("the start time must be finite"));
         }
         let mut run = Run { sys, opts: *opts, terms: Terms::default(), report: RunReport::default() };
-        if let Integrator::PartitionedRk4 { independent, .. } = opts.integrator {
+        let partitioned = match opts.integrator {
+            Integrator::PartitionedRk4 { independent, .. } => Some((independent, None)),
+            Integrator::PartitionedAdams { order, corrector, independent, .. } => Some((independent, Some(Adams::new(order, corrector)?))),
+            _ => None,
+        };
+        if let Some((independent, adams)) = partitioned {
             let mut scratch = Scratch::default();
             if !z.iter().all(|x| x.is_finite()) {
                 return Err(DynamicsError::NonFinite { t: t0 });
@@ -278,10 +312,13 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
             let partition = Partition::new(independent, &scratch.cons.jac, sys.jacobian_pattern()).map_err(|e| partitioned::at(e, t0))?;
             let newton = (opts.projection.tolerance, opts.projection.max_iterations);
             let mut state =
-                Box::new(PartitionedState { partition, points: Default::default(), now: 0, stages: Default::default(), scratch });
+                Box::new(PartitionedState { partition, points: Default::default(), now: 0, stages: Default::default(), scratch, adams });
             let current = &mut state.points[0];
             partitioned::solve(sys, &partition, t0, z, &zd, newton, true, &mut state.scratch, &mut run.terms, current)?;
             run.count(&mut state.scratch);
+            if let Some(adams) = state.adams.as_mut() {
+                adams.restart(&current.zd, &current.zdd);
+            }
             let motion = current.motion();
             let energy = run.record(t0, &current.z, &current.zd, &motion)?;
             let (z, zd) = (current.z, current.zd);
@@ -301,13 +338,17 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
         let t_next = self.t0 + (self.steps + 1) as f64 * self.h;
         if let Some(state) = self.partitioned.as_mut() {
             let newton = (self.run.opts.projection.tolerance, self.run.opts.projection.max_iterations);
-            let PartitionedState { partition, points, now, stages, scratch } = &mut **state;
+            let PartitionedState { partition, points, now, stages, scratch, adams } = &mut **state;
             let [first, second] = points;
             let (current, next) = if *now == 0 { (&*first, second) } else { (&*second, first) };
-            let result =
-                partitioned::rk4_step(self.run.sys, partition, current, stages, self.h, t_next, newton, scratch, &mut self.run.terms, next);
+            let (sys, terms) = (self.run.sys, &mut self.run.terms);
+            let result = match adams {
+                Some(adams) => adams.step(sys, partition, current, stages, (self.h, t_next), newton, scratch, terms, next),
+                None => partitioned::rk4_step(sys, partition, current, stages, self.h, t_next, newton, scratch, terms, next).map(|()| 0.0),
+            };
             self.run.count(scratch);
-            result?;
+            let estimate = result?;
+            self.run.report.max_local_error = self.run.report.max_local_error.max(estimate);
             self.run.report.max_drift = self.run.report.max_drift.max(scratch.predicted_residual);
             self.run.report.steps += 1;
             self.motion = next.motion();
@@ -324,6 +365,18 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
         (self.motion, self.energy) = self.run.settle(t_next, &mut self.z, &mut self.zd)?;
         self.steps += 1;
         Ok(())
+    }
+
+    /// Starts a multistep method ([`Integrator::PartitionedAdams`]) again
+    /// from the current state: its next `order − 1` steps are RK4 steps, as
+    /// at the start. Call it after a load jumps between steps (a controller
+    /// that sets a new torque): the history would otherwise straddle the jump
+    /// and its extrapolation carry the old load on for `order` steps. Nothing
+    /// for the one-step methods.
+    pub fn restart(&mut self) {
+        if let Some(adams) = self.partitioned.as_mut().and_then(|s| s.adams.as_mut()) {
+            adams.restart(&self.zd, &self.motion.zdd);
+        }
     }
 
     /// The time reached, t0 + k h.
@@ -364,7 +417,10 @@ pub fn simulate<S: Dae<N, M>, const N: usize, const M: usize>(
         return Err(DynamicsError::Options("the end time must be finite and not before the start"));
     }
     match opts.integrator {
-        Integrator::Rk4 { h } | Integrator::ImplicitMidpoint { h } | Integrator::PartitionedRk4 { h, .. } => {
+        Integrator::Rk4 { h }
+        | Integrator::ImplicitMidpoint { h }
+        | Integrator::PartitionedRk4 { h, .. }
+        | Integrator::PartitionedAdams { h, .. } => {
             if !(h.is_finite() && h > 0.0) {
                 return Err(DynamicsError::Options("the step must be positive and finite"));
             }

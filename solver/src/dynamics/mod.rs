@@ -27,9 +27,11 @@
 //! (generalized coordinate partitioning, Wehage & Haug 1982; Haug 1989 ch. 13):
 //! [`partitioned_motion`] is its solve at one state.
 
+mod adams;
 mod integrate;
 mod partitioned;
 
+pub use adams::MAX_ADAMS_ORDER;
 pub use integrate::{Integrator, RunOptions, RunReport, Sample, Stepper, simulate};
 pub use partitioned::{DEPENDENT_RANK_TOLERANCE, Independent, PartitionedMotion, partitioned_motion};
 
@@ -405,6 +407,8 @@ pub(crate) fn norm_inf<const N: usize>(v: &[f64; N]) -> f64 {
     v.iter().fold(0.0f64, |a, x| if x.is_nan() { f64::NAN } else { a.max(x.abs()) })
 }
 
+#[cfg(test)]
+mod adams_tests;
 #[cfg(test)]
 mod partitioned_tests;
 #[cfg(test)]

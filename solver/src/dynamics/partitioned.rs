@@ -140,7 +140,7 @@ impl<const N: usize, const M: usize> Partition<N, M> {
         Ok(Partition { dep, ind, d, blocks })
     }
 
-    fn independent(&self) -> &[usize] {
+    pub(crate) fn independent(&self) -> &[usize] {
         &self.ind[..self.d]
     }
 }
