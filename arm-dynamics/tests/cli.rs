@@ -354,6 +354,51 @@ fn rig_writes_a_rig_log() {
     }
 }
 
+/// `rig --method adams` and `adams-bashforth`: the log of the default
+/// method to 1e-9 rad and N·m (all three at 1 ms are within 2e-10 of the
+/// converged sweep, `rig_partitioned.rs`), the local-error estimate
+/// reported; --order checked, and refused for the FMU.
+#[test]
+fn rig_takes_the_adams_methods() {
+    let dir = scratch("rig-adams");
+    let log = |method: &[&str]| {
+        let path = dir.join(format!("{}.csv", method.join("_")));
+        let out = run(&[&["rig", "--swa", "30", "--duration", "0.5", "--out", path.to_str().unwrap()], method].concat());
+        assert!(out.status.success(), "{method:?}: {}", stderr(&out));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+        (rows, stderr(&out))
+    };
+    let (rk4, said) = log(&["--method", "rk4"]);
+    assert!(!said.contains("local-error estimate"), "{said}");
+    for method in [&["--method", "adams"][..], &["--method", "adams-bashforth", "--order", "8"]] {
+        let (rows, said) = log(method);
+        assert!(said.contains("largest local-error estimate"), "{method:?}: {said}");
+        assert_eq!(rows.len(), rk4.len());
+        for (a, b) in rows.iter().zip(&rk4) {
+            assert!((a[2] - b[2]).abs() < 1e-9 && (a[3] - b[3]).abs() < 1e-9, "{method:?} at t = {}: {a:?} vs {b:?}", a[0]);
+        }
+    }
+    // A variant has more than one degree of freedom: its partitioned methods pivot for their independent coordinates.
+    for method in ["partitioned", "adams"] {
+        let path = dir.join(format!("free-abduction-{method}.csv"));
+        let out = run(&["rig", "--model", "free-abduction", "--method", method, "--duration", "0.05", "--out", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{method}: {}", stderr(&out));
+    }
+    let fmu = dir.join("adams.fmu");
+    for (args, says) in [
+        (vec!["rig", "--method", "adams", "--order", "9"], "--order is 9: give an order from 1 to 8"),
+        (vec!["rig", "--method", "adams", "--order", "0"], "--order is 0: give an order from 1 to 8"),
+        (vec!["rig", "--order", "4"], "--order is the order of --method adams or adams-bashforth"),
+        (vec!["fmu", "--method", "adams", "--out", fmu.to_str().unwrap()], "a multistep method's history straddles"),
+    ] {
+        let out = run(&args);
+        assert_eq!(status(&out), 1, "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    }
+    assert!(!fmu.exists(), "no FMU written");
+}
+
 /// `rig --model`: the eight-hinge log's columns, then the angle of each
 /// coordinate that log lacks; the log starts at the held angle in the
 /// equilibrium posture `sweep --model` gives there (the same law and

@@ -1,5 +1,6 @@
-//! The rig by generalized coordinate partitioning (`Integrator::PartitionedRk4`,
-//! θ independent) against the index-1 RK4 with projection: both against a
+//! The rig by generalized coordinate partitioning (`Integrator::PartitionedRk4`
+//! and the Adams methods, `Integrator::PartitionedAdams`, θ independent)
+//! against the index-1 RK4 with projection: both against a
 //! converged reference over the thesis's 20 s sweep, their order, the same
 //! limit, the energy of the free, undamped arm, and CasADi's IDAS on the same
 //! equations (the fixture `arm-dynamics/tests/fixtures/rig_casadi.csv`, written by `bench/peers/rig.py`).
@@ -29,7 +30,7 @@ fn sweep(arm: &Arm, integrator: Integrator, duration: f64) -> Vec<Row> {
     let rig = Rig { swa_deg: 30.0, ..Rig::default() };
     let (sys, z0) = rig.system(arm, Excitation::THESIS).unwrap();
     let h = match integrator {
-        Integrator::Rk4 { h } | Integrator::PartitionedRk4 { h, .. } => h,
+        Integrator::Rk4 { h } | Integrator::PartitionedRk4 { h, .. } | Integrator::PartitionedAdams { h, .. } => h,
         other => panic!("{other:?}"),
     };
     let every = (1e-3 / h).round() as usize;
@@ -94,6 +95,29 @@ fn both_methods_converge_to_one_solution_over_the_sweep() {
     }
     assert!(refs.0 < 1e-11, "the references differ by {refs:?}: {p1:?}, {f1:?}");
     assert!(p1.0 < 2.0 * f1.0 && f1.0 < 2.0 * p1.0, "θ error at 1 ms: partitioned {p1:?}, rk4 {f1:?}");
+}
+
+/// The Adams methods on the same 20 s against the partitioned RK4's 1/8 ms
+/// reference: at 1 ms, Adams–Bashforth–Moulton of order 8 (two solves a
+/// step) is within the references' own agreement (1e-11; measured 4.7e-12
+/// rad, RK4 1.73e-10), Adams–Bashforth of order 8 (one solve) under a quarter
+/// of RK4's error (measured 2.3e-11); order 5 falls by 2⁵ from 1 to 0.5 ms
+/// (24…40 allowed), so the rig runs in the methods' asymptotic range and the
+/// high orders' accuracy is the method's, not the reference's.
+#[test]
+fn the_adams_methods_meet_rk4s_error_with_fewer_solves() {
+    let arm = Arm::new(Params::default());
+    let d = 20.0;
+    let reference = sweep(&arm, rig::partitioned(1.25e-4), d);
+    let error = |integrator| max_error(&sweep(&arm, integrator, d), &reference);
+    let rk4 = error(rig::partitioned(1e-3));
+    let (pece, pe) = (error(rig::adams(1e-3, 8, true)), error(rig::adams(1e-3, 8, false)));
+    let (coarse, fine) = (error(rig::adams(1e-3, 5, true)), error(rig::adams(5e-4, 5, true)));
+    eprintln!("MEASURE rk4 {rk4:?}\n abm8 {pece:?}\n ab8 {pe:?}\n abm5 1 ms {coarse:?} 0.5 ms {fine:?}");
+    assert!(pece.0 < 1e-11, "ABM8 {pece:?} against RK4 {rk4:?}");
+    assert!(pe.0 < 0.25 * rk4.0, "AB8 {pe:?} against RK4 {rk4:?}");
+    let ratio = coarse.0 / fine.0;
+    assert!((24.0..40.0).contains(&ratio), "ABM5: {coarse:?} at 1 ms, {fine:?} at 0.5 ms: ratio {ratio}");
 }
 
 /// No joint torques, no wheel damping, no motor (the free wheel of

@@ -15,7 +15,11 @@
 //! - `dynamics/step-partitioned`: the same step by RK4 in the wheel angle
 //!   alone (`Integrator::PartitionedRk4`), the arm solved onto the hands at
 //!   every stage and at the new state.
-//! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`, `rig/20s-1kHz-partitioned`: the rig run of the thesis's sweep, 20 s of
+//! - `dynamics/step-adams8`, `dynamics/step-ab8`: the same by the Adams
+//!   methods of order 8 (`Integrator::PartitionedAdams`): Adams–Bashforth–Moulton
+//!   (PECE, two solves a step) and Adams–Bashforth (PE, one).
+//! - `rig/20s-1kHz-rk4`, `rig/20s-1kHz-midpoint`, `rig/20s-1kHz-partitioned`,
+//!   `rig/20s-1kHz-adams8`, `rig/20s-1kHz-ab8`: the rig run of the thesis's sweep, 20 s of
 //!   the 0.1–20 Hz sweep at 1 N·m sampled every 1 ms (20 000 steps), one core.
 //! - `linearize`: J_arm, b_arm, c_arm at one posture (posture already solved).
 
@@ -66,6 +70,8 @@ fn bench(c: &mut Criterion) {
         ("step-rk4", Integrator::Rk4 { h: 1e-3 }),
         ("step-midpoint", Integrator::ImplicitMidpoint { h: 1e-3 }),
         ("step-partitioned", rig::partitioned(1e-3)),
+        ("step-adams8", rig::adams(1e-3, 8, true)),
+        ("step-ab8", rig::adams(1e-3, 8, false)),
     ] {
         // Steps of a running simulation under the sweep (the implicit method's
         // Jacobian, computed at its first step, is kept); restarted every 20 s.
@@ -89,6 +95,8 @@ fn bench(c: &mut Criterion) {
         ("20s-1kHz-rk4", Integrator::Rk4 { h: 1e-3 }),
         ("20s-1kHz-midpoint", Integrator::ImplicitMidpoint { h: 1e-3 }),
         ("20s-1kHz-partitioned", rig::partitioned(1e-3)),
+        ("20s-1kHz-adams8", rig::adams(1e-3, 8, true)),
+        ("20s-1kHz-ab8", rig::adams(1e-3, 8, false)),
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {

@@ -34,6 +34,7 @@ the constraints here.
     rig.py --rust target/release/rig-run                  # the comparison, IDAS and CVODES
     rig.py --rust target/release/rig-run --casadi cvodes  # CVODES only (or idas only)
     rig.py --rust target/release/rig-run --fixture F.csv  # and write CasADi's (IDAS's) theta(t) at a few times
+    rig.py --rust target/release/rig-run --rust-method adams8  # another Rust method matched and timed
 
 Prints: the max |theta| and |m_driver| differences of each run against the reference (the Rust
 partitioned RK4 at dt = 1/8 ms, and IDAS at rtol 1e-11 as a cross-check of the equations), for
@@ -43,7 +44,7 @@ run, then IDAS, then CVODES; one line per integrator, IDAS's as it was: "casadi 
 and z' on the grid only), and with m_driver at every sample ("casadi cvodes+m_driver": lambda
 from the right-hand side's solve at each of the 20 000 samples, then -C_theta^T lambda), which is
 what the Rust run's time includes and so the like-for-like figure. Each integrator is timed at its first tolerance whose theta error is at or
-below the Rust partitioned 1 ms error (or --accept); with --casadi idas, none such is an error,
+below the Rust 1 ms error of --rust-method (partitioned by default; or --accept); with --casadi idas, none such is an error,
 otherwise the most accurate is timed and labelled UNEQUAL ACCURACY.
 """
 
@@ -255,6 +256,8 @@ def main():
     ap.add_argument("--cvodes-lmm", choices=("bdf", "adams"), default="adams", help="CVODES's linear multistep method")
     ap.add_argument("--cvodes-iteration", choices=("newton", "functional"), default="newton", help="CVODES's nonlinear solver iteration")
     ap.add_argument("--jit", action="store_true", help="both integrators with CasADi's jit: the DAE/ODE functions and their Jacobians compiled (gcc -O3) instead of interpreted")
+    ap.add_argument("--rust-method", default="partitioned",
+                    help="the Rust method matched and timed, by rig-run's names: partitioned, rk4, adamsK (Adams-Bashforth-Moulton of order K), abK (Adams-Bashforth)")
     ap.add_argument("--baumgarte", help="ALPHA,BETA: stabilise the ODE's constraint drift (-2 alpha C' - beta^2 C); none by default")
     args = ap.parse_args()
     if args.fixture and args.casadi == "cvodes":
@@ -268,11 +271,12 @@ def main():
     ref_theta, ref_md = [r[1] for r in ref], [r[2] for r in ref]
     assert len(ref) == 20001 and abs(ref[-1][0] - 20.0) < 1e-9
     results = {}
-    for method in ("partitioned", "rk4"):
+    ours = args.rust_method
+    for method in dict.fromkeys((ours, "partitioned", "rk4")):
         log, _ = rig_log(args.rust, method, DT)
         results[method] = (max_diff([r[1] for r in log], ref_theta), max_diff([r[2] for r in log], ref_md))
         print(f"rust {method:12s} dt 1 ms: max|dtheta| {results[method][0]:.3e} rad, max|dm_driver| {results[method][1]:.3e} N m")
-    target = args.accept if args.accept else results["partitioned"][0]
+    target = args.accept if args.accept else results[ours][0]
     timed = []  # (name for the rounds line, the call)
     if args.casadi in ("idas", "both"):
         tight = casadi_run(problem, z0, m_driver, 1e-11, 1e-13)
@@ -290,10 +294,10 @@ def main():
                 sys.exit("no CasADi tolerance reached the Rust error")
             # With CVODES to come, time IDAS's most accurate run instead, labelled.
             print(f"no CasADi idas tolerance reached the Rust error: timed the most accurate, "
-                  f"CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
-                  f"(max|dtheta| {results['partitioned'][0]:.3e}), UNEQUAL ACCURACY")
+                  f"CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust {ours} "
+                  f"(max|dtheta| {results[ours][0]:.3e}), UNEQUAL ACCURACY")
         else:
-            print(f"timed: CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned (max|dtheta| {results['partitioned'][0]:.3e})")
+            print(f"timed: CasADi rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust {ours} (max|dtheta| {results[ours][0]:.3e})")
         timed.append(("", once))
     if args.casadi in ("cvodes", "both"):
         baumgarte = tuple(float(v) for v in args.baumgarte.split(",")) if args.baumgarte else None
@@ -313,11 +317,11 @@ def main():
         (rtol, (once, with_outputs), e), reached = pick(runs, target)
         if not reached:
             print(f"no CasADi cvodes tolerance reached the Rust error: timed the most accurate, "
-                  f"CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
-                  f"(max|dtheta| {results['partitioned'][0]:.3e}), UNEQUAL ACCURACY")
+                  f"CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust {ours} "
+                  f"(max|dtheta| {results[ours][0]:.3e}), UNEQUAL ACCURACY")
         else:
-            print(f"timed: CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust partitioned "
-                  f"(max|dtheta| {results['partitioned'][0]:.3e})")
+            print(f"timed: CasADi cvodes rtol {rtol:.0e} (max|dtheta| {e[0]:.3e}) against Rust {ours} "
+                  f"(max|dtheta| {results[ours][0]:.3e})")
         # The integrator call alone (theta on the grid), and with m_driver at
         # every sample as the Rust run has it (the fair comparison of the two).
         timed += [("cvodes", once), ("cvodes+m_driver", with_outputs)]
@@ -325,7 +329,7 @@ def main():
     rust, casadi = [], [[] for _ in timed]
     for _ in range(args.rounds):
         # One round: the Rust run (the median of 3 in its process), then each CasADi call (IDAS, then CVODES).
-        _, w = rig_log(args.rust, "partitioned", DT, 3)
+        _, w = rig_log(args.rust, ours, DT, 3)
         rust.append(statistics.median(w))
         for k, (_, once) in enumerate(timed):
             t0 = time.perf_counter()

@@ -151,7 +151,7 @@ fn run(command: Command) -> Result<(), Error> {
             // The checks of `rig` on the same options, so that an FMU is never written with start values it refuses.
             let p = arm.params()?;
             let (rig, excitation) = run.rig(&rig_args)?;
-            let args::RunArgs { swa, amplitude, f_start, f_end, duration, dt, method } = run;
+            let args::RunArgs { swa, amplitude, f_start, f_end, duration, dt, method, order: _ } = run;
             // The posture at --swa: an FMU that cannot initialise is not written.
             rig.system(&Arm::new(p.clone()), excitation)?;
             let settings = Settings {
@@ -171,6 +171,11 @@ fn run(command: Command) -> Result<(), Error> {
                     args::Method::Rk4 => FmuMethod::Rk4,
                     args::Method::Midpoint => FmuMethod::Midpoint,
                     args::Method::Partitioned => FmuMethod::Partitioned,
+                    args::Method::Adams | args::Method::AdamsBashforth => {
+                        return Err(Error::Value(
+                            "an FMU's input may jump at every communication step, which a multistep method's history straddles: use --method rk4, midpoint or partitioned".into(),
+                        ));
+                    }
                 },
                 input_mode: match input {
                     args::InputArg::Torque => InputMode::Torque,

@@ -29,6 +29,7 @@ use crate::model::params::Params;
 use crate::model::posture::Arm;
 use crate::model::redundant::PostureLaw;
 use solver::dynamics::Integrator;
+use solver::dynamics::MAX_ADAMS_ORDER;
 use solver::sweep::Grid;
 
 /// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
@@ -604,9 +605,12 @@ pub struct RunArgs {
     /// Sampling (and integration) step [s].
     #[arg(long, default_value_t = 0.001)]
     pub dt: f64,
-    /// Integrator: rk4 (explicit), midpoint (implicit, for a stiff impedance) or partitioned (RK4 in the wheel angle alone, the arm solved onto the hands at every stage).
+    /// Integrator: rk4 (explicit), midpoint (implicit, for a stiff impedance), partitioned (RK4 in the wheel angle alone, the arm solved onto the hands at every stage), adams (Adams–Bashforth–Moulton in the wheel angle, two solves a step) or adams-bashforth (one solve a step).
     #[arg(long, default_value = "rk4")]
     pub method: Method,
+    /// The order of --method adams or adams-bashforth, 1 to 8 [default: 8].
+    #[arg(long)]
+    pub order: Option<usize>,
 }
 
 impl RunArgs {
@@ -616,13 +620,14 @@ impl RunArgs {
     pub fn rig(&self, rig: &RigArgs) -> Result<(Rig, Excitation), Error> {
         let checked = rig.rig(self.swa)?;
         timing(self.duration, self.dt)?;
+        self.method.order(self.order)?;
         resolved("--f-end", self.f_end.max(self.f_start), self.dt)?;
         Ok((checked, chirp(self.amplitude, self.f_start, self.f_end, self.duration)?))
     }
 
-    /// The integrator at --dt.
+    /// The integrator at --dt (and --order, checked by [`RunArgs::rig`]).
     pub fn integrator(&self) -> Integrator {
-        self.method.integrator(self.dt)
+        self.method.integrator(self.dt, self.order.unwrap_or(MAX_ADAMS_ORDER))
     }
 
     /// The samples of the run: one every --dt from 0 to --duration.
@@ -680,15 +685,36 @@ pub enum Method {
     /// RK4 in the wheel angle alone (generalized coordinate partitioning): the
     /// arm's six coordinates solved onto the hands' constraints at every stage.
     Partitioned,
+    /// Adams–Bashforth–Moulton (PECE) in the wheel angle alone, the arm
+    /// solved as for partitioned: two solves a step.
+    Adams,
+    /// Adams–Bashforth (PE) in the wheel angle alone: one solve a step.
+    AdamsBashforth,
 }
 
 impl Method {
-    /// The integrator with step `h` [s].
-    pub fn integrator(self, h: f64) -> Integrator {
+    /// The integrator with step `h` [s] and, for the Adams methods, order `order`.
+    pub fn integrator(self, h: f64, order: usize) -> Integrator {
+        use crate::experiments::rig;
         match self {
             Method::Rk4 => Integrator::Rk4 { h },
             Method::Midpoint => Integrator::ImplicitMidpoint { h },
-            Method::Partitioned => crate::experiments::rig::partitioned(h),
+            Method::Partitioned => rig::partitioned(h),
+            Method::Adams => rig::adams(h, order, true),
+            Method::AdamsBashforth => rig::adams(h, order, false),
+        }
+    }
+
+    /// Checks --order: 1 to 8 for the Adams methods, not given for the others.
+    pub fn order(self, order: Option<usize>) -> Result<(), Error> {
+        match (self, order) {
+            (Method::Adams | Method::AdamsBashforth, Some(k)) if !(1..=MAX_ADAMS_ORDER).contains(&k) => {
+                Err(Error::Value(format!("--order is {k}: give an order from 1 to {MAX_ADAMS_ORDER}")))
+            }
+            (Method::Rk4 | Method::Midpoint | Method::Partitioned, Some(_)) => {
+                Err(Error::Value("--order is the order of --method adams or adams-bashforth: the other methods have none".into()))
+            }
+            _ => Ok(()),
         }
     }
 }

@@ -149,8 +149,14 @@ pub fn long_run(count: f64, unit: &str, seconds_each: f64, bytes_each: f64, chan
 /// The rig's run: steps, speed, constraint residual.
 pub fn rig_run(report: &RunReport, dt: f64, wall: Duration) -> String {
     let wall = wall.as_secs_f64();
+    // The Adams methods estimate their local error; the others report none (0).
+    let estimate = if report.max_local_error > 0.0 {
+        format!("; largest local-error estimate {:.1e} rad", report.max_local_error)
+    } else {
+        String::new()
+    };
     format!(
-        "{} steps of {dt} s: {:.1} s simulated in {:.3} s ({:.0}× real time); largest constraint residual {:.1e} m\n",
+        "{} steps of {dt} s: {:.1} s simulated in {:.3} s ({:.0}× real time); largest constraint residual {:.1e} m{estimate}\n",
         report.steps,
         report.t_end,
         wall,

@@ -470,11 +470,12 @@ pub fn partitioned(h: f64) -> Integrator {
     Integrator::PartitionedRk4 { h, independent: Independent::Given(&[WHEEL]) }
 }
 
-/// The partitioned Adams–Bashforth–Moulton of order `order` at step `h` \[s\],
-/// θ independent as in [`partitioned`]: two solves a step where RK4 takes
-/// four, for the rig's loads, which are smooth in time.
-pub fn adams(h: f64, order: usize) -> Integrator {
-    Integrator::PartitionedAdams { h, order, independent: Independent::Given(&[WHEEL]) }
+/// The partitioned Adams method of order `order` at step `h` \[s\], θ
+/// independent as in [`partitioned`]: with `corrector` Adams–Bashforth–Moulton
+/// (PECE, two solves a step), else Adams–Bashforth (PE, one), where RK4
+/// takes four; for the rig's loads, which are smooth in time.
+pub fn adams(h: f64, order: usize, corrector: bool) -> Integrator {
+    Integrator::PartitionedAdams { h, order, corrector, independent: Independent::Given(&[WHEEL]) }
 }
 
 /// A rig log is sampled uniformly: the adaptive Dopri5 is refused.

@@ -29,7 +29,7 @@
 use std::fmt::Display;
 use std::ops::ControlFlow;
 
-use solver::dynamics::{Integrator, RunOptions, RunReport, simulate};
+use solver::dynamics::{Independent, Integrator, RunOptions, RunReport, simulate};
 use solver::equilibrium::EquilibriumModel;
 use solver::linearize::null_space;
 use solver::model::Combined;
@@ -188,6 +188,7 @@ where
     if let Err(e) = rig::fixed_step(integrator) {
         return Ok(Err(e));
     }
+    let integrator = pivoted(integrator);
     let wheel = NZ - 1;
     let (mut z, mut zd) = (*z0, [0.0; NZ]);
     let mut failure = None;
@@ -214,6 +215,21 @@ where
     match failure {
         Some(e) => Err(e),
         None => Ok(report.map_err(RigError::from)),
+    }
+}
+
+/// A partitioned method with its independent coordinates chosen by full
+/// pivoting on Φ_z at the start: a variant's state has NZ − 6 degrees of
+/// freedom (the wheel and the coordinates the hands leave free), where the
+/// eight-hinge rig's [`rig::partitioned`] and [`rig::adams`] name the one
+/// wheel angle of its seven coordinates.
+fn pivoted(integrator: Integrator) -> Integrator {
+    match integrator {
+        Integrator::PartitionedRk4 { h, .. } => Integrator::PartitionedRk4 { h, independent: Independent::Pivoted },
+        Integrator::PartitionedAdams { h, order, corrector, .. } => {
+            Integrator::PartitionedAdams { h, order, corrector, independent: Independent::Pivoted }
+        }
+        other => other,
     }
 }
 

@@ -6,7 +6,8 @@
 //!   model's parameters in the order of `Model::to_array` and the posture q₀
 //!   at 30° (the problem's inputs; the peer derives the equations itself).
 //! * `rig-run METHOD DT [REPEAT]`: `rig::run`, the code of `driver-arm rig`,
-//!   with `rk4`, `midpoint` or `partitioned` at step DT \[s\], REPEAT times
+//!   with `rk4`, `midpoint`, `partitioned`, `adamsK` (Adams–Bashforth–Moulton
+//!   of order K) or `abK` (Adams–Bashforth) at step DT \[s\], REPEAT times
 //!   (1 by default); the samples of the last run as CSV `t,theta,m_driver` on
 //!   stdout, and on stderr one line `seconds S` per run with the run's wall
 //!   time in this process (the integration and the samples kept in memory;
@@ -37,11 +38,12 @@ fn main() -> Result<(), String> {
                 "rk4" => Integrator::Rk4 { h: dt },
                 "midpoint" => Integrator::ImplicitMidpoint { h: dt },
                 "partitioned" => rig::partitioned(dt),
-                m if m.starts_with("adams") => {
-                    let order = m["adams".len()..].parse().map_err(|_| format!("give the order after adams: adams5, not {m}"))?;
-                    rig::adams(dt, order)
+                m if m.starts_with("adams") || m.starts_with("ab") => {
+                    let (corrector, digits) = if let Some(k) = m.strip_prefix("adams") { (true, k) } else { (false, &m[2..]) };
+                    let order = digits.parse().map_err(|_| format!("give the order after the method: adams8 or ab8, not {m}"))?;
+                    rig::adams(dt, order, corrector)
                 }
-                other => return Err(format!("unknown method {other}: rk4, midpoint, partitioned or adamsK (K the order)")),
+                other => return Err(format!("unknown method {other}: rk4, midpoint, partitioned, adamsK or abK (K the order)")),
             };
             let (sys, z0) = rig.system(&arm, Excitation::THESIS).map_err(|e| e.to_string())?;
             let mut rows = Vec::new();
