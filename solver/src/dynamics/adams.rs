@@ -154,7 +154,7 @@ impl Weights {
                 binomial[i][j] = binomial[i - 1][j - 1] + binomial[i - 1][j];
             }
         }
-        let sign = |j: usize| if j % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = |j: usize| if j.is_multiple_of(2) { 1.0 } else { -1.0 };
         let ordinate = |g: &[f64; L]| {
             let mut beta = [0.0; MAX_ADAMS_ORDER];
             for (j, b) in beta.iter_mut().enumerate().take(order) {
