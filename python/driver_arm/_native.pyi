@@ -122,6 +122,7 @@ def rig(
     alpha1: Optional[float] = ...,
     alpha4: Optional[float] = ...,
     params: Optional[Params] = None,
+    order: Optional[int] = ...,
 ) -> Columns: ...
 def manoeuvre(
     amplitude: Optional[float] = ...,

@@ -222,7 +222,8 @@ pub fn population<'py>(
 #[pyfunction]
 #[pyo3(signature = (
     swa = None, amplitude = None, f_start = None, f_end = None, duration = None, dt = None, method = None,
-    stiffness = None, damping = None, j_str = None, b_str = None, preload = None, alpha1 = None, alpha4 = None, params = None
+    stiffness = None, damping = None, j_str = None, b_str = None, preload = None, alpha1 = None, alpha4 = None, params = None,
+    order = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn rig<'py>(
@@ -242,6 +243,7 @@ pub fn rig<'py>(
     alpha1: Option<f64>,
     alpha4: Option<f64>,
     params: Option<Params>,
+    order: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let command = Argv::new("rig")
         .opt("swa", swa)
@@ -251,6 +253,7 @@ pub fn rig<'py>(
         .opt("duration", duration)
         .opt("dt", dt)
         .opt("method", method)
+        .opt("order", order)
         .list("stiffness", stiffness)
         .list("damping", damping)
         .opt("j-str", j_str)

@@ -178,6 +178,14 @@ def test_rig_options(params_file):
     assert_same_table(got, want)
 
 
+def test_rig_adams():
+    # The multistep methods and their order, as the command line runs them.
+    got = da.rig(duration=0.5, method="adams-bashforth", order=6)
+    assert_same_table(got, cli("rig", "--duration", 0.5, "--method", "adams-bashforth", "--order", 6))
+    with pytest.raises(da.InputError, match="--order is 9: give an order from 1 to 8"):
+        da.rig(duration=0.5, method="adams", order=9)
+
+
 def test_manoeuvre():
     assert_same_table(da.manoeuvre(), cli("manoeuvre"))
     assert_same_table(da.manoeuvre(amplitude=30, frequency=1, duration=1, dt=0.005), cli("manoeuvre", "--amplitude", 30, "--frequency", 1, "--duration", 1, "--dt", 0.005))

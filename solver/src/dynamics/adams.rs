@@ -327,6 +327,85 @@ mod tests {
         }
     }
 
+    /// Steps from exact histories (the pendulum's states every h from
+    /// partitioned RK4 at h/64, 64⁴ times more accurate): a step's error in x
+    /// is then its local truncation error, and the largest estimate over a
+    /// second of steps is the largest error to within 25 % at h = 5 ms
+    /// (orders 2–6, both modes; measured: PE within 0.01 %, PECE within 11 %,
+    /// 0.89 at order 6, whose 1.1e-12 nears the Newton tolerance). Over many
+    /// steps, because at one step the leading term can pass through zero
+    /// (measured at single steps: ratios from 0.05 to 11 at order 4, where the
+    /// next term leads). The convergence test checks the estimates' order;
+    /// this one their size.
+    #[test]
+    fn the_estimate_is_the_local_error_of_a_step() {
+        use super::super::tests::{Pendulum, start};
+        use super::super::{Independent, Integrator, RunOptions, Stepper};
+        let sys = Pendulum { damping: 0.2 };
+        let (h, fine, steps) = (5e-3, 64, 200);
+        let (z0, zd0) = start(1.0);
+        let opts = RunOptions::new(Integrator::PartitionedRk4 { h: h / fine as f64, independent: Independent::Given(&[0]) });
+        let mut exact = Stepper::new(&sys, 0.0, z0, zd0, &opts.without_energy()).unwrap();
+        let mut states = vec![(exact.sample().t, *exact.sample().z, *exact.sample().zd)];
+        for _ in 0..steps {
+            for _ in 0..fine {
+                exact.step().unwrap();
+            }
+            states.push((exact.sample().t, *exact.sample().z, *exact.sample().zd));
+        }
+        let mut scratch = Scratch::default();
+        sys.constraints(0.0, &z0, &mut scratch.cons);
+        let p = Partition::new(Independent::Given(&[0]), &scratch.cons.jac, None).unwrap();
+        let newton = (1e-13, 8);
+        let mut terms = Terms::default();
+        // The solved points at every state, as the run solves them.
+        let solved: Vec<Solved<2, 1>> = states
+            .iter()
+            .map(|(t, z, zd)| {
+                let mut s = Solved::default();
+                solve(&sys, &p, *t, *z, zd, newton, true, &mut scratch, &mut terms, &mut s).unwrap();
+                s
+            })
+            .collect();
+        for corrector in [true, false] {
+            for k in 2..=6 {
+                let w = Weights::new(k).unwrap();
+                let (mut largest_estimate, mut largest_error) = (0.0f64, 0.0f64);
+                for n in k..steps {
+                    let mut history = History::default();
+                    for s in &solved[n - k..=n] {
+                        history.push(&s.zd, &s.zdd);
+                    }
+                    let (mut predicted, mut out) = (Solved::default(), Solved::default());
+                    let (t1, z1, _) = states[n + 1];
+                    let method = (&history, &w, corrector);
+                    let estimate = step_from_history(
+                        &sys,
+                        &p,
+                        &solved[n],
+                        method,
+                        (h, t1),
+                        newton,
+                        &mut scratch,
+                        &mut terms,
+                        (&mut predicted, &mut out),
+                    )
+                    .unwrap();
+                    largest_estimate = largest_estimate.max(estimate);
+                    largest_error = largest_error.max((out.z[0] - z1[0]).abs());
+                }
+                let ratio = largest_estimate / largest_error;
+                eprintln!(
+                    "MEASURE corrector {corrector}, order {k}: estimate {largest_estimate:e}, error {largest_error:e}, ratio {ratio}"
+                );
+                assert!(
+                    (0.75..1.25).contains(&ratio),
+                    "corrector {corrector}, order {k}: estimate {largest_estimate:e}, error {largest_error:e}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn the_history_gives_the_newest_first() {
         let mut h = History::<1>::default();
