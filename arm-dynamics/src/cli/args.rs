@@ -28,8 +28,7 @@ use crate::model::muscles::{self, MuscleFailure, MuscleOptions};
 use crate::model::params::Params;
 use crate::model::posture::Arm;
 use crate::model::redundant::PostureLaw;
-use solver::dynamics::Integrator;
-use solver::dynamics::MAX_ADAMS_ORDER;
+use solver::dynamics::{Integrator, MAX_ADAMS_ORDER};
 use solver::sweep::Grid;
 
 /// The driver's arms on the steering wheel (thesis ch. 4; docs/spec.md).
@@ -620,7 +619,7 @@ impl RunArgs {
     pub fn rig(&self, rig: &RigArgs) -> Result<(Rig, Excitation), Error> {
         let checked = rig.rig(self.swa)?;
         timing(self.duration, self.dt)?;
-        self.method.order(self.order)?;
+        self.method.check_order(self.order)?;
         resolved("--f-end", self.f_end.max(self.f_start), self.dt)?;
         Ok((checked, chirp(self.amplitude, self.f_start, self.f_end, self.duration)?))
     }
@@ -706,7 +705,7 @@ impl Method {
     }
 
     /// Checks --order: 1 to 8 for the Adams methods, not given for the others.
-    pub fn order(self, order: Option<usize>) -> Result<(), Error> {
+    pub fn check_order(self, order: Option<usize>) -> Result<(), Error> {
         match (self, order) {
             (Method::Adams | Method::AdamsBashforth, Some(k)) if !(1..=MAX_ADAMS_ORDER).contains(&k) => {
                 Err(Error::Value(format!("--order is {k}: give an order from 1 to {MAX_ADAMS_ORDER}")))

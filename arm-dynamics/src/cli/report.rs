@@ -146,7 +146,8 @@ pub fn long_run(count: f64, unit: &str, seconds_each: f64, bytes_each: f64, chan
     ))
 }
 
-/// The rig's run: steps, speed, constraint residual.
+/// The rig's run: steps, speed, constraint residual, and the Adams methods'
+/// largest local-error estimate.
 pub fn rig_run(report: &RunReport, dt: f64, wall: Duration) -> String {
     let wall = wall.as_secs_f64();
     // The Adams methods estimate their local error; the others report none (0).

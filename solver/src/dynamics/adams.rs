@@ -91,14 +91,15 @@ impl<const N: usize, const M: usize> Adams<N, M> {
             let method = (&self.history, &self.weights, self.corrector);
             estimate = step_from_history(sys, p, s0, method, (h, t_next), newton, scratch, terms, (predicted, out))?;
         } else {
-            // START_SUBSTEPS RK4 substeps, through the spare point.
+            // START_SUBSTEPS RK4 substeps, each from a copy of the last in the spare point.
             let hs = h / START_SUBSTEPS as f64;
-            let first_end = if START_SUBSTEPS == 1 { t_next } else { s0.t + hs };
-            rk4_step(sys, p, s0, stages, hs, first_end, newton, scratch, terms, out)?;
-            for i in 2..=START_SUBSTEPS {
-                self.spare.clone_from(out);
+            for i in 1..=START_SUBSTEPS {
+                if i > 1 {
+                    self.spare = *out;
+                }
+                let from = if i == 1 { s0 } else { &self.spare };
                 let end = if i == START_SUBSTEPS { t_next } else { s0.t + i as f64 * hs };
-                rk4_step(sys, p, &self.spare, stages, hs, end, newton, scratch, terms, out)?;
+                rk4_step(sys, p, from, stages, hs, end, newton, scratch, terms, out)?;
             }
         }
         self.history.push(&out.zd, &out.zdd);

@@ -1,6 +1,7 @@
-//! The partitioned Adams methods on the Cartesian pendulum of `tests`: their
-//! orders and their error estimates' against a Dopri5 reference, the solves a
-//! step, the period and energy, the restart, the options.
+//! The partitioned Adams methods on the Cartesian pendulum of `tests`: the
+//! order of their error and of their error estimate against a Dopri5
+//! reference, the solves a step, the period and energy, the restart, the
+//! options.
 
 use super::tests::{Pendulum, exact_period, period, start};
 use super::*;
