@@ -29,10 +29,7 @@ struct Row {
 fn sweep(arm: &Arm, integrator: Integrator, duration: f64) -> Vec<Row> {
     let rig = Rig { swa_deg: 30.0, ..Rig::default() };
     let (sys, z0) = rig.system(arm, Excitation::THESIS).unwrap();
-    let h = match integrator {
-        Integrator::Rk4 { h } | Integrator::PartitionedRk4 { h, .. } | Integrator::PartitionedAdams { h, .. } => h,
-        other => panic!("{other:?}"),
-    };
+    let h = integrator.fixed_step().expect("a fixed-step method");
     let every = (1e-3 / h).round() as usize;
     let mut rows = Vec::new();
     let mut k = 0;

@@ -480,11 +480,11 @@ pub fn adams(h: f64, order: usize, corrector: bool) -> Integrator {
 
 /// A rig log is sampled uniformly: the adaptive Dopri5 is refused.
 pub(crate) fn fixed_step(integrator: Integrator) -> Result<(), RigError> {
-    match integrator {
-        Integrator::Dopri5 { .. } => {
-            Err(RigError::Setting("a rig log is sampled uniformly: use a fixed-step method (rk4, midpoint or partitioned)".into()))
-        }
-        _ => Ok(()),
+    match integrator.fixed_step() {
+        None => Err(RigError::Setting(
+            "a rig log is sampled uniformly: use a fixed-step method (rk4, midpoint, partitioned, adams or adams-bashforth)".into(),
+        )),
+        Some(_) => Ok(()),
     }
 }
 

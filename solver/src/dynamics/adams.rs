@@ -242,11 +242,7 @@ fn step_from_history<S: Dae<N, M>, const N: usize, const M: usize>(
     let (mut z, mut zd) = (s0.z, s0.zd);
     for j in 0..k {
         let (d, dd) = history.at(j);
-        let b = h * w.ab[j];
-        for c in 0..N {
-            z[c] += b * d[c];
-            zd[c] += b * dd[c];
-        }
+        add_scaled(&mut z, &mut zd, h * w.ab[j], d, dd);
     }
     if !corrector {
         // γ_k h ∇^k ż_n on the independent positions.
@@ -261,23 +257,23 @@ fn step_from_history<S: Dae<N, M>, const N: usize, const M: usize>(
         return Ok(estimate);
     }
     solve(sys, p, t_next, z, &zd, newton, false, scratch, terms, predicted)?;
-    let b = h * w.am[0];
     (z, zd) = (s0.z, s0.zd);
-    for c in 0..N {
-        z[c] += b * predicted.zd[c];
-        zd[c] += b * predicted.zdd[c];
-    }
+    add_scaled(&mut z, &mut zd, h * w.am[0], &predicted.zd, &predicted.zdd);
     for j in 1..k {
         let (d, dd) = history.at(j - 1);
-        let b = h * w.am[j];
-        for c in 0..N {
-            z[c] += b * d[c];
-            zd[c] += b * dd[c];
-        }
+        add_scaled(&mut z, &mut zd, h * w.am[j], d, dd);
     }
     let estimate = p.independent().iter().fold(0.0, |e: f64, &i| e.max((w.milne * (z[i] - predicted.z[i])).abs()));
     solve(sys, p, t_next, z, &zd, newton, true, scratch, terms, out)?;
     Ok(estimate)
+}
+
+/// z += b ż_j and ż += b z̈_j: one term of an Adams sum on the positions and the velocities.
+fn add_scaled<const N: usize>(z: &mut [f64; N], zd: &mut [f64; N], b: f64, d: &[f64; N], dd: &[f64; N]) {
+    for c in 0..N {
+        z[c] += b * d[c];
+        zd[c] += b * dd[c];
+    }
 }
 
 #[cfg(test)]

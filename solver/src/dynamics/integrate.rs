@@ -90,6 +90,19 @@ pub enum Integrator {
     },
 }
 
+impl Integrator {
+    /// The step of a fixed-step method; `None` for the adaptive Dopri5.
+    pub fn fixed_step(&self) -> Option<f64> {
+        match *self {
+            Integrator::Rk4 { h }
+            | Integrator::ImplicitMidpoint { h }
+            | Integrator::PartitionedRk4 { h, .. }
+            | Integrator::PartitionedAdams { h, .. } => Some(h),
+            Integrator::Dopri5 { .. } => None,
+        }
+    }
+}
+
 /// Settings of [`simulate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunOptions {
@@ -281,14 +294,8 @@ impl<'s, S: Dae<N, M>, const N: usize, const M: usize> Stepper<'s, S, N, M> {
     /// Projects (z, ż) at t0 onto the constraints and evaluates it. The
     /// integrator must be a fixed-step one.
     pub fn new(sys: &'s S, t0: f64, z: [f64; N], zd: [f64; N], opts: &RunOptions) -> Result<Self, DynamicsError> {
-        let h = match opts.integrator {
-            Integrator::Rk4 { h }
-            | Integrator::ImplicitMidpoint { h }
-            | Integrator::PartitionedRk4 { h, .. }
-            | Integrator::PartitionedAdams { h, .. } => h,
-            Integrator::Dopri5 { .. } => {
-                return Err(DynamicsError::Options("a stepper takes fixed steps: use RK4 or the implicit midpoint rule"));
-            }
+        let Some(h) = opts.integrator.fixed_step() else {
+            return Err(DynamicsError::Options("a stepper takes fixed steps: use any method but the adaptive Dopri5"));
         };
         if !(h.is_finite() && h > 0.0) {
             return Err(DynamicsError::Options("the step must be positive and finite"));
